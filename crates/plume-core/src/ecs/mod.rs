@@ -1,0 +1,1 @@
+//! Placeholder: the archetype ECS is being written.

@@ -1,0 +1,2 @@
+//! plume-core (being written).
+pub mod ecs;

@@ -1,2 +1,49 @@
-//! plume-core (being written).
+//! # plume-core
+//!
+//! Forward dynamics of articulated rigid bodies — chains and trees of links joined by
+//! revolute, prismatic and fixed joints — with Featherstone's articulated body
+//! algorithm (ABA) running over data-oriented storage.
+//!
+//! ## How the parts fit (data flows one way)
+//! - [`ecs`]: a small archetype ECS; links are entities, their [`components`] live in
+//!   structure-of-arrays chunks. It knows nothing of dynamics.
+//! - [`articulation`]: describe an articulation ([`ArticulationSpec`]), validated
+//!   before it enters the world.
+//! - [`spatial`]: 6D motion, force, inertia and transform types.
+//! - [`joint`]: per-kind joint transforms and motion subspaces.
+//! - [`model`]: a read-only snapshot of one articulation.
+//! - `chain` (internal): the chain builder, flattening articulations into link-major
+//!   buffers once per structural change.
+//! - `aba` (internal): the three passes — velocities, articulated inertias,
+//!   accelerations.
+//! - [`integrate`]: time integrators.
+//! - [`reference`]: RNEA, CRBA, energy and forward kinematics, simple and dense: the
+//!   oracles the fast path is tested against.
+//! - [`World`]: ties them together — gather state from the ECS, integrate, check,
+//!   scatter back.
+//!
+//! Everything is f64, SI units, and in link coordinates unless a name says otherwise.
+#![warn(missing_docs)]
+
+mod aba;
+pub mod articulation;
+mod chain;
+pub mod components;
 pub mod ecs;
+pub mod error;
+pub mod integrate;
+pub mod joint;
+pub mod model;
+pub mod reference;
+pub mod spatial;
+mod world;
+
+pub use articulation::{ArticulationSpec, LinkSpec};
+pub use chain::Features;
+pub use components::{Body, JointSpring};
+pub use error::{BuildError, StateError, StepError};
+pub use integrate::Integrator;
+pub use joint::{Joint, JointKind, Placement};
+pub use model::ArticulationModel;
+pub use reference::Energy;
+pub use world::{ArticulationId, World};

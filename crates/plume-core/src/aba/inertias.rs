@@ -1,0 +1,71 @@
+//! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
+
+use crate::chain::{JointInputs, Layout, LinkScratch};
+use crate::joint::JointKind;
+use crate::spatial::Force;
+use glam::DVec3;
+
+/// For each link, children first: `U`, `D`, `u`, then hand the articulated inertia
+/// and bias force, with this joint's freedom removed, to the parent. The joint force is
+/// `τ − c·q̇ − k·(q − rest)` with each term present only if its switch is on; armature
+/// adds to `D`.
+pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+    layout: &Layout,
+    inputs: &JointInputs,
+    q: &[f64],
+    qd: &[f64],
+    scratch: &mut [LinkScratch],
+) {
+    let lanes = layout.lanes;
+    for i in (0..layout.n).rev() {
+        let kind = layout.kind[i];
+        let parent = layout.parent_block[i] * lanes;
+        for lane in 0..lanes {
+            let k = (i + 1) * lanes + lane;
+            let s = &mut scratch[k];
+            let mut tau = 0.0;
+            if TAU {
+                tau += inputs.tau[k];
+            }
+            if DAMP {
+                tau -= inputs.damping[k] * qd[k];
+            }
+            if SPRING {
+                tau -= inputs.stiffness[k] * (q[k] - inputs.rest[k]);
+            }
+            // U = Iᴬ·S is column 2 (revolute) or 5 (prismatic) of Iᴬ = [[A, B], [Bᵀ, C]].
+            let (ia_s, d, u) = match kind {
+                JointKind::Revolute => {
+                    let b = &s.ia.b;
+                    let ia_s = Force::new(s.ia.a.z_axis, DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z));
+                    (ia_s, s.ia.a.z_axis.z, tau - s.pa.ang.z)
+                }
+                JointKind::Prismatic => {
+                    let ia_s = Force::new(s.ia.b.z_axis, s.ia.c.z_axis);
+                    (ia_s, s.ia.c.z_axis.z, tau - s.pa.lin.z)
+                }
+                JointKind::Fixed => (Force::ZERO, 1.0, 0.0),
+            };
+            let d = if ARM { d + inputs.armature[k] } else { d };
+            let d_inv = 1.0 / d;
+            s.ia_s = ia_s;
+            s.d_inv = d_inv;
+            s.u = u;
+            if parent == 0 {
+                continue;
+            }
+            let (ia, pa) = if kind == JointKind::Fixed {
+                (s.ia, s.pa)
+            } else {
+                let ia = s.ia.sub_rank_one(ia_s, d_inv);
+                (ia, s.pa + ia.mul_motion(s.c) + ia_s * (u * d_inv))
+            };
+            let x_up = s.x_up;
+            let to_parent = ia.congruence_to_parent(&x_up);
+            let pa_parent = x_up.apply_transpose_force(pa);
+            let p = &mut scratch[parent + lane];
+            p.ia.add_assign(&to_parent);
+            p.pa += pa_parent;
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! Featherstone's articulated body algorithm (ABA) over a [`ChainGroup`]: three passes.
+//!
+//! 1. [`velocities`] (outward): joint transforms `X_up`, link velocities `v`,
+//!    velocity-product accelerations `c`, rigid inertias `Iᴬ = I` and bias forces
+//!    `pᴬ = v ×* I·v`.
+//! 2. [`inertias`] (inward): `U = Iᴬ·S`, `D = Sᵀ·U`, `u = τ − Sᵀ·pᴬ`; the articulated
+//!    inertia and bias force with the joint's freedom removed are carried to the
+//!    parent: `Iᴬ_λ += Xᵀ (Iᴬ − U·Uᵀ/D) X`, `pᴬ_λ += Xᵀ (pᴬ + Iᵃ·c + U·u/D)`.
+//! 3. [`accelerations`] (outward): `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a')/D`,
+//!    `a = a' + S·q̈`, starting from the base acceleration `a₀ = −g` (gravity enters
+//!    as a fictitious acceleration of the world).
+//!
+//! Everything is in (re-based) link coordinates, where `S` is the unit column for
+//! +z: a revolute or prismatic joint reads one column of `Iᴬ` and one entry for `D`,
+//! never a 6×6 product. Names follow the book: `x_up`, `v`, `c`, `ia`, `pa`,
+//! `ia_s` (U), `d_inv` (1/D), `u`, `a`, `qdd`.
+//!
+//! The optional joint components (force, damping, spring, armature) are const
+//! generic switches, so a group without them compiles to passes without them.
+//!
+//! [`ChainGroup`]: crate::chain::ChainGroup
+
+pub(crate) mod accelerations;
+pub(crate) mod inertias;
+pub(crate) mod velocities;
+
+use crate::chain::ChainGroup;
+use crate::spatial::Motion;
+
+/// q̈ for the group's current `state.q`, `state.qd` into `state.qdd`, with
+/// `a_base = [0; −g]` the world's fictitious acceleration (world coordinates).
+pub(crate) fn forward_dynamics(g: &mut ChainGroup, a_base: Motion) {
+    let f = g.layout.features;
+    macro_rules! dispatch {
+        ($($t:literal $d:literal $s:literal $a:literal),*) => {
+            match (f.tau, f.damping, f.spring, f.armature) {
+                $(($t, $d, $s, $a) => run::<$t, $d, $s, $a>(g, a_base),)*
+            }
+        };
+    }
+    dispatch!(
+        false false false false, false false false true, false false true false,
+        false false true true, false true false false, false true false true,
+        false true true false, false true true true, true false false false,
+        true false false true, true false true false, true false true true,
+        true true false false, true true false true, true true true false,
+        true true true true
+    );
+}
+
+fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+    g: &mut ChainGroup,
+    a_base: Motion,
+) {
+    let ChainGroup { layout, consts, inputs, state, scratch } = g;
+    velocities::run(layout, consts, &state.q, &state.qd, scratch);
+    inertias::run::<TAU, DAMP, SPRING, ARM>(layout, inputs, &state.q, &state.qd, scratch);
+    accelerations::run(layout, a_base, scratch, &mut state.qdd);
+}

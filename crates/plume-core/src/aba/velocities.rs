@@ -1,0 +1,50 @@
+//! Pass 1 (outward): joint transforms, velocities, velocity products, bias forces.
+
+use crate::chain::{Layout, LinkConst, LinkScratch};
+use crate::joint::{x_up_z, JointKind};
+use crate::spatial::{ArticulatedInertia, Motion};
+use glam::DVec3;
+
+/// For each link, parent first: `X_up = X_J(q)·X_tree`, `v = X_up·v_λ + S q̇`,
+/// `c = v ×m S q̇`, `Iᴬ = I`, `pᴬ = v ×* I·v`. World rows keep `v = 0`.
+pub(crate) fn run(
+    layout: &Layout,
+    consts: &[LinkConst],
+    q: &[f64],
+    qd: &[f64],
+    scratch: &mut [LinkScratch],
+) {
+    let lanes = layout.lanes;
+    for i in 0..layout.n {
+        let kind = layout.kind[i];
+        let parent = layout.parent_block[i] * lanes;
+        for lane in 0..lanes {
+            let k = (i + 1) * lanes + lane;
+            let x_up = x_up_z(kind, &consts[k].x_tree, q[k]);
+            let mut v = x_up.apply_motion(scratch[parent + lane].v);
+            let qd = qd[k];
+            // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)
+            let cross_z = |w: DVec3| DVec3::new(w.y * qd, -w.x * qd, 0.0);
+            let c = match kind {
+                JointKind::Revolute => {
+                    let c = Motion::new(cross_z(v.ang), cross_z(v.lin));
+                    v.ang.z += qd;
+                    c
+                }
+                JointKind::Prismatic => {
+                    let c = Motion::new(DVec3::ZERO, cross_z(v.ang));
+                    v.lin.z += qd;
+                    c
+                }
+                JointKind::Fixed => Motion::ZERO,
+            };
+            let inertia = &consts[k].inertia;
+            let s = &mut scratch[k];
+            s.x_up = x_up;
+            s.v = v;
+            s.c = c;
+            s.ia = ArticulatedInertia::from(*inertia);
+            s.pa = v.cross_force(inertia.mul_motion(v));
+        }
+    }
+}

@@ -1,0 +1,111 @@
+//! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
+
+use super::{ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkScratch};
+use crate::joint::{JointKind, Placement};
+use crate::model::ArticulationModel;
+use crate::spatial::{RigidInertia, Transform};
+use crate::ArticulationId;
+use glam::{DMat3, DQuat, DVec3};
+use std::collections::HashMap;
+
+/// Group the articulations by (topology, features) and build each group.
+pub(crate) fn build_groups(models: &[(ArticulationId, ArticulationModel)]) -> Vec<ChainGroup> {
+    type Key = (Vec<Option<usize>>, Vec<JointKind>, Features);
+    let mut order: Vec<Key> = Vec::new();
+    let mut members: HashMap<Key, Vec<usize>> = HashMap::new();
+    for (m, (_, model)) in models.iter().enumerate() {
+        let key = (
+            model.links.iter().map(|l| l.parent).collect(),
+            model.links.iter().map(|l| l.joint.kind).collect(),
+            features_of(model),
+        );
+        members.entry(key.clone()).or_insert_with(|| {
+            order.push(key.clone());
+            Vec::new()
+        });
+        members.get_mut(&key).expect("just inserted").push(m);
+    }
+    order
+        .into_iter()
+        .map(|key| {
+            let ms = &members[&key];
+            build_group(key.2, ms.iter().map(|&m| (&models[m].0, &models[m].1)).collect())
+        })
+        .collect()
+}
+
+fn features_of(model: &ArticulationModel) -> Features {
+    let any = |f: fn(&crate::model::ModelLink) -> bool| model.links.iter().any(f);
+    Features {
+        tau: any(|l| l.tau.is_some()),
+        damping: any(|l| l.damping.is_some()),
+        spring: any(|l| l.spring.is_some()),
+        armature: any(|l| l.armature.is_some()),
+    }
+}
+
+/// The rotation that re-bases a link frame so its joint axis becomes +z (the identity
+/// when the axis already is +z, and for fixed joints).
+fn rebase(kind: JointKind, axis: DVec3) -> DMat3 {
+    if kind == JointKind::Fixed || axis == DVec3::Z {
+        DMat3::IDENTITY
+    } else {
+        DMat3::from_quat(DQuat::from_rotation_arc(DVec3::Z, axis))
+    }
+}
+
+fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationModel)>) -> ChainGroup {
+    let first = members[0].1;
+    let n = first.links.len();
+    let lanes = members.len();
+    let rows = (n + 1) * lanes;
+    let mut consts = vec![
+        LinkConst {
+            x_tree: Transform::IDENTITY,
+            inertia: RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO),
+        };
+        rows
+    ];
+    let mut entity = vec![first.links[0].entity; rows];
+    for (lane, (_, model)) in members.iter().enumerate() {
+        let rebases: Vec<DMat3> =
+            model.links.iter().map(|l| rebase(l.joint.kind, l.joint.axis)).collect();
+        for (i, link) in model.links.iter().enumerate() {
+            let k = (i + 1) * lanes + lane;
+            let r_a = rebases[i];
+            let r_ap = link.parent.map_or(DMat3::IDENTITY, |p| rebases[p]);
+            let Placement { rotation: r_j, translation: p_j } = link.joint.origin;
+            let x_tree =
+                Transform::from_pose(r_ap.transpose() * r_j * r_a, r_ap.transpose() * p_j);
+            let b = &link.body;
+            let inertia = RigidInertia::from_com(
+                b.mass,
+                r_a.transpose() * b.com,
+                r_a.transpose() * b.inertia * r_a,
+            );
+            consts[k] = LinkConst { x_tree, inertia };
+            entity[k] = link.entity;
+        }
+    }
+    let on = |f: bool| if f { vec![0.0; rows] } else { Vec::new() };
+    ChainGroup {
+        layout: Layout {
+            n,
+            lanes,
+            parent_block: first.links.iter().map(|l| l.parent.map_or(0, |p| p + 1)).collect(),
+            kind: first.links.iter().map(|l| l.joint.kind).collect(),
+            features,
+            entity,
+        },
+        consts,
+        inputs: JointInputs {
+            tau: on(features.tau),
+            damping: on(features.damping),
+            stiffness: on(features.spring),
+            rest: on(features.spring),
+            armature: on(features.armature),
+        },
+        state: ChainState { q: vec![0.0; rows], qd: vec![0.0; rows], qdd: vec![0.0; rows] },
+        scratch: vec![LinkScratch::default(); rows],
+    }
+}

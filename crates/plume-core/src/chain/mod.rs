@@ -1,0 +1,133 @@
+//! The flattened chain buffers that the three passes stream over.
+//!
+//! The chain builder ([`build`]) turns each articulation's [`ArticulationModel`] into
+//! per-link records in parent-before-child order, once per structural change of the
+//! world (never per step). Articulations with the same topology (same parent array,
+//! same joint kinds) and the same optional components share one [`ChainGroup`], laid
+//! out *link-major*: row `k = (i + 1)·lanes + lane` holds link `i` of member `lane`,
+//! so the same link of every member sits side by side — the layout a batched SIMD pass
+//! needs. Rows `0..lanes` stand for the fixed world (zero velocity, gravity as base
+//! acceleration), so no pass special-cases a root when reading its parent.
+//!
+//! Each link frame is re-based at build time so that its joint axis is +z
+//! ([`crate::joint::x_up_z`]); inertias and transforms are stored in those frames.
+//!
+//! [`ArticulationModel`]: crate::model::ArticulationModel
+
+mod build;
+
+pub(crate) use build::build_groups;
+
+use crate::ecs::Entity;
+use crate::joint::JointKind;
+use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Transform};
+
+/// Which optional joint components a group carries. Each selects a specialised
+/// instance of the passes, so an absent component costs nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Features {
+    /// Some link has an applied joint force.
+    pub tau: bool,
+    /// Some link has viscous damping.
+    pub damping: bool,
+    /// Some link has a joint spring.
+    pub spring: bool,
+    /// Some link has armature.
+    pub armature: bool,
+}
+
+/// Topology and membership of a group, shared by all its members.
+#[derive(Clone, Debug)]
+pub(crate) struct Layout {
+    /// Number of links per member.
+    pub n: usize,
+    /// Number of members (articulations) side by side.
+    pub lanes: usize,
+    /// Per link: parent row block, `parent + 1`, or 0 for the world.
+    pub parent_block: Vec<usize>,
+    /// Per link: joint kind.
+    pub kind: Vec<JointKind>,
+    /// Optional components present.
+    pub features: Features,
+    /// Link entity at row `k` (world rows hold the first member's root, unused).
+    pub entity: Vec<Entity>,
+}
+
+impl Layout {
+    /// Rows in every per-link array: the world block plus one block per link.
+    pub fn rows(&self) -> usize {
+        (self.n + 1) * self.lanes
+    }
+}
+
+/// Constants of one link row, in its re-based frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LinkConst {
+    /// Transform from the parent frame to this link's frame at `q = 0`.
+    pub x_tree: Transform,
+    /// The link's rigid-body inertia about its frame origin.
+    pub inertia: RigidInertia,
+}
+
+/// Per-step quantities of one link row (Featherstone's names).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LinkScratch {
+    /// `X_up`: parent frame → link frame at the current q.
+    pub x_up: Transform,
+    /// Link velocity `v`.
+    pub v: Motion,
+    /// Velocity-product acceleration `c = v ×m (S q̇)`.
+    pub c: Motion,
+    /// Articulated inertia `Iᴬ`.
+    pub ia: ArticulatedInertia,
+    /// Articulated bias force `pᴬ`.
+    pub pa: Force,
+    /// `U = Iᴬ·S`.
+    pub ia_s: Force,
+    /// `1 / D` with `D = Sᵀ·U` (+ armature).
+    pub d_inv: f64,
+    /// `u = τ − Sᵀ·pᴬ`.
+    pub u: f64,
+    /// Link acceleration `a`.
+    pub a: Motion,
+}
+
+/// Joint state by row (world and fixed rows stay 0).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ChainState {
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Vec<f64>,
+}
+
+/// Optional joint inputs by row; each is empty unless its feature is on.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct JointInputs {
+    pub tau: Vec<f64>,
+    pub damping: Vec<f64>,
+    pub stiffness: Vec<f64>,
+    pub rest: Vec<f64>,
+    pub armature: Vec<f64>,
+}
+
+/// One group of same-topology articulations and everything the passes need.
+#[derive(Clone, Debug)]
+pub(crate) struct ChainGroup {
+    pub layout: Layout,
+    pub consts: Vec<LinkConst>,
+    pub inputs: JointInputs,
+    pub state: ChainState,
+    pub scratch: Vec<LinkScratch>,
+}
+
+impl ChainGroup {
+    /// The first row whose `values` entry is not finite, if any: one pass of adds
+    /// (NaN and ∞ propagate), then a search only on failure.
+    pub fn first_non_finite(values: &[f64]) -> Option<usize> {
+        let sum: f64 = values.iter().sum();
+        if sum.is_finite() {
+            return None;
+        }
+        values.iter().position(|v| !v.is_finite())
+    }
+}

@@ -1,0 +1,85 @@
+//! Error types. Each names what is wrong and where, so that a scene author can fix it.
+
+use thiserror::Error;
+
+/// A link description that cannot be built.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum BuildError {
+    /// A field of a link is invalid; the message reads `link "upper".inertia: …`.
+    #[error("link \"{link}\".{field}: {reason}")]
+    Field {
+        /// Name of the offending link.
+        link: String,
+        /// Field path within the link (`mass`, `inertia`, `joint.axis`, …).
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An articulation without links.
+    #[error("articulation has no links")]
+    Empty,
+}
+
+impl BuildError {
+    pub(crate) fn field(link: &str, field: &'static str, reason: impl Into<String>) -> Self {
+        BuildError::Field { link: link.to_owned(), field, reason: reason.into() }
+    }
+}
+
+/// A step that could not be taken. The world keeps the state it had before the step.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum StepError {
+    /// A quantity came out NaN or infinite.
+    #[error("step {step} (t = {time} s): link \"{link}\": {quantity} is not finite ({value})")]
+    NonFinite {
+        /// Index of the step that failed (0 = the first step of the world).
+        step: u64,
+        /// Simulated time at the start of the failed step, in s.
+        time: f64,
+        /// Name of the first link whose value is not finite.
+        link: String,
+        /// Which quantity: `qdd`, `qd` or `q`.
+        quantity: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The time step is not finite and positive.
+    #[error("time step dt = {0}: must be finite and > 0")]
+    InvalidDt(f64),
+}
+
+/// A state assignment that does not fit the articulation.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum StateError {
+    /// The slice length does not match the articulation's degrees of freedom.
+    #[error("{quantity}: expected {expected} values (one per degree of freedom), got {got}")]
+    Length {
+        /// Which quantity was being set.
+        quantity: &'static str,
+        /// The articulation's dof count.
+        expected: usize,
+        /// The slice length given.
+        got: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("{quantity}[{index}]: not finite ({value})")]
+    NonFinite {
+        /// Which quantity was being set.
+        quantity: &'static str,
+        /// Index in dof order.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A value that must not be negative is.
+    #[error("{quantity}: must be ≥ 0 (got {value})")]
+    Negative {
+        /// Which quantity was being set.
+        quantity: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// An id that names no articulation, or an entity that is not a moving link.
+    #[error("{0}")]
+    NotFound(String),
+}

@@ -1,0 +1,22 @@
+//! Slow, obviously-correct reference algorithms: inverse dynamics (RNEA), the
+//! joint-space mass matrix (CRBA), energy and forward kinematics.
+//!
+//! They are public because users want them, and they are the test oracles for the
+//! fast passes. So they share as little as possible with [`crate::aba`]: they work on
+//! the [`ArticulationModel`] as described (general joint axes, no re-based frames),
+//! with dense 6×6 matrices built from the textbook definitions ([`dense`]), and they
+//! allocate freely.
+//!
+//! Conventions: `q`, `qd`, `qdd`, `tau` are in dof order; gravity is a world-frame
+//! vector; armature is part of the joint-space inertia (`M + diag(armature)`);
+//! passive joint forces (damping, springs) are *not* included in RNEA — add
+//! [`ArticulationModel::passive_forces`] yourself.
+
+pub mod dense;
+mod dynamics;
+mod kinematics;
+
+pub use dynamics::{crba, forward_dynamics_crba, rnea};
+pub use kinematics::{com_positions, energy, forward_kinematics, link_velocities, Energy};
+
+use crate::model::ArticulationModel;

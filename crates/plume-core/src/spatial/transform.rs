@@ -1,0 +1,63 @@
+//! Plücker coordinate transforms.
+
+use super::{Force, Motion};
+use glam::{DMat3, DVec3};
+
+/// A Plücker transform `X` from frame A to frame B.
+///
+/// `e` rotates A coordinates into B coordinates; `r` is B's origin in A coordinates.
+/// Motions map as `X·m = [E ω; E (v − r × ω)]`; forces go back from B to A with
+/// `Xᵀ·f = [Eᵀ n + r × Eᵀ f; Eᵀ f]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    /// Rotation from A coordinates to B coordinates.
+    pub e: DMat3,
+    /// Origin of B expressed in A.
+    pub r: DVec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Transform {
+    /// The identity transform.
+    pub const IDENTITY: Self = Self { e: DMat3::IDENTITY, r: DVec3::ZERO };
+
+    /// The transform into a frame B whose pose in A is `rotation` (B's axes in A
+    /// coordinates, as columns) and `translation` (B's origin in A).
+    #[inline]
+    pub fn from_pose(rotation: DMat3, translation: DVec3) -> Self {
+        Self { e: rotation.transpose(), r: translation }
+    }
+
+    /// `X·m`: a motion in A coordinates expressed in B coordinates.
+    #[inline]
+    pub fn apply_motion(&self, m: Motion) -> Motion {
+        Motion { ang: self.e * m.ang, lin: self.e * (m.lin - self.r.cross(m.ang)) }
+    }
+
+    /// `Xᵀ·f`: a force in B coordinates expressed in A coordinates.
+    #[inline]
+    pub fn apply_transpose_force(&self, f: Force) -> Force {
+        let et = self.e.transpose();
+        let n = et * f.ang;
+        let lin = et * f.lin;
+        Force { ang: n + self.r.cross(lin), lin }
+    }
+
+    /// The composition `self · inner` (apply `inner` first): for `inner` A→B and
+    /// `self` B→C, the transform A→C.
+    #[inline]
+    pub fn compose(&self, inner: &Transform) -> Transform {
+        Transform { e: self.e * inner.e, r: inner.r + inner.e.transpose() * self.r }
+    }
+
+    /// The pose of frame B in frame A: (rotation with B's axes as columns, origin).
+    #[inline]
+    pub fn pose(&self) -> (DMat3, DVec3) {
+        (self.e.transpose(), self.r)
+    }
+}

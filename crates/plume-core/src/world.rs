@@ -1,0 +1,497 @@
+//! The physics world: the ECS that holds every link, the chain groups built from it,
+//! and the step that runs the passes and the integrator.
+//!
+//! Data flows one way each step:
+//! 1. if the ECS structure changed since the last build, rebuild the chain groups
+//!    (and write each link's [`ChainSlot`]);
+//! 2. *gather*: stream the state components (q, q̇ and the optional joint inputs)
+//!    chunk by chunk out of the ECS into the chain groups;
+//! 3. *integrate*: the integrator calls forward dynamics ([`crate::aba`]) on each group;
+//! 4. *check*: any non-finite q̈, q̇ or q aborts the step with an error, and the ECS —
+//!    the state of record — is left as it was;
+//! 5. *scatter*: stream q, q̇, q̈ back into the ECS.
+
+use crate::aba::forward_dynamics;
+use crate::articulation::ArticulationSpec;
+use crate::chain::{build_groups, ChainGroup, Features};
+use crate::components::*;
+use crate::ecs::{Entity, Registry};
+use crate::error::{BuildError, StateError, StepError};
+use crate::integrate::Integrator;
+use crate::joint::{JointKind, Placement};
+use crate::model::ArticulationModel;
+use crate::reference::{self, Energy};
+use crate::spatial::Motion;
+use glam::DVec3;
+
+/// Identifies an articulation within its [`World`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ArticulationId(pub(crate) u32);
+
+impl ArticulationId {
+    /// The articulation's index, in the order they were added.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A world of articulated bodies under uniform gravity.
+///
+/// ```
+/// use plume_core::{ArticulationSpec, Body, Joint, LinkSpec, World};
+/// use glam::{DMat3, DVec3};
+///
+/// let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
+/// let body = Body::new(1.0, DVec3::new(0.0, -1.0, 0.0), DMat3::from_diagonal(DVec3::splat(0.01)));
+/// let pendulum = world
+///     .add_articulation(&ArticulationSpec::new().link(LinkSpec::new("bob", body, Joint::revolute(DVec3::Z)).q(0.1)))
+///     .unwrap();
+/// world.step(1e-3).unwrap();
+/// assert!(world.q(pendulum)[0] < 0.1); // it swings back towards the bottom
+/// ```
+#[derive(Debug)]
+pub struct World {
+    registry: Registry,
+    gravity: DVec3,
+    integrator: Integrator,
+    articulations: Vec<Vec<Entity>>,
+    groups: Vec<ChainGroup>,
+    features: Features,
+    built_version: Option<u64>,
+    steps: u64,
+    time: f64,
+}
+
+impl World {
+    /// An empty world with the given gravity (m/s², world frame).
+    pub fn new(gravity: DVec3) -> Self {
+        Self {
+            registry: Registry::new(),
+            gravity,
+            integrator: Integrator::default(),
+            articulations: Vec::new(),
+            groups: Vec::new(),
+            features: Features::default(),
+            built_version: None,
+            steps: 0,
+            time: 0.0,
+        }
+    }
+
+    /// Gravity in the world frame.
+    pub fn gravity(&self) -> DVec3 {
+        self.gravity
+    }
+
+    /// Change gravity (takes effect at the next step).
+    pub fn set_gravity(&mut self, gravity: DVec3) {
+        self.gravity = gravity;
+    }
+
+    /// The integrator in use.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// Choose the integrator.
+    pub fn set_integrator(&mut self, integrator: Integrator) {
+        self.integrator = integrator;
+    }
+
+    /// Simulated time in s (the sum of the dt of every successful step).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Number of successful steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Read-only access to the ECS, for queries over the link components.
+    pub fn registry(&self) -> &Registry {
+        &self.registry
+    }
+
+    /// Validate `spec` and spawn its links. A spec that fails validation leaves the
+    /// world unchanged.
+    pub fn add_articulation(&mut self, spec: &ArticulationSpec) -> Result<ArticulationId, BuildError> {
+        let checked = spec.validate()?;
+        let id = ArticulationId(self.articulations.len() as u32);
+        let mut entities: Vec<Entity> = Vec::with_capacity(spec.links.len());
+        for (link, (parent, joint)) in spec.links.iter().zip(checked) {
+            let e = self.registry.spawn((
+                LinkName(link.name.clone()),
+                link.body,
+                joint,
+                ParentLink(parent.map(|p| entities[p])),
+                Member(id),
+                ChainSlot::default(),
+            ));
+            if joint.kind != JointKind::Fixed {
+                self.insert(e, JointPosition(link.q));
+                self.insert(e, JointVelocity(link.qd));
+                self.insert(e, JointAcceleration(0.0));
+            }
+            if let Some(t) = link.tau {
+                self.insert(e, JointForce(t));
+            }
+            if let Some(c) = link.damping {
+                self.insert(e, JointDamping(c));
+            }
+            if let Some(s) = link.spring {
+                self.insert(e, s);
+            }
+            if let Some(a) = link.armature {
+                self.insert(e, JointArmature(a));
+            }
+            entities.push(e);
+        }
+        self.articulations.push(entities);
+        Ok(id)
+    }
+
+    fn insert<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
+        self.registry.insert(e, value).expect("entity spawned by this world is alive");
+    }
+
+    /// Number of articulations.
+    pub fn articulation_count(&self) -> usize {
+        self.articulations.len()
+    }
+
+    /// The ids of every articulation, in the order they were added.
+    pub fn articulation_ids(&self) -> impl Iterator<Item = ArticulationId> + '_ {
+        (0..self.articulations.len() as u32).map(ArticulationId)
+    }
+
+    /// The link entities of an articulation, parent-before-child (empty for an
+    /// unknown id).
+    pub fn links(&self, id: ArticulationId) -> &[Entity] {
+        self.articulations.get(id.index()).map_or(&[], Vec::as_slice)
+    }
+
+    /// The entity of the link called `name`, if any.
+    pub fn link_by_name(&self, id: ArticulationId, name: &str) -> Option<Entity> {
+        let reg = &self.registry;
+        self.links(id).iter().copied().find(|&e| reg.get::<LinkName>(e).is_some_and(|n| n.0 == name))
+    }
+
+    fn moving_links(&self, id: ArticulationId) -> impl Iterator<Item = Entity> + '_ {
+        self.links(id).iter().copied().filter(|&e| self.registry.has::<JointPosition>(e))
+    }
+
+    /// Degrees of freedom of an articulation.
+    pub fn dof(&self, id: ArticulationId) -> usize {
+        self.moving_links(id).count()
+    }
+
+    /// Names of the moving joints' links, in dof order.
+    pub fn joint_names(&self, id: ArticulationId) -> Vec<String> {
+        self.moving_links(id).map(|e| self.registry.get::<LinkName>(e).map_or(String::new(), |n| n.0.clone())).collect()
+    }
+
+    fn read<T: crate::ecs::Component>(&self, id: ArticulationId, f: impl Fn(&T) -> f64) -> Vec<f64> {
+        self.moving_links(id).map(|e| self.registry.get::<T>(e).map_or(0.0, &f)).collect()
+    }
+
+    /// Joint positions q in dof order.
+    pub fn q(&self, id: ArticulationId) -> Vec<f64> {
+        self.read::<JointPosition>(id, |c| c.0)
+    }
+
+    /// Joint velocities q̇ in dof order.
+    pub fn qd(&self, id: ArticulationId) -> Vec<f64> {
+        self.read::<JointVelocity>(id, |c| c.0)
+    }
+
+    /// Joint accelerations q̈ from the last step or [`World::forward`], in dof order.
+    pub fn qdd(&self, id: ArticulationId) -> Vec<f64> {
+        self.read::<JointAcceleration>(id, |c| c.0)
+    }
+
+    /// Applied joint forces τ in dof order (0 where a joint has no force component).
+    pub fn tau(&self, id: ArticulationId) -> Vec<f64> {
+        self.read::<JointForce>(id, |c| c.0)
+    }
+
+    fn check_values(&self, id: ArticulationId, quantity: &'static str, v: &[f64]) -> Result<Vec<Entity>, StateError> {
+        if id.index() >= self.articulations.len() {
+            return Err(StateError::NotFound(format!("no articulation {}", id.index())));
+        }
+        let links: Vec<Entity> = self.moving_links(id).collect();
+        if v.len() != links.len() {
+            return Err(StateError::Length { quantity, expected: links.len(), got: v.len() });
+        }
+        if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+            return Err(StateError::NonFinite { quantity, index, value: v[index] });
+        }
+        Ok(links)
+    }
+
+    /// Set joint positions (dof order).
+    pub fn set_q(&mut self, id: ArticulationId, q: &[f64]) -> Result<(), StateError> {
+        for (e, &x) in self.check_values(id, "q", q)?.into_iter().zip(q) {
+            self.insert(e, JointPosition(x));
+        }
+        Ok(())
+    }
+
+    /// Set joint velocities (dof order).
+    pub fn set_qd(&mut self, id: ArticulationId, qd: &[f64]) -> Result<(), StateError> {
+        for (e, &x) in self.check_values(id, "qd", qd)?.into_iter().zip(qd) {
+            self.insert(e, JointVelocity(x));
+        }
+        Ok(())
+    }
+
+    /// Set applied joint forces (dof order). Joints without a force component get
+    /// one (a structural change: the chains are rebuilt at the next step).
+    pub fn set_tau(&mut self, id: ArticulationId, tau: &[f64]) -> Result<(), StateError> {
+        for (e, &x) in self.check_values(id, "tau", tau)?.into_iter().zip(tau) {
+            self.insert(e, JointForce(x));
+        }
+        Ok(())
+    }
+
+    fn moving_link(&self, link: Entity) -> Result<(), StateError> {
+        if self.registry.has::<JointPosition>(link) {
+            Ok(())
+        } else {
+            Err(StateError::NotFound(format!("{link:?} is not a link with a moving joint")))
+        }
+    }
+
+    fn set_optional<T: crate::ecs::Component>(&mut self, link: Entity, value: Option<T>) {
+        match value {
+            Some(v) => self.insert(link, v),
+            None => {
+                self.registry.remove::<T>(link).expect("checked alive");
+            }
+        }
+    }
+
+    /// Set (`Some`) or remove (`None`) a link's viscous joint damping (≥ 0).
+    pub fn set_damping(&mut self, link: Entity, damping: Option<f64>) -> Result<(), StateError> {
+        self.moving_link(link)?;
+        if let Some(c) = damping {
+            non_negative("damping", c)?;
+        }
+        self.set_optional(link, damping.map(JointDamping));
+        Ok(())
+    }
+
+    /// Set or remove a link's joint spring (stiffness ≥ 0, finite rest).
+    pub fn set_spring(&mut self, link: Entity, spring: Option<JointSpring>) -> Result<(), StateError> {
+        self.moving_link(link)?;
+        if let Some(s) = spring {
+            non_negative("stiffness", s.stiffness)?;
+            finite("rest", s.rest)?;
+        }
+        self.set_optional(link, spring);
+        Ok(())
+    }
+
+    /// Set or remove a link's armature (≥ 0).
+    pub fn set_armature(&mut self, link: Entity, armature: Option<f64>) -> Result<(), StateError> {
+        self.moving_link(link)?;
+        if let Some(a) = armature {
+            non_negative("armature", a)?;
+        }
+        self.set_optional(link, armature.map(JointArmature));
+        Ok(())
+    }
+
+    /// A snapshot of an articulation, for the reference algorithms.
+    ///
+    /// # Panics
+    /// If `id` is not an articulation of this world.
+    pub fn model(&self, id: ArticulationId) -> ArticulationModel {
+        ArticulationModel::from_registry(&self.registry, &self.articulations[id.index()])
+            .expect("links spawned by this world carry every required component")
+    }
+
+    /// Kinetic and potential energy of an articulation at its current state.
+    pub fn energy(&self, id: ArticulationId) -> Energy {
+        reference::energy(&self.model(id), self.gravity, &self.q(id), &self.qd(id))
+    }
+
+    /// World poses of every link frame of an articulation (parent-before-child).
+    pub fn link_poses(&self, id: ArticulationId) -> Vec<Placement> {
+        reference::forward_kinematics(&self.model(id), &self.q(id))
+    }
+
+    /// Compute q̈ at the current state (into the [`JointAcceleration`] components)
+    /// without advancing time.
+    pub fn forward(&mut self) -> Result<(), StepError> {
+        self.prepare();
+        let a_base = self.base_acceleration();
+        for g in &mut self.groups {
+            forward_dynamics(g, a_base);
+        }
+        self.check(&["qdd"])?;
+        self.scatter_qdd();
+        Ok(())
+    }
+
+    /// Advance every articulation by `dt` seconds with the world's integrator.
+    ///
+    /// On error (a non-finite q̈, q̇ or q) nothing is written back: the world keeps the
+    /// state it had before the step.
+    pub fn step(&mut self, dt: f64) -> Result<(), StepError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::InvalidDt(dt));
+        }
+        self.prepare();
+        let a_base = self.base_acceleration();
+        let integrator = self.integrator;
+        for g in &mut self.groups {
+            integrator.step(g, a_base, dt);
+        }
+        self.check(&["qdd", "qd", "q"])?;
+        self.scatter_state();
+        self.steps += 1;
+        self.time += dt;
+        Ok(())
+    }
+
+    /// Gravity as a fictitious acceleration of the world: `a₀ = [0; −g]`.
+    fn base_acceleration(&self) -> Motion {
+        Motion::new(DVec3::ZERO, -self.gravity)
+    }
+
+    fn prepare(&mut self) {
+        if self.built_version != Some(self.registry.structure_version()) {
+            self.rebuild();
+        }
+        self.gather();
+    }
+
+    /// Rebuild the chain groups from the ECS and record each link's slot.
+    fn rebuild(&mut self) {
+        let models: Vec<_> = self.articulation_ids().map(|id| (id, self.model(id))).collect();
+        self.groups = build_groups(&models);
+        self.features = Features::default();
+        for (gi, g) in self.groups.iter().enumerate() {
+            let f = g.layout.features;
+            self.features.tau |= f.tau;
+            self.features.damping |= f.damping;
+            self.features.spring |= f.spring;
+            self.features.armature |= f.armature;
+            let lanes = g.layout.lanes;
+            for k in lanes..g.layout.rows() {
+                let slot = ChainSlot { group: gi as u32, slot: k as u32 };
+                *self.registry.get_mut::<ChainSlot>(g.layout.entity[k]).expect("live link") = slot;
+            }
+        }
+        self.built_version = Some(self.registry.structure_version());
+    }
+
+    /// Stream the state and the optional joint inputs from the ECS into the groups.
+    fn gather(&mut self) {
+        let groups = &mut self.groups;
+        let reg = &self.registry;
+        for (_, (slots, q, qd)) in reg.query_ref::<(&ChainSlot, &JointPosition, &JointVelocity)>() {
+            for ((s, q), qd) in slots.iter().zip(q).zip(qd) {
+                let st = &mut groups[s.group as usize].state;
+                st.q[s.slot as usize] = q.0;
+                st.qd[s.slot as usize] = qd.0;
+            }
+        }
+        if self.features.tau {
+            for (_, (slots, t)) in reg.query_ref::<(&ChainSlot, &JointForce)>() {
+                for (s, t) in slots.iter().zip(t) {
+                    groups[s.group as usize].inputs.tau[s.slot as usize] = t.0;
+                }
+            }
+        }
+        if self.features.damping {
+            for (_, (slots, c)) in reg.query_ref::<(&ChainSlot, &JointDamping)>() {
+                for (s, c) in slots.iter().zip(c) {
+                    groups[s.group as usize].inputs.damping[s.slot as usize] = c.0;
+                }
+            }
+        }
+        if self.features.spring {
+            for (_, (slots, sp)) in reg.query_ref::<(&ChainSlot, &JointSpring)>() {
+                for (s, sp) in slots.iter().zip(sp) {
+                    let inputs = &mut groups[s.group as usize].inputs;
+                    inputs.stiffness[s.slot as usize] = sp.stiffness;
+                    inputs.rest[s.slot as usize] = sp.rest;
+                }
+            }
+        }
+        if self.features.armature {
+            for (_, (slots, a)) in reg.query_ref::<(&ChainSlot, &JointArmature)>() {
+                for (s, a) in slots.iter().zip(a) {
+                    groups[s.group as usize].inputs.armature[s.slot as usize] = a.0;
+                }
+            }
+        }
+    }
+
+    /// The first non-finite value among the named state arrays, as an error.
+    fn check(&self, quantities: &[&'static str]) -> Result<(), StepError> {
+        for g in &self.groups {
+            for &quantity in quantities {
+                let values = match quantity {
+                    "qdd" => &g.state.qdd,
+                    "qd" => &g.state.qd,
+                    _ => &g.state.q,
+                };
+                if let Some(k) = ChainGroup::first_non_finite(values) {
+                    let e = g.layout.entity[k];
+                    let link = self.registry.get::<LinkName>(e).map_or(String::new(), |n| n.0.clone());
+                    return Err(StepError::NonFinite {
+                        step: self.steps,
+                        time: self.time,
+                        link,
+                        quantity,
+                        value: values[k],
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn scatter_state(&mut self) {
+        let groups = &self.groups;
+        for (_, (slots, q, qd, qdd)) in self
+            .registry
+            .query::<(&ChainSlot, &mut JointPosition, &mut JointVelocity, &mut JointAcceleration)>()
+        {
+            for (((s, q), qd), qdd) in slots.iter().zip(q).zip(qd).zip(qdd) {
+                let st = &groups[s.group as usize].state;
+                q.0 = st.q[s.slot as usize];
+                qd.0 = st.qd[s.slot as usize];
+                qdd.0 = st.qdd[s.slot as usize];
+            }
+        }
+    }
+
+    fn scatter_qdd(&mut self) {
+        let groups = &self.groups;
+        for (_, (slots, qdd)) in self.registry.query::<(&ChainSlot, &mut JointAcceleration)>() {
+            for (s, qdd) in slots.iter().zip(qdd) {
+                qdd.0 = groups[s.group as usize].state.qdd[s.slot as usize];
+            }
+        }
+    }
+}
+
+fn finite(quantity: &'static str, v: f64) -> Result<(), StateError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(StateError::NonFinite { quantity, index: 0, value: v })
+    }
+}
+
+fn non_negative(quantity: &'static str, v: f64) -> Result<(), StateError> {
+    finite(quantity, v)?;
+    if v < 0.0 {
+        return Err(StateError::Negative { quantity, value: v });
+    }
+    Ok(())
+}

@@ -1,0 +1,186 @@
+//! Shared test helpers: the fixture scene reader and one seeded random-tree generator.
+#![allow(dead_code)] // each test binary uses a different subset of these helpers
+
+use glam::DVec3;
+use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A scene in the fixture JSON format (see `tests/fixtures/README.md`).
+#[derive(Deserialize)]
+pub struct Scene {
+    pub name: String,
+    pub gravity: [f64; 3],
+    pub dt: f64,
+    pub links: Vec<SceneLink>,
+}
+
+#[derive(Deserialize)]
+pub struct SceneLink {
+    pub name: String,
+    pub parent: i64,
+    pub joint: SceneJoint,
+    pub mass: f64,
+    pub com: [f64; 3],
+    pub inertia: [f64; 6],
+    pub q0: f64,
+    pub qd0: f64,
+    pub tau: f64,
+    pub damping: f64,
+}
+
+#[derive(Deserialize)]
+pub struct SceneJoint {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub axis: [f64; 3],
+    pub origin_xyz: [f64; 3],
+    pub origin_rpy: [f64; 3],
+}
+
+impl Scene {
+    /// The articulation, with q0, qd0 as initial state and tau as constant forces.
+    pub fn spec(&self) -> ArticulationSpec {
+        let mut spec = ArticulationSpec::new();
+        for l in &self.links {
+            let axis = DVec3::from(l.joint.axis);
+            let joint = match l.joint.kind.as_str() {
+                "revolute" => Joint::revolute(axis),
+                "prismatic" => Joint::prismatic(axis),
+                "fixed" => Joint::fixed(),
+                other => panic!("fixture joint type {other}"),
+            }
+            .at(l.joint.origin_xyz.into(), l.joint.origin_rpy.into());
+            let body = Body::from_entries(l.mass, l.com.into(), l.inertia);
+            let mut link = LinkSpec::new(&l.name, body, joint).q(l.q0).qd(l.qd0);
+            if l.parent >= 0 {
+                link = link.parent(&self.links[l.parent as usize].name);
+            }
+            if l.tau != 0.0 {
+                link = link.tau(l.tau);
+            }
+            if l.damping != 0.0 {
+                link = link.damping(l.damping);
+            }
+            spec = spec.link(link);
+        }
+        spec
+    }
+
+    /// A world holding this scene's one articulation.
+    pub fn world(&self) -> (World, plume::ArticulationId) {
+        let mut world = World::new(self.gravity.into());
+        let id = world.add_articulation(&self.spec()).expect("fixture scenes are valid");
+        (world, id)
+    }
+}
+
+pub fn fixture_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> T {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// max |a − b| / max |b|: the relative error measure the fixtures use.
+pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    diff / scale.max(f64::MIN_POSITIVE)
+}
+
+/// SplitMix64: a tiny seeded generator, so every random test is reproducible.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    pub fn vec3(&mut self, r: f64) -> DVec3 {
+        DVec3::new(self.uniform(-r, r), self.uniform(-r, r), self.uniform(-r, r))
+    }
+    pub fn unit(&mut self) -> DVec3 {
+        loop {
+            let v = self.vec3(1.0);
+            if v.length() > 0.1 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+/// Which optional joint components a random tree gets.
+#[derive(Clone, Copy, Default)]
+pub struct Extras {
+    pub damping: bool,
+    pub spring: bool,
+    pub armature: bool,
+    pub fixed: bool,
+}
+
+/// A random tree of `n` links: each link's parent is a random earlier link or the
+/// world, joint kinds mixed (fixed ones too with `extras.fixed`), random axes,
+/// offsets, masses 0.1–10 and valid inertias (principal moments from random
+/// semi-axes, randomly rotated), random state and forces.
+pub fn random_tree(rng: &mut Rng, n: usize, extras: Extras) -> ArticulationSpec {
+    let mut spec = ArticulationSpec::new();
+    for i in 0..n {
+        let axis = rng.unit();
+        let roll = rng.uniform(0.0, 1.0);
+        let joint = if extras.fixed && i > 0 && roll < 0.2 {
+            Joint::fixed()
+        } else if roll < 0.6 {
+            Joint::revolute(axis)
+        } else {
+            Joint::prismatic(axis)
+        }
+        .at(rng.vec3(1.0), rng.vec3(3.0));
+        let mass = 10f64.powf(rng.uniform(-1.0, 1.0));
+        // Principal moments of a solid ellipsoid with semi-axes a, b, c: always valid.
+        let (a, b, c) = (rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0));
+        let d = DVec3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (mass / 5.0);
+        let r = glam::DMat3::from_quat(glam::DQuat::from_scaled_axis(rng.vec3(3.0)));
+        let inertia = r * glam::DMat3::from_diagonal(d) * r.transpose();
+        let body = Body::new(mass, rng.vec3(0.5), inertia);
+        let mut link = LinkSpec::new(format!("l{i}"), body, joint);
+        if joint.kind != plume::JointKind::Fixed {
+            link = link.q(rng.uniform(-2.0, 2.0)).qd(rng.uniform(-2.0, 2.0)).tau(rng.uniform(-5.0, 5.0));
+            if extras.damping {
+                link = link.damping(rng.uniform(0.0, 2.0));
+            }
+            if extras.spring {
+                link = link.spring(rng.uniform(0.0, 20.0), rng.uniform(-1.0, 1.0));
+            }
+            if extras.armature {
+                link = link.armature(rng.uniform(0.0, 0.5));
+            }
+        }
+        let parent = rng.below(i + 1); // 0 = world, p = link p − 1
+        if parent > 0 {
+            link = link.parent(format!("l{}", parent - 1));
+        }
+        spec = spec.link(link);
+    }
+    spec
+}
+
+pub fn random_gravity(rng: &mut Rng) -> DVec3 {
+    rng.vec3(10.0)
+}

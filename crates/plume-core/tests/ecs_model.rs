@@ -58,8 +58,14 @@ fn components() -> impl Strategy<Value = Components> {
         proptest::option::of(any::<u32>().prop_map(A)),
         // Finite values only, so `==` is the right comparison.
         proptest::option::of((-1e6..1e6f64).prop_map(B)),
-        proptest::option::of("[a-z]{0,4}".prop_map(C)),
+        proptest::option::of(text().prop_map(C)),
     )
+}
+
+/// Short lowercase strings; cheaper to generate than a regex strategy.
+fn text() -> impl Strategy<Value = String> {
+    prop::collection::vec(b'a'..=b'z', 0..4)
+        .prop_map(|bytes| bytes.into_iter().map(char::from).collect())
 }
 
 fn pick() -> impl Strategy<Value = Pick> {
@@ -70,7 +76,7 @@ fn op() -> impl Strategy<Value = Op> {
     let value = prop_oneof![
         any::<u32>().prop_map(Value::A),
         (-1e6..1e6f64).prop_map(Value::B),
-        "[a-z]{0,4}".prop_map(Value::C),
+        text().prop_map(Value::C),
     ];
     let kind = prop_oneof![Just(Kind::A), Just(Kind::B), Just(Kind::C)];
     prop_oneof![
@@ -106,12 +112,17 @@ struct Replay {
     model: Model,
     /// Every entity ever spawned, in spawn order.
     ever: Vec<Entity>,
+    /// Every entity despawned so far.
+    dead: Vec<Entity>,
 }
 
 impl Replay {
     fn choose(&self, pick: Pick) -> Option<Entity> {
         if pick.live && !self.model.is_empty() {
-            self.model.keys().nth(pick.index % self.model.len()).copied()
+            self.model
+                .keys()
+                .nth(pick.index % self.model.len())
+                .copied()
         } else if !self.ever.is_empty() {
             Some(self.ever[pick.index % self.ever.len()])
         } else {
@@ -157,7 +168,9 @@ impl Replay {
         match (op, entry) {
             (Op::Despawn(_), _) => {
                 assert_eq!(reg.despawn(e), if alive { Ok(()) } else { dead });
-                self.model.remove(&e);
+                if self.model.remove(&e).is_some() {
+                    self.dead.push(e);
+                }
                 u64::from(alive)
             }
             (Op::Insert(..), None) => {
@@ -242,47 +255,57 @@ impl Replay {
         let (reg, model) = (&mut self.reg, &self.model);
         assert_eq!(reg.len(), model.len());
         assert_eq!(reg.is_empty(), model.is_empty());
-        for e in &self.ever {
-            assert_eq!(reg.is_alive(*e), model.contains_key(e), "{e:?}");
+        for e in &self.dead {
+            assert!(!reg.is_alive(*e), "{e:?} was despawned");
         }
+        // One pass over the model: values, and what the queries must visit.
+        let mut counts = [0; 3];
+        let mut expected_a = Vec::new();
+        let mut expected_ab = Vec::new();
         for (e, (a, b, c)) in model {
+            assert!(reg.is_alive(*e), "{e:?} is alive");
             assert_eq!(reg.get::<A>(*e), a.as_ref());
             assert_eq!(reg.get::<B>(*e), b.as_ref());
             assert_eq!(reg.get::<C>(*e), c.as_ref());
             assert_eq!(reg.has::<B>(*e), b.is_some());
+            let has = [a.is_some(), b.is_some(), c.is_some()];
+            for (count, has) in counts.iter_mut().zip(has) {
+                *count += usize::from(has);
+            }
+            if let Some(a) = a {
+                expected_a.push((*e, a));
+                if let Some(b) = b {
+                    expected_ab.push((*e, (a, b)));
+                }
+            }
         }
-        let count = |f: fn(&Components) -> bool| model.values().filter(|c| f(c)).count();
-        assert_eq!(reg.count_with::<A>(), count(|c| c.0.is_some()));
-        assert_eq!(reg.count_with::<B>(), count(|c| c.1.is_some()));
-        assert_eq!(reg.count_with::<C>(), count(|c| c.2.is_some()));
+        let counted = [
+            reg.count_with::<A>(),
+            reg.count_with::<B>(),
+            reg.count_with::<C>(),
+        ];
+        assert_eq!(counted, counts);
 
-        let mut seen_a = BTreeMap::new();
+        // Visits are collected in a Vec and sorted: equality with the model's
+        // (sorted, duplicate-free) list then also proves each entity was
+        // visited exactly once.
+        let mut seen_a = Vec::new();
         for (entities, (a,)) in reg.query_ref::<(&A,)>() {
             assert_eq!(entities.len(), a.len());
             assert!(!entities.is_empty() && entities.len() <= CHUNK_CAPACITY);
-            for (e, a) in entities.iter().zip(a) {
-                assert!(seen_a.insert(*e, a).is_none(), "{e:?} seen twice");
-            }
+            seen_a.extend(entities.iter().copied().zip(a));
         }
-        let expected_a: BTreeMap<Entity, &A> = model
-            .iter()
-            .filter_map(|(e, c)| Some((*e, c.0.as_ref()?)))
-            .collect();
+        seen_a.sort_unstable_by_key(|(e, _)| *e);
         assert_eq!(seen_a, expected_a);
 
-        let mut seen_ab = BTreeMap::new();
+        let mut seen_ab = Vec::new();
         for (entities, (a, b)) in reg.query::<(&A, &mut B)>() {
             assert!(entities.len() == a.len() && a.len() == b.len());
             assert!(!entities.is_empty() && entities.len() <= CHUNK_CAPACITY);
-            for ((e, a), b) in entities.iter().zip(a).zip(b) {
-                let previous = seen_ab.insert(*e, (a, &*b));
-                assert!(previous.is_none(), "{e:?} seen twice");
-            }
+            let b: &[B] = b;
+            seen_ab.extend(entities.iter().copied().zip(a.iter().zip(b)));
         }
-        let expected_ab: BTreeMap<Entity, (&A, &B)> = model
-            .iter()
-            .filter_map(|(e, c)| Some((*e, (c.0.as_ref()?, c.1.as_ref()?))))
-            .collect();
+        seen_ab.sort_unstable_by_key(|(e, _)| *e);
         assert_eq!(seen_ab, expected_ab);
     }
 }

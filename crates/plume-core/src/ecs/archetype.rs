@@ -171,7 +171,10 @@ impl Archetype {
     }
 
     /// New, empty columns of this archetype's types, except `skip`.
-    pub(crate) fn empty_columns(&self, skip: Option<TypeId>) -> Vec<(TypeId, Box<dyn ErasedColumn>)> {
+    pub(crate) fn empty_columns(
+        &self,
+        skip: Option<TypeId>,
+    ) -> Vec<(TypeId, Box<dyn ErasedColumn>)> {
         self.types
             .iter()
             .zip(&self.columns)

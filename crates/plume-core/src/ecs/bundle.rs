@@ -80,7 +80,8 @@ pub(crate) struct EmptyColumns(pub(crate) Vec<(TypeId, Box<dyn ErasedColumn>)>);
 
 impl TypeVisitor for EmptyColumns {
     fn visit<T: Component>(&mut self) {
-        self.0.push((TypeId::of::<T>(), Box::new(Column::<T>::new())));
+        self.0
+            .push((TypeId::of::<T>(), Box::new(Column::<T>::new())));
     }
 }
 
@@ -106,7 +107,11 @@ mod tests {
         let mut types = CollectTypes::default();
         <(u8, String, u64)>::visit_types(&mut types);
         let ids: Vec<TypeId> = types.0.iter().map(|t| t.id).collect();
-        let expected = [TypeId::of::<u8>(), TypeId::of::<String>(), TypeId::of::<u64>()];
+        let expected = [
+            TypeId::of::<u8>(),
+            TypeId::of::<String>(),
+            TypeId::of::<u64>(),
+        ];
         assert_eq!(ids, expected);
 
         struct Names(Vec<&'static str>);

@@ -56,6 +56,9 @@
 //! assert_eq!(registry.count_with::<Mass>(), 2);
 //! ```
 
+// The storage is safe Rust throughout; keep it so.
+#![forbid(unsafe_code)]
+
 mod archetype;
 mod bundle;
 mod column;
@@ -63,6 +66,8 @@ mod component;
 mod entity;
 mod query;
 mod registry;
+#[cfg(test)]
+mod tests;
 
 pub use bundle::{Bundle, ValueVisitor};
 pub use column::CHUNK_CAPACITY;

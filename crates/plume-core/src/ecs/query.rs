@@ -65,14 +65,22 @@ impl<T: Component> Query for &T {
     }
 
     fn chunks_mut<'a>(columns: &mut dyn Iterator<Item = &'a mut dyn Any>) -> Self::Chunks<'a> {
-        let column: &'a Column<T> = columns.next().expect(MISSING).downcast_mut().expect(WRONG_TYPE);
+        let column: &'a Column<T> = columns
+            .next()
+            .expect(MISSING)
+            .downcast_mut()
+            .expect(WRONG_TYPE);
         column.chunks()
     }
 }
 
 impl<T: Component> ReadOnlyQuery for &T {
     fn chunks<'a>(columns: &mut dyn Iterator<Item = &'a dyn Any>) -> Self::Chunks<'a> {
-        let column: &'a Column<T> = columns.next().expect(MISSING).downcast_ref().expect(WRONG_TYPE);
+        let column: &'a Column<T> = columns
+            .next()
+            .expect(MISSING)
+            .downcast_ref()
+            .expect(WRONG_TYPE);
         column.chunks()
     }
 }
@@ -86,8 +94,11 @@ impl<T: Component> Query for &mut T {
     }
 
     fn chunks_mut<'a>(columns: &mut dyn Iterator<Item = &'a mut dyn Any>) -> Self::Chunks<'a> {
-        let column: &'a mut Column<T> =
-            columns.next().expect(MISSING).downcast_mut().expect(WRONG_TYPE);
+        let column: &'a mut Column<T> = columns
+            .next()
+            .expect(MISSING)
+            .downcast_mut()
+            .expect(WRONG_TYPE);
         column.chunks_mut()
     }
 }
@@ -140,7 +151,16 @@ macro_rules! impl_queries {
     () => {};
 }
 
-impl_queries!((A, a), (B, b), (C, c), (D, d), (E, e), (F, f), (G, g), (H, h));
+impl_queries!(
+    (A, a),
+    (B, b),
+    (C, c),
+    (D, d),
+    (E, e),
+    (F, f),
+    (G, g),
+    (H, h)
+);
 
 /// A query's component types, checked once per query call.
 struct Plan {
@@ -319,7 +339,10 @@ mod tests {
             }
         }
         assert_eq!(seen, expected);
-        let with_b = reg.query_ref::<(&B, &A)>().map(|(e, _)| e.len()).sum::<usize>();
+        let with_b = reg
+            .query_ref::<(&B, &A)>()
+            .map(|(e, _)| e.len())
+            .sum::<usize>();
         assert_eq!(with_b, 150);
     }
 
@@ -331,7 +354,10 @@ mod tests {
             b[0].0 *= 4.0;
             a[0].0 += 1;
         }
-        assert_eq!((reg.get::<A>(e), reg.get::<B>(e)), (Some(&A(3)), Some(&B(2.0))));
+        assert_eq!(
+            (reg.get::<A>(e), reg.get::<B>(e)),
+            (Some(&A(3)), Some(&B(2.0)))
+        );
         let nested: Vec<_> = reg.query_ref::<(&A, (&B, &C))>().collect();
         assert_eq!(nested.len(), 1);
         assert_eq!((nested[0].1).0, [A(3)]);
@@ -352,7 +378,11 @@ mod tests {
         assert_eq!(reg.query::<&A>().count(), 0);
         let e = reg.spawn((A(1),));
         reg.despawn(e).unwrap();
-        assert_eq!(reg.query_ref::<&A>().count(), 0, "empty archetypes yield no chunk");
+        assert_eq!(
+            reg.query_ref::<&A>().count(),
+            0,
+            "empty archetypes yield no chunk"
+        );
         assert_eq!(reg.query_ref::<(&A, &B)>().count(), 0);
     }
 

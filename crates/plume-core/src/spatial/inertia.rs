@@ -95,7 +95,7 @@ impl ArticulatedInertia {
     /// `Xᵀ · I · X`: this inertia, given in frame B, expressed in frame A for the
     /// transform `x` from A to B. Rotate first (`Eᵀ·block·E`), then shift the origin by
     /// `r`: `A' = A − N − Nᵀ − [r]× C [r]×`, `B' = B + [r]× C`, `C' = C` with `N = B [r]×`.
-    #[inline]
+    #[inline(always)]
     pub fn congruence_to_parent(&self, x: &Transform) -> Self {
         let e = x.e;
         let et = e.transpose();

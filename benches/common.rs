@@ -1,0 +1,96 @@
+//! Worlds shared by the benchmarks.
+#![allow(dead_code)] // each bench uses a subset
+
+use criterion::Criterion;
+use glam::{DMat3, DVec3};
+use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
+use std::time::Duration;
+
+pub const DT: f64 = 1.0 / 60.0;
+
+/// Short runs: the machine has 2 cores and benchmarks must stay quick.
+pub fn criterion() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(30)
+}
+
+/// The thesis cube: mass 1, inertia 1/6, hung corner to corner.
+pub fn cube() -> Body {
+    Body::new(1.0, DVec3::new(0.0, -0.7071067811865476, 0.0), DMat3::from_diagonal(DVec3::splat(1.0 / 6.0)))
+}
+
+/// The thesis pendulum with `n` cubes (1 or 2), first joint at 45°.
+pub fn thesis_pendulum(n: usize) -> ArticulationSpec {
+    let mut spec = ArticulationSpec::new();
+    for i in 0..n {
+        let at = DVec3::new(0.0, if i == 0 { 0.0 } else { -1.4142135623730951 }, 0.0);
+        let mut link = LinkSpec::new(format!("link{}", i + 1), cube(), Joint::revolute(DVec3::Z).at(at, DVec3::ZERO));
+        if i == 0 {
+            link = link.q(std::f64::consts::FRAC_PI_4);
+        } else {
+            link = link.parent(format!("link{i}"));
+        }
+        spec = spec.link(link);
+    }
+    spec
+}
+
+/// A chain of `n` links with joint axes cycling through z, x and a skew axis (so the
+/// re-basing and the general 3D path are exercised), each joint 0.5 m below the last,
+/// started slightly bent. `damping`: give every joint viscous damping.
+pub fn chain(n: usize, damping: bool) -> ArticulationSpec {
+    let axes = [DVec3::Z, DVec3::X, DVec3::new(1.0, 0.0, 1.0).normalize()];
+    let body = Body::new(0.5, DVec3::new(0.0, -0.25, 0.0), DMat3::from_diagonal(DVec3::new(0.011, 0.002, 0.011)));
+    let mut spec = ArticulationSpec::new();
+    for i in 0..n {
+        let at = DVec3::new(0.0, if i == 0 { 0.0 } else { -0.5 }, 0.0);
+        let mut link = LinkSpec::new(format!("l{i}"), body, Joint::revolute(axes[i % 3]).at(at, DVec3::ZERO)).q(0.05);
+        if i > 0 {
+            link = link.parent(format!("l{}", i - 1));
+        }
+        if damping {
+            link = link.damping(0.05);
+        }
+        spec = spec.link(link);
+    }
+    spec
+}
+
+/// Time `iters` steps of `world`, restoring its initial state every 1000 steps
+/// (outside the timed region), so that long benchmark runs measure steps of the
+/// scene as written rather than of a state that semi-implicit Euler has driven far
+/// away (the thesis double pendulum at dt = 1/60 blows up after ~400 s).
+pub fn time_steps(world: &mut World, iters: u64) -> Duration {
+    let ids: Vec<_> = world.articulation_ids().collect();
+    let initial: Vec<_> = ids.iter().map(|&id| (world.q(id), world.qd(id))).collect();
+    let mut total = Duration::ZERO;
+    let mut left = iters;
+    while left > 0 {
+        let block = left.min(1000);
+        let start = std::time::Instant::now();
+        for _ in 0..block {
+            // A step that fails (non-finite state) does the same work and leaves the
+            // state as it was; the restore below starts the scene over.
+            let _ = std::hint::black_box(&mut *world).step(DT);
+        }
+        total += start.elapsed();
+        left -= block;
+        for (&id, (q, qd)) in ids.iter().zip(&initial) {
+            world.set_q(id, q).unwrap();
+            world.set_qd(id, qd).unwrap();
+        }
+    }
+    total
+}
+
+/// A world holding `count` copies of `spec`.
+pub fn world_of(spec: &ArticulationSpec, count: usize) -> World {
+    let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
+    for _ in 0..count {
+        world.add_articulation(spec).expect("benchmark scenes are valid");
+    }
+    world.step(DT).expect("first step");
+    world
+}

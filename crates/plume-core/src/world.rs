@@ -120,19 +120,23 @@ impl World {
         let id = ArticulationId(self.articulations.len() as u32);
         let mut entities: Vec<Entity> = Vec::with_capacity(spec.links.len());
         for (link, (parent, joint)) in spec.links.iter().zip(checked) {
-            let e = self.registry.spawn((
+            let common = (
                 LinkName(link.name.clone()),
                 link.body,
                 joint,
                 ParentLink(parent.map(|p| entities[p])),
                 Member(id),
                 ChainSlot::default(),
-            ));
-            if joint.kind != JointKind::Fixed {
-                self.insert(e, JointPosition(link.q));
-                self.insert(e, JointVelocity(link.qd));
-                self.insert(e, JointAcceleration(0.0));
-            }
+            );
+            // One bundle per kind of link, so that a plain link lands in its final
+            // archetype at once; only the optional components move it afterwards.
+            let e = if joint.kind == JointKind::Fixed {
+                self.registry.spawn(common)
+            } else {
+                let (name, body, joint, parent, member, slot) = common;
+                let state = (JointPosition(link.q), JointVelocity(link.qd), JointAcceleration(0.0));
+                self.registry.spawn((name, body, joint, parent, member, slot, state.0, state.1, state.2))
+            };
             if let Some(t) = link.tau {
                 self.insert(e, JointForce(t));
             }

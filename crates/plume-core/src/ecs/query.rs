@@ -16,7 +16,7 @@ use std::iter::Zip;
 
 use super::archetype::Archetype;
 use super::column::{ChunkIter, ChunkIterMut, Column};
-use super::component::{assert_distinct, CollectTypes, Component, TypeVisitor};
+use super::component::{Component, TypeInfo, TypeVisitor};
 use super::entity::Entity;
 
 /// A set of component types to iterate over, and how each is borrowed.
@@ -162,30 +162,57 @@ impl_queries!(
     (H, h)
 );
 
-/// A query's component types, checked once per query call.
+/// The most component types one query may name (the largest tuple impl).
+const MAX_TYPES: usize = 8;
+
+/// A query's component types, checked once per query call. Fixed-size arrays, so
+/// that running a query allocates nothing: queries run every step.
 struct Plan {
     /// In the query's order: slot `i` receives the column of `order[i]`.
-    order: Vec<TypeId>,
-    /// Sorted, for the archetype superset check.
-    sorted: Vec<TypeId>,
+    order: [TypeId; MAX_TYPES],
+    /// The same ids sorted, for the archetype superset check.
+    sorted: [TypeId; MAX_TYPES],
+    /// How many of the entries are used.
+    len: usize,
+}
+
+/// Records visited types into a [`Plan`], panicking on a repeat.
+struct PlanBuilder(Plan);
+
+impl TypeVisitor for PlanBuilder {
+    fn visit<T: Component>(&mut self) {
+        let plan = &mut self.0;
+        let info = TypeInfo::of::<T>();
+        if plan.order[..plan.len].contains(&info.id) {
+            panic!("query names the component type `{}` twice", info.name);
+        }
+        assert!(plan.len < MAX_TYPES, "a query names at most {MAX_TYPES} types");
+        plan.order[plan.len] = info.id;
+        plan.len += 1;
+    }
 }
 
 impl Plan {
     /// # Panics
     /// If `Q` names a type twice.
     fn of<Q: Query>() -> Self {
-        let mut types = CollectTypes::default();
-        Q::visit_types(&mut types);
-        assert_distinct(&types.0, "query");
-        let order: Vec<TypeId> = types.0.iter().map(|t| t.id).collect();
-        let mut sorted = order.clone();
-        sorted.sort_unstable();
-        Self { order, sorted }
+        let unused = TypeId::of::<()>();
+        let mut builder = PlanBuilder(Plan { order: [unused; MAX_TYPES], sorted: [unused; MAX_TYPES], len: 0 });
+        Q::visit_types(&mut builder);
+        let mut plan = builder.0;
+        plan.sorted = plan.order;
+        plan.sorted[..plan.len].sort_unstable();
+        plan
+    }
+
+    /// The sorted ids of the query's types.
+    fn sorted(&self) -> &[TypeId] {
+        &self.sorted[..self.len]
     }
 
     /// The slot of `ty` in the query order, if the query names it.
     fn slot(&self, ty: TypeId) -> Option<usize> {
-        self.order.iter().position(|t| *t == ty)
+        self.order[..self.len].iter().position(|t| *t == ty)
     }
 }
 
@@ -218,33 +245,33 @@ type ArchetypeChunks<'a, Q> = Zip<ChunkIter<'a, Entity>, <Q as Query>::Chunks<'a
 
 /// Splits `arch` into `Q`'s chunks, or `None` if it lacks one of `Q`'s types.
 fn open_mut<'a, Q: Query>(plan: &Plan, arch: &'a mut Archetype) -> Option<ArchetypeChunks<'a, Q>> {
-    if !arch.contains_all(&plan.sorted) {
+    if arch.len() == 0 || !arch.contains_all(plan.sorted()) {
         return None;
     }
     let (entities, types, columns) = arch.split_mut();
-    let mut slots: Vec<Option<&'a mut dyn Any>> = plan.order.iter().map(|_| None).collect();
+    let mut slots: [Option<&'a mut dyn Any>; MAX_TYPES] = Default::default();
     for (ty, column) in types.iter().zip(columns.iter_mut()) {
         if let Some(slot) = plan.slot(*ty) {
             slots[slot] = Some(column.as_any_mut());
         }
     }
-    let mut picked = slots.into_iter().map(|c| c.expect("a matched archetype"));
+    let mut picked = slots.into_iter().take(plan.len).map(|c| c.expect("a matched archetype"));
     Some(entities.chunks().zip(Q::chunks_mut(&mut picked)))
 }
 
 /// Like [`open_mut`], for a read-only query on a shared archetype.
 fn open<'a, Q: ReadOnlyQuery>(plan: &Plan, arch: &'a Archetype) -> Option<ArchetypeChunks<'a, Q>> {
-    if !arch.contains_all(&plan.sorted) {
+    if arch.len() == 0 || !arch.contains_all(plan.sorted()) {
         return None;
     }
     let (entities, types, columns) = arch.split();
-    let mut slots: Vec<Option<&'a dyn Any>> = plan.order.iter().map(|_| None).collect();
+    let mut slots: [Option<&'a dyn Any>; MAX_TYPES] = Default::default();
     for (ty, column) in types.iter().zip(columns) {
         if let Some(slot) = plan.slot(*ty) {
             slots[slot] = Some(column.as_any());
         }
     }
-    let mut picked = slots.into_iter().map(|c| c.expect("a matched archetype"));
+    let mut picked = slots.into_iter().take(plan.len).map(|c| c.expect("a matched archetype"));
     Some(entities.chunks().zip(Q::chunks(&mut picked)))
 }
 

@@ -12,7 +12,7 @@ fn main() {
     let mut w = World::new(DVec3::new(0.0, -9.81, 0.0));
     w.add_articulation(&spec).unwrap();
     let t = std::time::Instant::now();
-    let steps = 2_000_000 / n;
+    let steps: usize = std::env::args().nth(2).map_or(2_000_000 / n, |s| s.parse().unwrap());
     for _ in 0..steps { let _ = w.step(1e-4); }
     println!("{:.1} ns/step", t.elapsed().as_nanos() as f64 / steps as f64);
 }

@@ -37,12 +37,12 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
             let (ia_s, d, u) = match kind {
                 JointKind::Revolute => {
                     let b = &s.ia.b;
-                    let ia_s = Force::new(s.ia.a.z_axis, DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z));
-                    (ia_s, s.ia.a.z_axis.z, tau - s.pa.ang.z)
+                    let ia_s = Force::new(s.ia.a.col_z(), DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z));
+                    (ia_s, s.ia.a.zz, tau - s.pa.ang.z)
                 }
                 JointKind::Prismatic => {
-                    let ia_s = Force::new(s.ia.b.z_axis, s.ia.c.z_axis);
-                    (ia_s, s.ia.c.z_axis.z, tau - s.pa.lin.z)
+                    let ia_s = Force::new(s.ia.b.z_axis, s.ia.c.col_z());
+                    (ia_s, s.ia.c.zz, tau - s.pa.lin.z)
                 }
                 JointKind::Fixed => (Force::ZERO, 1.0, 0.0),
             };

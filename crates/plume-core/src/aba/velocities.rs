@@ -2,7 +2,7 @@
 
 use crate::chain::{Layout, LinkConst, LinkScratch};
 use crate::joint::{x_up_z, JointKind};
-use crate::spatial::{ArticulatedInertia, Motion};
+use crate::spatial::Motion;
 use glam::DVec3;
 
 /// For each link, parent first: `X_up = X_J(q)·X_tree`, `v = X_up·v_λ + S q̇`,
@@ -38,13 +38,13 @@ pub(crate) fn run(
                 }
                 JointKind::Fixed => Motion::ZERO,
             };
-            let inertia = &consts[k].inertia;
+            let link = &consts[k];
             let s = &mut scratch[k];
             s.x_up = x_up;
             s.v = v;
             s.c = c;
-            s.ia = ArticulatedInertia::from(*inertia);
-            s.pa = v.cross_force(inertia.mul_motion(v));
+            s.ia = link.ia;
+            s.pa = v.cross_force(link.inertia.mul_motion(v));
         }
     }
 }

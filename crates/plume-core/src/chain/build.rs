@@ -3,7 +3,7 @@
 use super::{ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkScratch};
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
-use crate::spatial::{RigidInertia, Transform};
+use crate::spatial::{ArticulatedInertia, RigidInertia, Transform};
 use crate::ArticulationId;
 use glam::{DMat3, DQuat, DVec3};
 use std::collections::HashMap;
@@ -63,6 +63,7 @@ fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationM
         LinkConst {
             x_tree: Transform::IDENTITY,
             inertia: RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO),
+            ia: ArticulatedInertia::ZERO,
         };
         rows
     ];
@@ -83,7 +84,7 @@ fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationM
                 r_a.transpose() * b.com,
                 r_a.transpose() * b.inertia * r_a,
             );
-            consts[k] = LinkConst { x_tree, inertia };
+            consts[k] = LinkConst { x_tree, inertia, ia: inertia.into() };
             entity[k] = link.entity;
         }
     }

@@ -67,6 +67,8 @@ pub(crate) struct LinkConst {
     pub x_tree: Transform,
     /// The link's rigid-body inertia about its frame origin.
     pub inertia: RigidInertia,
+    /// The same inertia in block form, the starting value of `Iᴬ` every step.
+    pub ia: ArticulatedInertia,
 }
 
 /// Per-step quantities of one link row (Featherstone's names).

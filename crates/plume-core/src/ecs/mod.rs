@@ -65,6 +65,7 @@ mod column;
 mod component;
 mod entity;
 mod query;
+mod query_state;
 mod registry;
 #[cfg(test)]
 mod tests;
@@ -74,4 +75,5 @@ pub use column::CHUNK_CAPACITY;
 pub use component::{Component, TypeVisitor};
 pub use entity::{Entity, NoSuchEntity};
 pub use query::{Query, ReadOnlyQuery, ZipChunks};
+pub use query_state::QueryState;
 pub use registry::Registry;

@@ -163,17 +163,18 @@ impl_queries!(
 );
 
 /// The most component types one query may name (the largest tuple impl).
-const MAX_TYPES: usize = 8;
+pub(super) const MAX_TYPES: usize = 8;
 
 /// A query's component types, checked once per query call. Fixed-size arrays, so
 /// that running a query allocates nothing: queries run every step.
-struct Plan {
+#[derive(Debug)]
+pub(super) struct Plan {
     /// In the query's order: slot `i` receives the column of `order[i]`.
-    order: [TypeId; MAX_TYPES],
+    pub(super) order: [TypeId; MAX_TYPES],
     /// The same ids sorted, for the archetype superset check.
     sorted: [TypeId; MAX_TYPES],
     /// How many of the entries are used.
-    len: usize,
+    pub(super) len: usize,
 }
 
 /// Records visited types into a [`Plan`], panicking on a repeat.
@@ -195,7 +196,7 @@ impl TypeVisitor for PlanBuilder {
 impl Plan {
     /// # Panics
     /// If `Q` names a type twice.
-    fn of<Q: Query>() -> Self {
+    pub(super) fn of<Q: Query>() -> Self {
         let unused = TypeId::of::<()>();
         let mut builder = PlanBuilder(Plan { order: [unused; MAX_TYPES], sorted: [unused; MAX_TYPES], len: 0 });
         Q::visit_types(&mut builder);
@@ -206,7 +207,7 @@ impl Plan {
     }
 
     /// The sorted ids of the query's types.
-    fn sorted(&self) -> &[TypeId] {
+    pub(super) fn sorted(&self) -> &[TypeId] {
         &self.sorted[..self.len]
     }
 

@@ -2,6 +2,7 @@
 
 use std::any::TypeId;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::fmt;
 
 use super::archetype::{Archetype, ArchetypeId};
@@ -17,7 +18,6 @@ use super::query::{self, Query, ReadOnlyQuery};
 /// Every operation that changes which components an entity has, or which
 /// entities exist, is a *structural change* and bumps
 /// [`structure_version`](Self::structure_version).
-#[derive(Default)]
 pub struct Registry {
     entities: Entities,
     /// Indexed by [`ArchetypeId`]; archetypes are never removed.
@@ -27,6 +27,15 @@ pub struct Registry {
     /// Cache: a bundle type to the archetype it spawns into.
     by_bundle: HashMap<TypeId, ArchetypeId>,
     structure_version: u64,
+    /// Distinguishes registries, so a [`QueryState`](super::QueryState) can tell
+    /// which one its cached archetype indices belong to.
+    id: u64,
+}
+
+impl Default for Registry {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl fmt::Debug for Registry {
@@ -42,7 +51,30 @@ impl fmt::Debug for Registry {
 impl Registry {
     /// An empty registry.
     pub fn new() -> Self {
-        Self::default()
+        static NEXT_ID: AtomicU64 = AtomicU64::new(0);
+        Self {
+            entities: Entities::default(),
+            archetypes: Vec::new(),
+            by_types: HashMap::new(),
+            by_bundle: HashMap::new(),
+            structure_version: 0,
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+        }
+    }
+
+    /// Identifies this registry among all registries of the process.
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// The archetypes, indexed by [`ArchetypeId`]; never shrinks.
+    pub(crate) fn archetypes(&self) -> &[Archetype] {
+        &self.archetypes
+    }
+
+    /// The archetypes, mutably (their set is not changed through this).
+    pub(crate) fn archetypes_mut(&mut self) -> &mut [Archetype] {
+        &mut self.archetypes
     }
 
     /// Creates an entity with the components of `bundle`.

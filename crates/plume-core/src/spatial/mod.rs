@@ -14,10 +14,12 @@
 //!   a frame's origin, kept as 3×3 blocks `[[A, B], [Bᵀ, C]]`.
 
 mod inertia;
+mod sym3;
 mod transform;
 mod vector;
 
 pub use inertia::{ArticulatedInertia, RigidInertia};
+pub use sym3::Sym3;
 pub use transform::Transform;
 pub use vector::{Force, Motion};
 

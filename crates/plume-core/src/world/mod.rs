@@ -23,6 +23,9 @@ use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
 use crate::spatial::Motion;
 use glam::DVec3;
+use systems::Systems;
+
+mod systems;
 
 /// Identifies an articulation within its [`World`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -57,6 +60,9 @@ pub struct World {
     articulations: Vec<Vec<Entity>>,
     groups: Vec<ChainGroup>,
     features: Features,
+    systems: Systems,
+    /// The ECS was written since the groups last gathered from it.
+    ecs_written: bool,
     built_version: Option<u64>,
     steps: u64,
     time: f64,
@@ -72,6 +78,8 @@ impl World {
             articulations: Vec::new(),
             groups: Vec::new(),
             features: Features::default(),
+            systems: Systems::default(),
+            ecs_written: true,
             built_version: None,
             steps: 0,
             time: 0.0,
@@ -155,7 +163,10 @@ impl World {
         Ok(id)
     }
 
+    /// Every component write goes through here or [`World::set_optional`], so the
+    /// world knows when the groups' copy of the state is stale.
     fn insert<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
+        self.ecs_written = true;
         self.registry.insert(e, value).expect("entity spawned by this world is alive");
     }
 
@@ -270,6 +281,7 @@ impl World {
         match value {
             Some(v) => self.insert(link, v),
             None => {
+                self.ecs_written = true;
                 self.registry.remove::<T>(link).expect("checked alive");
             }
         }
@@ -333,8 +345,8 @@ impl World {
         for g in &mut self.groups {
             forward_dynamics(g, a_base);
         }
-        self.check(&["qdd"])?;
-        self.scatter_qdd();
+        systems::check(&self.registry, &self.groups, &["qdd"], self.steps, self.time)?;
+        self.systems.scatter_qdd(&mut self.registry, &self.groups);
         Ok(())
     }
 
@@ -352,8 +364,11 @@ impl World {
         for g in &mut self.groups {
             integrator.step(g, a_base, dt);
         }
-        self.check(&["qdd", "qd", "q"])?;
-        self.scatter_state();
+        if let Err(e) = systems::check(&self.registry, &self.groups, &["qdd", "qd", "q"], self.steps, self.time) {
+            self.ecs_written = true; // the groups' state is the failed step's: re-gather
+            return Err(e);
+        }
+        self.systems.scatter_state(&mut self.registry, &self.groups);
         self.steps += 1;
         self.time += dt;
         Ok(())
@@ -368,7 +383,12 @@ impl World {
         if self.built_version != Some(self.registry.structure_version()) {
             self.rebuild();
         }
-        self.gather();
+        // After a successful step the groups hold exactly what was scattered, so the
+        // copy back is needed only when the ECS has been written since.
+        if self.ecs_written {
+            self.systems.gather(&self.registry, &mut self.groups, self.features);
+            self.ecs_written = false;
+        }
     }
 
     /// Rebuild the chain groups from the ECS and record each link's slot.
@@ -389,99 +409,9 @@ impl World {
             }
         }
         self.built_version = Some(self.registry.structure_version());
+        self.ecs_written = true;
     }
 
-    /// Stream the state and the optional joint inputs from the ECS into the groups.
-    fn gather(&mut self) {
-        let groups = &mut self.groups;
-        let reg = &self.registry;
-        for (_, (slots, q, qd)) in reg.query_ref::<(&ChainSlot, &JointPosition, &JointVelocity)>() {
-            for ((s, q), qd) in slots.iter().zip(q).zip(qd) {
-                let st = &mut groups[s.group as usize].state;
-                st.q[s.slot as usize] = q.0;
-                st.qd[s.slot as usize] = qd.0;
-            }
-        }
-        if self.features.tau {
-            for (_, (slots, t)) in reg.query_ref::<(&ChainSlot, &JointForce)>() {
-                for (s, t) in slots.iter().zip(t) {
-                    groups[s.group as usize].inputs.tau[s.slot as usize] = t.0;
-                }
-            }
-        }
-        if self.features.damping {
-            for (_, (slots, c)) in reg.query_ref::<(&ChainSlot, &JointDamping)>() {
-                for (s, c) in slots.iter().zip(c) {
-                    groups[s.group as usize].inputs.damping[s.slot as usize] = c.0;
-                }
-            }
-        }
-        if self.features.spring {
-            for (_, (slots, sp)) in reg.query_ref::<(&ChainSlot, &JointSpring)>() {
-                for (s, sp) in slots.iter().zip(sp) {
-                    let inputs = &mut groups[s.group as usize].inputs;
-                    inputs.stiffness[s.slot as usize] = sp.stiffness;
-                    inputs.rest[s.slot as usize] = sp.rest;
-                }
-            }
-        }
-        if self.features.armature {
-            for (_, (slots, a)) in reg.query_ref::<(&ChainSlot, &JointArmature)>() {
-                for (s, a) in slots.iter().zip(a) {
-                    groups[s.group as usize].inputs.armature[s.slot as usize] = a.0;
-                }
-            }
-        }
-    }
-
-    /// The first non-finite value among the named state arrays, as an error.
-    fn check(&self, quantities: &[&'static str]) -> Result<(), StepError> {
-        for g in &self.groups {
-            for &quantity in quantities {
-                let values = match quantity {
-                    "qdd" => &g.state.qdd,
-                    "qd" => &g.state.qd,
-                    _ => &g.state.q,
-                };
-                if let Some(k) = ChainGroup::first_non_finite(values) {
-                    let e = g.layout.entity[k];
-                    let link = self.registry.get::<LinkName>(e).map_or(String::new(), |n| n.0.clone());
-                    return Err(StepError::NonFinite {
-                        step: self.steps,
-                        time: self.time,
-                        link,
-                        quantity,
-                        value: values[k],
-                    });
-                }
-            }
-        }
-        Ok(())
-    }
-
-    fn scatter_state(&mut self) {
-        let groups = &self.groups;
-        for (_, (slots, q, qd, qdd)) in self
-            .registry
-            .query::<(&ChainSlot, &mut JointPosition, &mut JointVelocity, &mut JointAcceleration)>()
-        {
-            for (((s, q), qd), qdd) in slots.iter().zip(q).zip(qd).zip(qdd) {
-                let st = &groups[s.group as usize].state;
-                q.0 = st.q[s.slot as usize];
-                qd.0 = st.qd[s.slot as usize];
-                qdd.0 = st.qdd[s.slot as usize];
-            }
-        }
-    }
-
-    fn scatter_qdd(&mut self) {
-        let groups = &self.groups;
-        for (_, (slots, qdd)) in self.registry.query::<(&ChainSlot, &mut JointAcceleration)>() {
-            for (s, qdd) in slots.iter().zip(qdd) {
-                qdd.0 = groups[s.group as usize].state.qdd[s.slot as usize];
-            }
-        }
-    }
 }
 
 fn finite(quantity: &'static str, v: f64) -> Result<(), StateError> {

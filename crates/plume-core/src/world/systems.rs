@@ -1,0 +1,117 @@
+//! The systems that move state between the ECS and the chain groups each step.
+//!
+//! Each is a cached query ([`QueryState`]) streamed chunk by chunk: *gather* copies q,
+//! q̇ and the optional joint inputs into the groups' rows (found through each link's
+//! [`ChainSlot`]); *scatter* copies q, q̇, q̈ back. An optional input whose component no
+//! link carries is not even queried.
+
+use crate::chain::{ChainGroup, Features};
+use crate::components::*;
+use crate::ecs::{QueryState, Registry};
+use crate::error::StepError;
+
+/// The cached queries of the per-step systems.
+#[derive(Debug, Default)]
+pub(super) struct Systems {
+    state: QueryState<(&'static ChainSlot, &'static JointPosition, &'static JointVelocity)>,
+    tau: QueryState<(&'static ChainSlot, &'static JointForce)>,
+    damping: QueryState<(&'static ChainSlot, &'static JointDamping)>,
+    spring: QueryState<(&'static ChainSlot, &'static JointSpring)>,
+    armature: QueryState<(&'static ChainSlot, &'static JointArmature)>,
+    write_state: QueryState<(
+        &'static ChainSlot,
+        &'static mut JointPosition,
+        &'static mut JointVelocity,
+        &'static mut JointAcceleration,
+    )>,
+    write_qdd: QueryState<(&'static ChainSlot, &'static mut JointAcceleration)>,
+}
+
+/// Copy one input component into its row of every group.
+fn gather_input<T: crate::ecs::Component>(
+    query: &mut QueryState<(&'static ChainSlot, &'static T)>,
+    reg: &Registry,
+    groups: &mut [ChainGroup],
+    mut write: impl FnMut(&mut ChainGroup, usize, &T),
+) {
+    query.for_each(reg, |_, (slots, values)| {
+        for (s, v) in slots.iter().zip(values) {
+            write(&mut groups[s.group as usize], s.slot as usize, v);
+        }
+    });
+}
+
+impl Systems {
+    /// ECS → groups: q, q̇ and each optional input present in `features`.
+    pub fn gather(&mut self, reg: &Registry, groups: &mut [ChainGroup], features: Features) {
+        self.state.for_each(reg, |_, (slots, q, qd)| {
+            for ((s, q), qd) in slots.iter().zip(q).zip(qd) {
+                let st = &mut groups[s.group as usize].state;
+                st.q[s.slot as usize] = q.0;
+                st.qd[s.slot as usize] = qd.0;
+            }
+        });
+        if features.tau {
+            gather_input(&mut self.tau, reg, groups, |g, k, t| g.inputs.tau[k] = t.0);
+        }
+        if features.damping {
+            gather_input(&mut self.damping, reg, groups, |g, k, c| g.inputs.damping[k] = c.0);
+        }
+        if features.spring {
+            gather_input(&mut self.spring, reg, groups, |g, k, s| {
+                g.inputs.stiffness[k] = s.stiffness;
+                g.inputs.rest[k] = s.rest;
+            });
+        }
+        if features.armature {
+            gather_input(&mut self.armature, reg, groups, |g, k, a| g.inputs.armature[k] = a.0);
+        }
+    }
+
+    /// Groups → ECS: q, q̇, q̈.
+    pub fn scatter_state(&mut self, reg: &mut Registry, groups: &[ChainGroup]) {
+        self.write_state.for_each_mut(reg, |_, (slots, q, qd, qdd)| {
+            for (((s, q), qd), qdd) in slots.iter().zip(q).zip(qd).zip(qdd) {
+                let st = &groups[s.group as usize].state;
+                q.0 = st.q[s.slot as usize];
+                qd.0 = st.qd[s.slot as usize];
+                qdd.0 = st.qdd[s.slot as usize];
+            }
+        });
+    }
+
+    /// Groups → ECS: q̈ only.
+    pub fn scatter_qdd(&mut self, reg: &mut Registry, groups: &[ChainGroup]) {
+        self.write_qdd.for_each_mut(reg, |_, (slots, qdd)| {
+            for (s, qdd) in slots.iter().zip(qdd) {
+                qdd.0 = groups[s.group as usize].state.qdd[s.slot as usize];
+            }
+        });
+    }
+}
+
+/// The first non-finite value among the named state arrays (`qdd`, `qd`, `q`), as
+/// an error naming its link.
+pub(super) fn check(
+    reg: &Registry,
+    groups: &[ChainGroup],
+    quantities: &[&'static str],
+    step: u64,
+    time: f64,
+) -> Result<(), StepError> {
+    for g in groups {
+        for &quantity in quantities {
+            let values = match quantity {
+                "qdd" => &g.state.qdd,
+                "qd" => &g.state.qd,
+                _ => &g.state.q,
+            };
+            if let Some(k) = ChainGroup::first_non_finite(values) {
+                let e = g.layout.entity[k];
+                let link = reg.get::<LinkName>(e).map_or(String::new(), |n| n.0.clone());
+                return Err(StepError::NonFinite { step, time, link, quantity, value: values[k] });
+            }
+        }
+    }
+    Ok(())
+}

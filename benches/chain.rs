@@ -23,7 +23,9 @@ fn many_pendulums(c: &mut Criterion) {
     let mut g = c.benchmark_group("double_pendulums_1024");
     let mut world = world_of(&thesis_pendulum(2), 1024);
     g.throughput(Throughput::Elements(2048));
-    g.bench_function("step", |b| b.iter_custom(|iters| time_steps(&mut world, iters)));
+    g.bench_function("step", |b| {
+        b.iter_custom(|iters| time_steps(&mut world, iters))
+    });
     g.finish();
 }
 

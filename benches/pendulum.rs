@@ -10,7 +10,9 @@ fn pendulums(c: &mut Criterion) {
     let mut g = c.benchmark_group("pendulum_step");
     for (name, n) in [("single", 1), ("double", 2)] {
         let mut world = world_of(&thesis_pendulum(n), 1);
-        g.bench_function(name, |b| b.iter_custom(|iters| time_steps(&mut world, iters)));
+        g.bench_function(name, |b| {
+            b.iter_custom(|iters| time_steps(&mut world, iters))
+        });
     }
     g.finish();
 }

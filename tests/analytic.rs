@@ -6,8 +6,13 @@ use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
 /// A point-like bob of mass m on a massless rod of length l (tiny inertia about the com).
 fn pendulum(q0: f64, l: f64) -> (World, plume::ArticulationId) {
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
-    let bob = Body::new(2.0, DVec3::new(0.0, -l, 0.0), DMat3::from_diagonal(DVec3::splat(1e-9)));
-    let spec = ArticulationSpec::new().link(LinkSpec::new("bob", bob, Joint::revolute(DVec3::Z)).q(q0));
+    let bob = Body::new(
+        2.0,
+        DVec3::new(0.0, -l, 0.0),
+        DMat3::from_diagonal(DVec3::splat(1e-9)),
+    );
+    let spec =
+        ArticulationSpec::new().link(LinkSpec::new("bob", bob, Joint::revolute(DVec3::Z)).q(q0));
     let id = world.add_articulation(&spec).unwrap();
     (world, id)
 }
@@ -40,10 +45,15 @@ fn hanging_chain_at_rest_stays_at_rest_exactly() {
     // Every com straight below its joint, q = q̇ = 0: gravity passes through every
     // axis, so q̈ = 0 exactly (each term is a product with an exact zero).
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
-    let body = Body::new(1.3, DVec3::new(0.0, -0.5, 0.0), DMat3::from_diagonal(DVec3::new(0.1, 0.02, 0.1)));
+    let body = Body::new(
+        1.3,
+        DVec3::new(0.0, -0.5, 0.0),
+        DMat3::from_diagonal(DVec3::new(0.1, 0.02, 0.1)),
+    );
     let mut spec = ArticulationSpec::new();
     for i in 0..10 {
-        let joint = Joint::revolute(if i % 2 == 0 { DVec3::Z } else { DVec3::X }).at(DVec3::new(0.0, -1.0, 0.0) * (i.min(1) as f64), DVec3::ZERO);
+        let joint = Joint::revolute(if i % 2 == 0 { DVec3::Z } else { DVec3::X })
+            .at(DVec3::new(0.0, -1.0, 0.0) * (i.min(1) as f64), DVec3::ZERO);
         let mut link = LinkSpec::new(format!("l{i}"), body, joint);
         if i > 0 {
             link = link.parent(format!("l{}", i - 1));
@@ -54,7 +64,12 @@ fn hanging_chain_at_rest_stays_at_rest_exactly() {
     for _ in 0..1000 {
         world.step(1.0 / 60.0).unwrap();
     }
-    assert!(world.q(id).iter().chain(&world.qd(id)).chain(&world.qdd(id)).all(|&x| x == 0.0));
+    assert!(world
+        .q(id)
+        .iter()
+        .chain(&world.qd(id))
+        .chain(&world.qdd(id))
+        .all(|&x| x == 0.0));
 }
 
 #[test]
@@ -62,13 +77,21 @@ fn prismatic_joint_falls_at_g_along_its_axis() {
     // A free slider along a unit axis a: q̈ = g·a exactly (no rotation couples in).
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
     let axis = DVec3::new(1.0, -2.0, 0.5).normalize();
-    let body = Body::new(3.0, DVec3::new(0.2, 0.1, -0.3), DMat3::from_diagonal(DVec3::splat(0.05)));
+    let body = Body::new(
+        3.0,
+        DVec3::new(0.2, 0.1, -0.3),
+        DMat3::from_diagonal(DVec3::splat(0.05)),
+    );
     let spec = ArticulationSpec::new().link(LinkSpec::new("slider", body, Joint::prismatic(axis)));
     let id = world.add_articulation(&spec).unwrap();
     world.forward().unwrap();
     let want = DVec3::new(0.0, -9.81, 0.0).dot(axis);
     // One ABA evaluation of O(1) numbers: a few ulp.
-    assert!((world.qdd(id)[0] - want).abs() < 1e-14, "{} vs {want}", world.qdd(id)[0]);
+    assert!(
+        (world.qdd(id)[0] - want).abs() < 1e-14,
+        "{} vs {want}",
+        world.qdd(id)[0]
+    );
 }
 
 #[test]
@@ -78,9 +101,19 @@ fn spring_damper_joint_decays_like_the_analytic_oscillator() {
     // SIE at dt = 1e-5 is first order: error ≈ 1e-5 relative to the amplitude.
     let (izz, arm, k, c, q0) = (0.3, 0.2, 50.0, 0.4, 0.5);
     let mut world = World::new(DVec3::ZERO);
-    let body = Body::new(1.0, DVec3::ZERO, DMat3::from_diagonal(DVec3::new(0.2, 0.2, izz)));
-    let link = LinkSpec::new("rotor", body, Joint::revolute(DVec3::Z)).q(q0).spring(k, 0.0).damping(c).armature(arm);
-    let id = world.add_articulation(&ArticulationSpec::new().link(link)).unwrap();
+    let body = Body::new(
+        1.0,
+        DVec3::ZERO,
+        DMat3::from_diagonal(DVec3::new(0.2, 0.2, izz)),
+    );
+    let link = LinkSpec::new("rotor", body, Joint::revolute(DVec3::Z))
+        .q(q0)
+        .spring(k, 0.0)
+        .damping(c)
+        .armature(arm);
+    let id = world
+        .add_articulation(&ArticulationSpec::new().link(link))
+        .unwrap();
     let i = izz + arm;
     let (w0, zeta) = ((k / i).sqrt(), c / (2.0 * (k * i).sqrt()));
     let wd = w0 * (1.0 - zeta * zeta).sqrt();
@@ -91,5 +124,8 @@ fn spring_damper_joint_decays_like_the_analytic_oscillator() {
     let t = world.time();
     let exact = q0 * (-zeta * w0 * t).exp() * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin());
     let got = world.q(id)[0];
-    assert!((got - exact).abs() < 2e-4 * q0, "q({t}) = {got}, exact {exact}");
+    assert!(
+        (got - exact).abs() < 2e-4 * q0,
+        "q({t}) = {got}, exact {exact}"
+    );
 }

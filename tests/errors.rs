@@ -5,11 +5,17 @@ use glam::{DMat3, DVec3};
 use plume::{ArticulationSpec, Body, BuildError, Joint, LinkSpec, StepError, World};
 
 fn body() -> Body {
-    Body::new(1.0, DVec3::new(0.0, -0.5, 0.0), DMat3::from_diagonal(DVec3::splat(0.1)))
+    Body::new(
+        1.0,
+        DVec3::new(0.0, -0.5, 0.0),
+        DMat3::from_diagonal(DVec3::splat(0.1)),
+    )
 }
 
 fn build(link: LinkSpec) -> Result<plume::ArticulationId, BuildError> {
-    let spec = ArticulationSpec::new().link(LinkSpec::new("base", body(), Joint::revolute(DVec3::Z))).link(link);
+    let spec = ArticulationSpec::new()
+        .link(LinkSpec::new("base", body(), Joint::revolute(DVec3::Z)))
+        .link(link);
     World::new(DVec3::ZERO).add_articulation(&spec)
 }
 
@@ -24,23 +30,91 @@ fn field_of(r: Result<plume::ArticulationId, BuildError>) -> (String, &'static s
 fn each_bad_field_is_named() {
     let ok = || LinkSpec::new("arm", body(), Joint::revolute(DVec3::Z)).parent("base");
     let cases: Vec<(LinkSpec, &str)> = vec![
-        (LinkSpec { body: Body { mass: 0.0, ..body() }, ..ok() }, "mass"),
-        (LinkSpec { body: Body { mass: f64::NAN, ..body() }, ..ok() }, "mass"),
-        (LinkSpec { body: Body { com: DVec3::new(0.0, f64::INFINITY, 0.0), ..body() }, ..ok() }, "com"),
-        (LinkSpec { body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, -1.0, 0.0, 0.0, 0.0]), ..ok() }, "inertia"),
-        (LinkSpec { body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 5.0, 0.0, 0.0, 0.0]), ..ok() }, "inertia"),
-        (LinkSpec { joint: Joint::revolute(DVec3::ZERO), ..ok() }, "joint.axis"),
-        (LinkSpec { joint: Joint::prismatic(DVec3::new(f64::NAN, 0.0, 1.0)), ..ok() }, "joint.axis"),
-        (LinkSpec { joint: Joint::revolute(DVec3::Z).at(DVec3::new(f64::NAN, 0.0, 0.0), DVec3::ZERO), ..ok() }, "joint.origin"),
+        (
+            LinkSpec {
+                body: Body {
+                    mass: 0.0,
+                    ..body()
+                },
+                ..ok()
+            },
+            "mass",
+        ),
+        (
+            LinkSpec {
+                body: Body {
+                    mass: f64::NAN,
+                    ..body()
+                },
+                ..ok()
+            },
+            "mass",
+        ),
+        (
+            LinkSpec {
+                body: Body {
+                    com: DVec3::new(0.0, f64::INFINITY, 0.0),
+                    ..body()
+                },
+                ..ok()
+            },
+            "com",
+        ),
+        (
+            LinkSpec {
+                body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, -1.0, 0.0, 0.0, 0.0]),
+                ..ok()
+            },
+            "inertia",
+        ),
+        (
+            LinkSpec {
+                body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 5.0, 0.0, 0.0, 0.0]),
+                ..ok()
+            },
+            "inertia",
+        ),
+        (
+            LinkSpec {
+                joint: Joint::revolute(DVec3::ZERO),
+                ..ok()
+            },
+            "joint.axis",
+        ),
+        (
+            LinkSpec {
+                joint: Joint::prismatic(DVec3::new(f64::NAN, 0.0, 1.0)),
+                ..ok()
+            },
+            "joint.axis",
+        ),
+        (
+            LinkSpec {
+                joint: Joint::revolute(DVec3::Z).at(DVec3::new(f64::NAN, 0.0, 0.0), DVec3::ZERO),
+                ..ok()
+            },
+            "joint.origin",
+        ),
         (ok().parent("nowhere"), "parent"),
-        (LinkSpec { name: "base".into(), ..ok() }, "name"),
+        (
+            LinkSpec {
+                name: "base".into(),
+                ..ok()
+            },
+            "name",
+        ),
         (ok().q(f64::NAN), "q"),
         (ok().qd(f64::INFINITY), "qd"),
         (ok().tau(f64::NAN), "tau"),
         (ok().damping(-1.0), "damping"),
         (ok().spring(-1.0, 0.0), "stiffness"),
         (ok().armature(f64::NAN), "armature"),
-        (LinkSpec::new("arm", body(), Joint::fixed()).parent("base").q(1.0), "joint.type"),
+        (
+            LinkSpec::new("arm", body(), Joint::fixed())
+                .parent("base")
+                .q(1.0),
+            "joint.type",
+        ),
     ];
     for (link, want) in cases {
         let name = link.name.clone();
@@ -51,10 +125,20 @@ fn each_bad_field_is_named() {
 
 #[test]
 fn messages_read_link_dot_field() {
-    let err = build(LinkSpec { body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, -1.0, 0.0, 0.0, 0.0]), ..LinkSpec::new("upper", body(), Joint::revolute(DVec3::Z)) }).unwrap_err();
+    let err = build(LinkSpec {
+        body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, -1.0, 0.0, 0.0, 0.0]),
+        ..LinkSpec::new("upper", body(), Joint::revolute(DVec3::Z))
+    })
+    .unwrap_err();
     let msg = err.to_string();
-    assert!(msg.starts_with("link \"upper\".inertia: not positive definite (eigenvalue -1"), "{msg}");
-    assert_eq!(World::new(DVec3::ZERO).add_articulation(&ArticulationSpec::new()), Err(BuildError::Empty));
+    assert!(
+        msg.starts_with("link \"upper\".inertia: not positive definite (eigenvalue -1"),
+        "{msg}"
+    );
+    assert_eq!(
+        World::new(DVec3::ZERO).add_articulation(&ArticulationSpec::new()),
+        Err(BuildError::Empty)
+    );
 }
 
 #[test]
@@ -62,7 +146,17 @@ fn a_rejected_spec_leaves_the_world_unchanged() {
     let mut world = World::new(DVec3::ZERO);
     let bad = ArticulationSpec::new()
         .link(LinkSpec::new("a", body(), Joint::revolute(DVec3::Z)))
-        .link(LinkSpec::new("b", Body { mass: -1.0, ..body() }, Joint::revolute(DVec3::Z)).parent("a"));
+        .link(
+            LinkSpec::new(
+                "b",
+                Body {
+                    mass: -1.0,
+                    ..body()
+                },
+                Joint::revolute(DVec3::Z),
+            )
+            .parent("a"),
+        );
     assert!(world.add_articulation(&bad).is_err());
     assert_eq!(world.articulation_count(), 0);
     assert!(world.registry().is_empty());
@@ -73,7 +167,14 @@ fn non_finite_step_names_link_and_step_and_keeps_state() {
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
     let spec = ArticulationSpec::new()
         .link(LinkSpec::new("upper", body(), Joint::revolute(DVec3::Z)).q(0.3))
-        .link(LinkSpec::new("lower", body(), Joint::revolute(DVec3::X).at(DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO)).parent("upper"));
+        .link(
+            LinkSpec::new(
+                "lower",
+                body(),
+                Joint::revolute(DVec3::X).at(DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO),
+            )
+            .parent("upper"),
+        );
     let id = world.add_articulation(&spec).unwrap();
     world.step(0.01).unwrap();
     // |q̇| = 1e300: the bias force v ×* I v overflows to ∞ and q̈ becomes NaN.
@@ -81,25 +182,52 @@ fn non_finite_step_names_link_and_step_and_keeps_state() {
     let (q, qd) = (world.q(id), world.qd(id));
     let err = world.step(0.01).unwrap_err();
     match &err {
-        StepError::NonFinite { step, link, quantity, .. } => {
+        StepError::NonFinite {
+            step,
+            link,
+            quantity,
+            ..
+        } => {
             assert_eq!((*step, quantity.to_string()), (1, "qdd".to_string()));
             assert!(link == "upper" || link == "lower", "{link}");
         }
         other => panic!("{other:?}"),
     }
-    assert!(err.to_string().starts_with("step 1 (t = 0.01 s): link"), "{err}");
+    assert!(
+        err.to_string().starts_with("step 1 (t = 0.01 s): link"),
+        "{err}"
+    );
     assert_eq!((world.q(id), world.qd(id), world.steps()), (q, qd, 1));
 }
 
 #[test]
 fn bad_dt_and_bad_state_are_errors() {
     let mut world = World::new(DVec3::ZERO);
-    let id = world.add_articulation(&ArticulationSpec::new().link(LinkSpec::new("a", body(), Joint::revolute(DVec3::Z)))).unwrap();
+    let id = world
+        .add_articulation(&ArticulationSpec::new().link(LinkSpec::new(
+            "a",
+            body(),
+            Joint::revolute(DVec3::Z),
+        )))
+        .unwrap();
     for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(world.step(dt), Err(StepError::InvalidDt(_))));
     }
-    assert!(matches!(world.set_q(id, &[1.0, 2.0]), Err(plume::StateError::Length { expected: 1, got: 2, .. })));
-    assert!(matches!(world.set_qd(id, &[f64::NAN]), Err(plume::StateError::NonFinite { index: 0, .. })));
+    assert!(matches!(
+        world.set_q(id, &[1.0, 2.0]),
+        Err(plume::StateError::Length {
+            expected: 1,
+            got: 2,
+            ..
+        })
+    ));
+    assert!(matches!(
+        world.set_qd(id, &[f64::NAN]),
+        Err(plume::StateError::NonFinite { index: 0, .. })
+    ));
     let link = world.links(id)[0];
-    assert!(matches!(world.set_damping(link, Some(-2.0)), Err(plume::StateError::Negative { .. })));
+    assert!(matches!(
+        world.set_damping(link, Some(-2.0)),
+        Err(plume::StateError::Negative { .. })
+    ));
 }

@@ -39,7 +39,12 @@ fn fixtures() -> Vec<(String, AbaFixture)> {
     assert_eq!(paths.len(), 83, "every fixture file is present");
     paths
         .into_iter()
-        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), read_json(&p)))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                read_json(&p),
+            )
+        })
         .collect()
 }
 
@@ -53,12 +58,19 @@ fn aba_matches_extended_precision_reference_on_every_fixture() {
         world.set_tau(id, &fx.tau).unwrap();
         world.forward().unwrap();
         let err = rel_err(&world.qdd(id), &fx.qdd_longdouble);
-        assert!(err <= fx.tol_rel_hint, "{name}: relative error {err:e} > {:e}", fx.tol_rel_hint);
+        assert!(
+            err <= fx.tol_rel_hint,
+            "{name}: relative error {err:e} > {:e}",
+            fx.tol_rel_hint
+        );
         if err > worst.0 {
             worst = (err, name);
         }
     }
-    println!("worst relative q̈ error vs qdd_longdouble: {:e} ({})", worst.0, worst.1);
+    println!(
+        "worst relative q̈ error vs qdd_longdouble: {:e} ({})",
+        worst.0, worst.1
+    );
 }
 
 #[test]
@@ -69,9 +81,18 @@ fn dense_crba_solve_matches_the_fixtures_too() {
     for (name, fx) in fixtures() {
         let (world, id) = fx.scene.world();
         let model = world.model(id);
-        let qdd = plume::reference::forward_dynamics_crba(&model, world.gravity(), &fx.q, &fx.qd, &fx.tau);
+        let qdd = plume::reference::forward_dynamics_crba(
+            &model,
+            world.gravity(),
+            &fx.q,
+            &fx.qd,
+            &fx.tau,
+        );
         let err = rel_err(&qdd, &fx.qdd_longdouble);
-        assert!(err <= 10.0 * fx.tol_rel_hint, "{name}: CRBA relative error {err:e}");
+        assert!(
+            err <= 10.0 * fx.tol_rel_hint,
+            "{name}: CRBA relative error {err:e}"
+        );
     }
 }
 
@@ -83,7 +104,17 @@ fn energy_matches_the_fixtures() {
         let model = world.model(id);
         let e = plume::reference::energy(&model, world.gravity(), &fx.q, &fx.qd);
         let scale = fx.energy.kinetic.abs() + fx.energy.potential.abs();
-        assert!((e.kinetic - fx.energy.kinetic).abs() <= 1e-12 * scale, "{name}: kinetic {} vs {}", e.kinetic, fx.energy.kinetic);
-        assert!((e.potential - fx.energy.potential).abs() <= 1e-12 * scale, "{name}: potential {} vs {}", e.potential, fx.energy.potential);
+        assert!(
+            (e.kinetic - fx.energy.kinetic).abs() <= 1e-12 * scale,
+            "{name}: kinetic {} vs {}",
+            e.kinetic,
+            fx.energy.kinetic
+        );
+        assert!(
+            (e.potential - fx.energy.potential).abs() <= 1e-12 * scale,
+            "{name}: potential {} vs {}",
+            e.potential,
+            fx.energy.potential
+        );
     }
 }

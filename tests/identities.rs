@@ -1,6 +1,9 @@
 //! Identities between independent algorithms on seeded random trees:
 //! ABA (the fast passes) against RNEA and CRBA (the dense reference algorithms).
 
+// Matrix entries read more clearly by index than through iterator chains.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::{random_gravity, random_tree, rel_err, Extras, Rng};
@@ -10,7 +13,9 @@ use plume::World;
 const SEEDS: u64 = 40;
 
 fn mat_vec(m: &[Vec<f64>], x: &[f64]) -> Vec<f64> {
-    m.iter().map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum()).collect()
+    m.iter()
+        .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
+        .collect()
 }
 
 /// Build a random world and return it with its q̈ from the fast path.
@@ -27,8 +32,16 @@ fn random_world(seed: u64, n: usize, extras: Extras) -> (World, plume::Articulat
 fn all_extras() -> [Extras; 3] {
     [
         Extras::default(),
-        Extras { fixed: true, ..Extras::default() },
-        Extras { damping: true, spring: true, armature: true, fixed: true },
+        Extras {
+            fixed: true,
+            ..Extras::default()
+        },
+        Extras {
+            damping: true,
+            spring: true,
+            armature: true,
+            fixed: true,
+        },
     ]
 }
 
@@ -47,7 +60,11 @@ fn mass_matrix_times_qdd_plus_bias_is_tau() {
             let m = crba(&model, &q);
             let h = rnea(&model, world.gravity(), &q, &qd, &vec![0.0; model.dof]);
             let passive = model.passive_forces(&q, &qd);
-            let lhs: Vec<f64> = mat_vec(&m, &qdd).iter().zip(&h).map(|(a, b)| a + b).collect();
+            let lhs: Vec<f64> = mat_vec(&m, &qdd)
+                .iter()
+                .zip(&h)
+                .map(|(a, b)| a + b)
+                .collect();
             let rhs: Vec<f64> = tau.iter().zip(&passive).map(|(a, b)| a + b).collect();
             let err = rel_err(&lhs, &rhs);
             assert!(err < 1e-11, "seed {seed}, n {n}: |M q̈ + h − τ| rel {err:e}");
@@ -68,7 +85,10 @@ fn rnea_of_aba_returns_tau() {
             let passive = model.passive_forces(&q, &qd);
             let want: Vec<f64> = tau.iter().zip(&passive).map(|(a, b)| a + b).collect();
             let err = rel_err(&back, &want);
-            assert!(err < 1e-11, "seed {seed}, n {n}: RNEA(ABA) vs τ rel {err:e}");
+            assert!(
+                err < 1e-11,
+                "seed {seed}, n {n}: RNEA(ABA) vs τ rel {err:e}"
+            );
         }
     }
 }
@@ -103,13 +123,27 @@ fn kinetic_energy_is_half_qd_m_qd() {
     // ½ Σ vᵀ I v (link velocities) against ½ q̇ᵀ M q̇ (CRBA), no armature (armature adds
     // rotor energy to M only). 1e-12 relative: two short sums of the same products.
     for seed in 300..300 + SEEDS {
-        let (world, id, _) = random_world(seed, 1 + seed as usize % 12, Extras { fixed: true, ..Extras::default() });
+        let (world, id, _) = random_world(
+            seed,
+            1 + seed as usize % 12,
+            Extras {
+                fixed: true,
+                ..Extras::default()
+            },
+        );
         let model = world.model(id);
         let (q, qd) = (world.q(id), world.qd(id));
         let m = crba(&model, &q);
-        let quad: f64 = 0.5 * qd.iter().zip(mat_vec(&m, &qd)).map(|(a, b)| a * b).sum::<f64>();
+        let quad: f64 = 0.5
+            * qd.iter()
+                .zip(mat_vec(&m, &qd))
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
         let ke = energy(&model, world.gravity(), &q, &qd).kinetic;
-        assert!((quad - ke).abs() <= 1e-12 * ke.abs().max(1.0), "seed {seed}: {quad} vs {ke}");
+        assert!(
+            (quad - ke).abs() <= 1e-12 * ke.abs().max(1.0),
+            "seed {seed}: {quad} vs {ke}"
+        );
     }
 }
 
@@ -125,7 +159,10 @@ fn several_articulations_in_one_world_do_not_interact() {
     b.links[4].qd -= 1.0;
     let c = random_tree(&mut Rng::new(12), 9, all_extras()[2]);
     let mut together = World::new(gravity);
-    let ids: Vec<_> = [&a, &b, &c].iter().map(|s| together.add_articulation(s).unwrap()).collect();
+    let ids: Vec<_> = [&a, &b, &c]
+        .iter()
+        .map(|s| together.add_articulation(s).unwrap())
+        .collect();
     together.forward().unwrap();
     for (spec, id) in [&a, &b, &c].iter().zip(ids) {
         let mut alone = World::new(gravity);

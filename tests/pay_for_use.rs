@@ -6,12 +6,18 @@ use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
 
 fn pendulum(damped: bool) -> (World, plume::ArticulationId) {
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
-    let body = Body::new(1.0, DVec3::new(0.0, -1.0, 0.0), DMat3::from_diagonal(DVec3::splat(0.1)));
+    let body = Body::new(
+        1.0,
+        DVec3::new(0.0, -1.0, 0.0),
+        DMat3::from_diagonal(DVec3::splat(0.1)),
+    );
     let mut link = LinkSpec::new("bob", body, Joint::revolute(DVec3::Z)).q(0.5);
     if damped {
         link = link.damping(0.3);
     }
-    let id = world.add_articulation(&ArticulationSpec::new().link(link)).unwrap();
+    let id = world
+        .add_articulation(&ArticulationSpec::new().link(link))
+        .unwrap();
     (world, id)
 }
 

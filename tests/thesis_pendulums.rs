@@ -11,7 +11,10 @@ use common::{fixture_dir, read_json, Scene};
 fn read_traj(name: &str) -> Vec<Vec<f64>> {
     let path = fixture_dir().join("traj").join(name);
     let text = std::fs::read_to_string(&path).unwrap();
-    text.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect()
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
 }
 
 fn check(scene_file: &str, traj_file: &str) {
@@ -31,12 +34,21 @@ fn check(scene_file: &str, traj_file: &str) {
             // Same map, f64 on both sides: differences come only from round-off in two
             // ABA implementations, amplified by the chaotic double pendulum; 1e-9 rad
             // over 5 s is the bound the reference's authors give.
-            assert!(dq <= 1e-9, "{scene_file} step {i}: q{j} {} vs {} (Δ {dq:e})", q[j], row[1 + j]);
+            assert!(
+                dq <= 1e-9,
+                "{scene_file} step {i}: q{j} {} vs {} (Δ {dq:e})",
+                q[j],
+                row[1 + j]
+            );
             assert!(dqd <= 1e-8, "{scene_file} step {i}: qd{j} Δ {dqd:e}");
         }
         let e = world.energy(id).total();
         let de = (e - row[1 + 2 * dof]).abs();
-        assert!(de <= 1e-8, "{scene_file} step {i}: energy {e} vs {} (Δ {de:e})", row[1 + 2 * dof]);
+        assert!(
+            de <= 1e-8,
+            "{scene_file} step {i}: energy {e} vs {} (Δ {de:e})",
+            row[1 + 2 * dof]
+        );
         world.step(scene.dt).unwrap();
     }
     println!("{scene_file}: max |Δq| over 5 s = {worst:e}");
@@ -44,12 +56,18 @@ fn check(scene_file: &str, traj_file: &str) {
 
 #[test]
 fn single_pendulum_45_matches_reference_semi_implicit_euler() {
-    check("pendulum1_045deg.json", "pendulum1_045deg__pin_semi_euler_dt60.csv");
+    check(
+        "pendulum1_045deg.json",
+        "pendulum1_045deg__pin_semi_euler_dt60.csv",
+    );
 }
 
 #[test]
 fn double_pendulum_45_matches_reference_semi_implicit_euler() {
-    check("pendulum2_045deg.json", "pendulum2_045deg__pin_semi_euler_dt60.csv");
+    check(
+        "pendulum2_045deg.json",
+        "pendulum2_045deg__pin_semi_euler_dt60.csv",
+    );
 }
 
 #[test]
@@ -64,13 +82,22 @@ fn double_pendulum_45_gains_energy_under_semi_implicit_euler() {
     for _ in 1..rows.len() {
         world.step(scene.dt).unwrap();
     }
-    let mgl = 1.0 * 9.81 * 0.7071067811865476;
+    let mgl = 1.0 * 9.81 * std::f64::consts::FRAC_1_SQRT_2;
     let drift = (world.energy(id).total() - e0) / mgl;
     let want = (rows.last().unwrap()[5] - rows[0][5]) / mgl;
-    println!("energy drift over {} s: plume {drift:.9} m·g·L, reference {want:.9} m·g·L", world.time());
+    println!(
+        "energy drift over {} s: plume {drift:.9} m·g·L, reference {want:.9} m·g·L",
+        world.time()
+    );
     // The two maps agree to ~1e-15 rad over the first 5 s; over 60 s the 45° double
     // pendulum stays close enough that the final energies agree to 1e-6 m·g·L
     // (measured: identical to 9 digits). A gain of ≈ 2.27 m·g·L is expected.
-    assert!(drift > 2.0, "semi-implicit Euler should gain energy here: {drift}");
-    assert!((drift - want).abs() < 1e-6, "drift {drift} vs reference {want}");
+    assert!(
+        drift > 2.0,
+        "semi-implicit Euler should gain energy here: {drift}"
+    );
+    assert!(
+        (drift - want).abs() < 1e-6,
+        "drift {drift} vs reference {want}"
+    );
 }

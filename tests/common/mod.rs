@@ -70,7 +70,9 @@ impl Scene {
     /// A world holding this scene's one articulation.
     pub fn world(&self) -> (World, plume::ArticulationId) {
         let mut world = World::new(self.gravity.into());
-        let id = world.add_articulation(&self.spec()).expect("fixture scenes are valid");
+        let id = world
+            .add_articulation(&self.spec())
+            .expect("fixture scenes are valid");
         (world, id)
     }
 }
@@ -88,7 +90,10 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> T {
 pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     diff / scale.max(f64::MIN_POSITIVE)
 }
 
@@ -114,7 +119,11 @@ impl Rng {
         (self.next_u64() % n as u64) as usize
     }
     pub fn vec3(&mut self, r: f64) -> DVec3 {
-        DVec3::new(self.uniform(-r, r), self.uniform(-r, r), self.uniform(-r, r))
+        DVec3::new(
+            self.uniform(-r, r),
+            self.uniform(-r, r),
+            self.uniform(-r, r),
+        )
     }
     pub fn unit(&mut self) -> DVec3 {
         loop {
@@ -154,14 +163,21 @@ pub fn random_tree(rng: &mut Rng, n: usize, extras: Extras) -> ArticulationSpec 
         .at(rng.vec3(1.0), rng.vec3(3.0));
         let mass = 10f64.powf(rng.uniform(-1.0, 1.0));
         // Principal moments of a solid ellipsoid with semi-axes a, b, c: always valid.
-        let (a, b, c) = (rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0));
+        let (a, b, c) = (
+            rng.uniform(0.1, 1.0),
+            rng.uniform(0.1, 1.0),
+            rng.uniform(0.1, 1.0),
+        );
         let d = DVec3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (mass / 5.0);
         let r = glam::DMat3::from_quat(glam::DQuat::from_scaled_axis(rng.vec3(3.0)));
         let inertia = r * glam::DMat3::from_diagonal(d) * r.transpose();
         let body = Body::new(mass, rng.vec3(0.5), inertia);
         let mut link = LinkSpec::new(format!("l{i}"), body, joint);
         if joint.kind != plume::JointKind::Fixed {
-            link = link.q(rng.uniform(-2.0, 2.0)).qd(rng.uniform(-2.0, 2.0)).tau(rng.uniform(-5.0, 5.0));
+            link = link
+                .q(rng.uniform(-2.0, 2.0))
+                .qd(rng.uniform(-2.0, 2.0))
+                .tau(rng.uniform(-5.0, 5.0));
             if extras.damping {
                 link = link.damping(rng.uniform(0.0, 2.0));
             }

@@ -136,7 +136,10 @@ impl ArticulationSpec {
                 Some(p) => match self.links[..i].iter().position(|o| &o.name == p) {
                     Some(pi) => Some(pi),
                     None => {
-                        return Err(err("parent", format!("no link \"{p}\" is defined before it")))
+                        return Err(err(
+                            "parent",
+                            format!("no link \"{p}\" is defined before it"),
+                        ))
                     }
                 },
             };
@@ -214,16 +217,25 @@ pub(crate) fn validate_body(b: &Body) -> Result<(), FieldError> {
     if !cols.iter().all(|c| c.is_finite()) {
         return Err(("inertia", "not finite".into()));
     }
-    let scale = cols.iter().map(|c| c.abs().max_element()).fold(0.0, f64::max);
+    let scale = cols
+        .iter()
+        .map(|c| c.abs().max_element())
+        .fold(0.0, f64::max);
     // Symmetry to 1e-12 of the largest entry: round-off from rotating a symmetric
     // matrix in f64 stays far below this; a transposition typo does not.
-    let asym = (m - m.transpose()).to_cols_array().iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let asym = (m - m.transpose())
+        .to_cols_array()
+        .iter()
+        .fold(0.0f64, |a, x| a.max(x.abs()));
     if asym > 1e-12 * scale {
         return Err(("inertia", format!("not symmetric (|I − Iᵀ| = {asym:e})")));
     }
     let [l1, l2, l3] = sym3_eigenvalues(&m);
     if l1 <= 0.0 {
-        return Err(("inertia", format!("not positive definite (eigenvalue {l1})")));
+        return Err((
+            "inertia",
+            format!("not positive definite (eigenvalue {l1})"),
+        ));
     }
     // Principal moments obey λ₁ + λ₂ ≥ λ₃ (sorted ascending); allow 1e-9 relative slack
     // so that a thin rod or flat plate (equality) passes after round-off.
@@ -307,7 +319,10 @@ mod tests {
         assert!(validate_body(&good).is_ok());
         let neg_mass = Body { mass: -1.0, ..good };
         assert_eq!(validate_body(&neg_mass).unwrap_err().0, "mass");
-        let nan_com = Body { com: DVec3::new(f64::NAN, 0.0, 0.0), ..good };
+        let nan_com = Body {
+            com: DVec3::new(f64::NAN, 0.0, 0.0),
+            ..good
+        };
         assert_eq!(validate_body(&nan_com).unwrap_err().0, "com");
         let not_pd = Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 1.0, 2.0, 0.0, 0.0]);
         let e = validate_body(&not_pd).unwrap_err();

@@ -22,7 +22,11 @@ pub enum BuildError {
 
 impl BuildError {
     pub(crate) fn field(link: &str, field: &'static str, reason: impl Into<String>) -> Self {
-        BuildError::Field { link: link.to_owned(), field, reason: reason.into() }
+        BuildError::Field {
+            link: link.to_owned(),
+            field,
+            reason: reason.into(),
+        }
     }
 }
 

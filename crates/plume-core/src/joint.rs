@@ -63,7 +63,10 @@ impl Default for Placement {
 
 impl Placement {
     /// The identity placement.
-    pub const IDENTITY: Self = Self { rotation: DMat3::IDENTITY, translation: DVec3::ZERO };
+    pub const IDENTITY: Self = Self {
+        rotation: DMat3::IDENTITY,
+        translation: DVec3::ZERO,
+    };
 
     /// URDF's `<origin xyz rpy>`: rpy are fixed-axis roll (X), pitch (Y), yaw (Z), so
     /// `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
@@ -71,7 +74,10 @@ impl Placement {
         let rotation = DMat3::from_rotation_z(rpy.z)
             * DMat3::from_rotation_y(rpy.y)
             * DMat3::from_rotation_x(rpy.x);
-        Self { rotation, translation: xyz }
+        Self {
+            rotation,
+            translation: xyz,
+        }
     }
 
     /// The Plücker transform from the outer frame into the placed frame.
@@ -97,17 +103,29 @@ impl Joint {
     /// A revolute joint about `axis` at the parent's origin (set the placement with
     /// [`Joint::at`]). The axis is normalised when the articulation is built.
     pub fn revolute(axis: DVec3) -> Self {
-        Self { kind: JointKind::Revolute, axis, origin: Placement::IDENTITY }
+        Self {
+            kind: JointKind::Revolute,
+            axis,
+            origin: Placement::IDENTITY,
+        }
     }
 
     /// A prismatic joint along `axis`.
     pub fn prismatic(axis: DVec3) -> Self {
-        Self { kind: JointKind::Prismatic, axis, origin: Placement::IDENTITY }
+        Self {
+            kind: JointKind::Prismatic,
+            axis,
+            origin: Placement::IDENTITY,
+        }
     }
 
     /// A fixed joint (no degree of freedom).
     pub fn fixed() -> Self {
-        Self { kind: JointKind::Fixed, axis: DVec3::Z, origin: Placement::IDENTITY }
+        Self {
+            kind: JointKind::Fixed,
+            axis: DVec3::Z,
+            origin: Placement::IDENTITY,
+        }
     }
 
     /// The same joint with its frame J at `xyz` (parent frame), rotated by URDF `rpy`.
@@ -165,7 +183,10 @@ pub fn x_up_z(kind: JointKind, x_tree: &Transform, q: f64) -> Transform {
         JointKind::Prismatic => {
             let e = &x_tree.e;
             let axis_in_parent = DVec3::new(e.x_axis.z, e.y_axis.z, e.z_axis.z);
-            Transform { e: *e, r: x_tree.r + axis_in_parent * q }
+            Transform {
+                e: *e,
+                r: x_tree.r + axis_in_parent * q,
+            }
         }
         JointKind::Fixed => *x_tree,
     }

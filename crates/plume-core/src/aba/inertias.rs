@@ -37,7 +37,10 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
             let (ia_s, d, u) = match kind {
                 JointKind::Revolute => {
                     let b = &s.ia.b;
-                    let ia_s = Force::new(s.ia.a.col_z(), DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z));
+                    let ia_s = Force::new(
+                        s.ia.a.col_z(),
+                        DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z),
+                    );
                     (ia_s, s.ia.a.zz, tau - s.pa.ang.z)
                 }
                 JointKind::Prismatic => {

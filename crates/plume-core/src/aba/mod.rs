@@ -52,7 +52,13 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
 ) {
-    let ChainGroup { layout, consts, inputs, state, scratch } = g;
+    let ChainGroup {
+        layout,
+        consts,
+        inputs,
+        state,
+        scratch,
+    } = g;
     velocities::run(layout, consts, &state.q, &state.qd, scratch);
     inertias::run::<TAU, DAMP, SPRING, ARM>(layout, inputs, &state.q, &state.qd, scratch);
     accelerations::run(layout, a_base, scratch, &mut state.qdd);

@@ -29,7 +29,10 @@ pub(crate) fn build_groups(models: &[(ArticulationId, ArticulationModel)]) -> Ve
         .into_iter()
         .map(|key| {
             let ms = &members[&key];
-            build_group(key.2, ms.iter().map(|&m| (&models[m].0, &models[m].1)).collect())
+            build_group(
+                key.2,
+                ms.iter().map(|&m| (&models[m].0, &models[m].1)).collect(),
+            )
         })
         .collect()
 }
@@ -54,7 +57,10 @@ fn rebase(kind: JointKind, axis: DVec3) -> DMat3 {
     }
 }
 
-fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationModel)>) -> ChainGroup {
+fn build_group(
+    features: Features,
+    members: Vec<(&ArticulationId, &ArticulationModel)>,
+) -> ChainGroup {
     let first = members[0].1;
     let n = first.links.len();
     let lanes = members.len();
@@ -69,22 +75,31 @@ fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationM
     ];
     let mut entity = vec![first.links[0].entity; rows];
     for (lane, (_, model)) in members.iter().enumerate() {
-        let rebases: Vec<DMat3> =
-            model.links.iter().map(|l| rebase(l.joint.kind, l.joint.axis)).collect();
+        let rebases: Vec<DMat3> = model
+            .links
+            .iter()
+            .map(|l| rebase(l.joint.kind, l.joint.axis))
+            .collect();
         for (i, link) in model.links.iter().enumerate() {
             let k = (i + 1) * lanes + lane;
             let r_a = rebases[i];
             let r_ap = link.parent.map_or(DMat3::IDENTITY, |p| rebases[p]);
-            let Placement { rotation: r_j, translation: p_j } = link.joint.origin;
-            let x_tree =
-                Transform::from_pose(r_ap.transpose() * r_j * r_a, r_ap.transpose() * p_j);
+            let Placement {
+                rotation: r_j,
+                translation: p_j,
+            } = link.joint.origin;
+            let x_tree = Transform::from_pose(r_ap.transpose() * r_j * r_a, r_ap.transpose() * p_j);
             let b = &link.body;
             let inertia = RigidInertia::from_com(
                 b.mass,
                 r_a.transpose() * b.com,
                 r_a.transpose() * b.inertia * r_a,
             );
-            consts[k] = LinkConst { x_tree, inertia, ia: inertia.into() };
+            consts[k] = LinkConst {
+                x_tree,
+                inertia,
+                ia: inertia.into(),
+            };
             entity[k] = link.entity;
         }
     }
@@ -93,7 +108,11 @@ fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationM
         layout: Layout {
             n,
             lanes,
-            parent_block: first.links.iter().map(|l| l.parent.map_or(0, |p| p + 1)).collect(),
+            parent_block: first
+                .links
+                .iter()
+                .map(|l| l.parent.map_or(0, |p| p + 1))
+                .collect(),
             kind: first.links.iter().map(|l| l.joint.kind).collect(),
             features,
             entity,
@@ -106,7 +125,11 @@ fn build_group(features: Features, members: Vec<(&ArticulationId, &ArticulationM
             rest: on(features.spring),
             armature: on(features.armature),
         },
-        state: ChainState { q: vec![0.0; rows], qd: vec![0.0; rows], qdd: vec![0.0; rows] },
+        state: ChainState {
+            q: vec![0.0; rows],
+            qd: vec![0.0; rows],
+            qdd: vec![0.0; rows],
+        },
         scratch: vec![LinkScratch::default(); rows],
     }
 }

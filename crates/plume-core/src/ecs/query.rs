@@ -187,7 +187,10 @@ impl TypeVisitor for PlanBuilder {
         if plan.order[..plan.len].contains(&info.id) {
             panic!("query names the component type `{}` twice", info.name);
         }
-        assert!(plan.len < MAX_TYPES, "a query names at most {MAX_TYPES} types");
+        assert!(
+            plan.len < MAX_TYPES,
+            "a query names at most {MAX_TYPES} types"
+        );
         plan.order[plan.len] = info.id;
         plan.len += 1;
     }
@@ -198,7 +201,11 @@ impl Plan {
     /// If `Q` names a type twice.
     pub(super) fn of<Q: Query>() -> Self {
         let unused = TypeId::of::<()>();
-        let mut builder = PlanBuilder(Plan { order: [unused; MAX_TYPES], sorted: [unused; MAX_TYPES], len: 0 });
+        let mut builder = PlanBuilder(Plan {
+            order: [unused; MAX_TYPES],
+            sorted: [unused; MAX_TYPES],
+            len: 0,
+        });
         Q::visit_types(&mut builder);
         let mut plan = builder.0;
         plan.sorted = plan.order;
@@ -256,7 +263,10 @@ fn open_mut<'a, Q: Query>(plan: &Plan, arch: &'a mut Archetype) -> Option<Archet
             slots[slot] = Some(column.as_any_mut());
         }
     }
-    let mut picked = slots.into_iter().take(plan.len).map(|c| c.expect("a matched archetype"));
+    let mut picked = slots
+        .into_iter()
+        .take(plan.len)
+        .map(|c| c.expect("a matched archetype"));
     Some(entities.chunks().zip(Q::chunks_mut(&mut picked)))
 }
 
@@ -272,7 +282,10 @@ fn open<'a, Q: ReadOnlyQuery>(plan: &Plan, arch: &'a Archetype) -> Option<Archet
             slots[slot] = Some(column.as_any());
         }
     }
-    let mut picked = slots.into_iter().take(plan.len).map(|c| c.expect("a matched archetype"));
+    let mut picked = slots
+        .into_iter()
+        .take(plan.len)
+        .map(|c| c.expect("a matched archetype"));
     Some(entities.chunks().zip(Q::chunks(&mut picked)))
 }
 

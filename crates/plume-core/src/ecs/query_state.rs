@@ -64,7 +64,13 @@ impl<Q: Query> QueryState<Q> {
     /// # Panics
     /// If `Q` names a component type twice.
     pub fn new() -> Self {
-        Self { plan: Plan::of::<Q>(), registry: None, seen: 0, matched: Vec::new(), _query: PhantomData }
+        Self {
+            plan: Plan::of::<Q>(),
+            registry: None,
+            seen: 0,
+            matched: Vec::new(),
+            _query: PhantomData,
+        }
     }
 
     /// Bring the cache up to date with `reg` (a different registry starts it over).
@@ -77,7 +83,10 @@ impl<Q: Query> QueryState<Q> {
         let archetypes = reg.archetypes();
         for (index, arch) in archetypes.iter().enumerate().skip(self.seen) {
             if let Some(columns) = self.columns_in(arch) {
-                self.matched.push(Matched { archetype: index, columns });
+                self.matched.push(Matched {
+                    archetype: index,
+                    columns,
+                });
             }
         }
         self.seen = archetypes.len();
@@ -94,7 +103,7 @@ impl<Q: Query> QueryState<Q> {
     }
 
     /// Call `f` on every chunk of every matching archetype, with mutable access.
-    pub fn for_each_mut<'r, F>(&mut self, reg: &'r mut Registry, mut f: F)
+    pub fn for_each_mut<F>(&mut self, reg: &mut Registry, mut f: F)
     where
         F: FnMut(&[Entity], Q::Chunk<'_>),
     {
@@ -113,7 +122,10 @@ impl<Q: Query> QueryState<Q> {
                     slots[slot] = Some(column.as_any_mut());
                 }
             }
-            let mut picked = slots.into_iter().take(len).map(|c| c.expect("cached column"));
+            let mut picked = slots
+                .into_iter()
+                .take(len)
+                .map(|c| c.expect("cached column"));
             for (e, chunk) in entities.chunks().zip(Q::chunks_mut(&mut picked)) {
                 f(e, chunk);
             }

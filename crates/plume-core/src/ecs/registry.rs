@@ -2,8 +2,8 @@
 
 use std::any::TypeId;
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::archetype::{Archetype, ArchetypeId};
 use super::bundle::{Bundle, EmptyColumns, PushValues};

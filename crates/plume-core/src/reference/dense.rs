@@ -58,7 +58,12 @@ pub fn crf(v: &Vec6) -> Mat6 {
 /// rotational inertia `ic` about the com: `[[I_c + m [c]×[c]×ᵀ, m [c]×], [m [c]×ᵀ, m 1]]`.
 pub fn rigid_inertia(m: f64, c: DVec3, ic: DMat3) -> Mat6 {
     let cx = skew(c);
-    blocks(ic + cx * cx.transpose() * m, cx * m, cx.transpose() * m, DMat3::IDENTITY * m)
+    blocks(
+        ic + cx * cx.transpose() * m,
+        cx * m,
+        cx.transpose() * m,
+        DMat3::IDENTITY * m,
+    )
 }
 
 /// `a·x`.

@@ -15,7 +15,11 @@ impl DenseLinks {
     pub fn new(model: &ArticulationModel, q: &[f64]) -> Self {
         let qi = |l: &crate::model::ModelLink| l.dof.map_or(0.0, |j| q[j]);
         Self {
-            x_up: model.links.iter().map(|l| dense::motion_transform(&l.joint.transform(qi(l)))).collect(),
+            x_up: model
+                .links
+                .iter()
+                .map(|l| dense::motion_transform(&l.joint.transform(qi(l))))
+                .collect(),
             s: model
                 .links
                 .iter()
@@ -40,7 +44,13 @@ fn dof_value(v: &[f64], dof: Option<usize>) -> f64 {
 /// Inverse dynamics by the recursive Newton–Euler algorithm (Featherstone Table 5.1):
 /// the joint forces τ that produce `qdd` at `(q, qd)` under `gravity`, including
 /// armature·q̈ and excluding passive joint forces.
-pub fn rnea(model: &ArticulationModel, gravity: DVec3, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+pub fn rnea(
+    model: &ArticulationModel,
+    gravity: DVec3,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Vec<f64> {
     let d = DenseLinks::new(model, q);
     let n = model.links.len();
     let a0 = dense::vec6(DVec3::ZERO, -gravity);
@@ -52,11 +62,17 @@ pub fn rnea(model: &ArticulationModel, gravity: DVec3, q: &[f64], qd: &[f64], qd
         let vj = dense::scale(&d.s[i], dof_value(qd, l.dof));
         v[i] = dense::add(&dense::mul_vec(&d.x_up[i], &vp), &vj);
         a[i] = dense::add(
-            &dense::add(&dense::mul_vec(&d.x_up[i], &ap), &dense::scale(&d.s[i], dof_value(qdd, l.dof))),
+            &dense::add(
+                &dense::mul_vec(&d.x_up[i], &ap),
+                &dense::scale(&d.s[i], dof_value(qdd, l.dof)),
+            ),
             &dense::mul_vec(&dense::crm(&v[i]), &vj),
         );
         let iv = dense::mul_vec(&d.inertia[i], &v[i]);
-        f[i] = dense::add(&dense::mul_vec(&d.inertia[i], &a[i]), &dense::mul_vec(&dense::crf(&v[i]), &iv));
+        f[i] = dense::add(
+            &dense::mul_vec(&d.inertia[i], &a[i]),
+            &dense::mul_vec(&dense::crf(&v[i]), &iv),
+        );
     }
     let mut tau = vec![0.0; model.dof];
     for (i, l) in model.links.iter().enumerate().rev() {
@@ -123,18 +139,11 @@ pub fn forward_dynamics_crba(
 fn cholesky_solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
     let n = b.len();
     for j in 0..n {
-        let mut d = m[j][j];
-        for k in 0..j {
-            d -= m[j][k] * m[j][k];
-        }
-        let d = d.sqrt();
+        let d = (m[j][j] - m[j][..j].iter().map(|x| x * x).sum::<f64>()).sqrt();
         m[j][j] = d;
         for i in j + 1..n {
-            let mut s = m[i][j];
-            for k in 0..j {
-                s -= m[i][k] * m[j][k];
-            }
-            m[i][j] = s / d;
+            let s: f64 = m[i][..j].iter().zip(&m[j][..j]).map(|(a, b)| a * b).sum();
+            m[i][j] = (m[i][j] - s) / d;
         }
     }
     for i in 0..n {

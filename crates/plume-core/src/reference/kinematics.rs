@@ -28,7 +28,10 @@ pub fn forward_kinematics(model: &ArticulationModel, q: &[f64]) -> Vec<Placement
     for l in &model.links {
         let (r_local, p_local) = l.joint.transform(l.dof.map_or(0.0, |j| q[j])).pose();
         let pose = match l.parent {
-            None => Placement { rotation: r_local, translation: p_local },
+            None => Placement {
+                rotation: r_local,
+                translation: p_local,
+            },
             Some(p) => {
                 let pp = out[p];
                 Placement {

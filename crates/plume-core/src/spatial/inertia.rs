@@ -20,7 +20,11 @@ impl RigidInertia {
     /// all in this frame (parallel-axis theorem).
     pub fn from_com(mass: f64, com: DVec3, i_com: DMat3) -> Self {
         let cx = skew(com);
-        Self { mass, h: com * mass, i_o: Sym3::from_mat(&(i_com + cx * cx.transpose() * mass)) }
+        Self {
+            mass,
+            h: com * mass,
+            i_o: Sym3::from_mat(&(i_com + cx * cx.transpose() * mass)),
+        }
     }
 
     /// `I·v`: the momentum of the body moving with `v`.
@@ -48,13 +52,21 @@ pub struct ArticulatedInertia {
 impl From<RigidInertia> for ArticulatedInertia {
     #[inline]
     fn from(i: RigidInertia) -> Self {
-        Self { a: i.i_o, b: skew(i.h), c: Sym3::scalar(i.mass) }
+        Self {
+            a: i.i_o,
+            b: skew(i.h),
+            c: Sym3::scalar(i.mass),
+        }
     }
 }
 
 impl ArticulatedInertia {
     /// The zero inertia.
-    pub const ZERO: Self = Self { a: Sym3::ZERO, b: DMat3::ZERO, c: Sym3::ZERO };
+    pub const ZERO: Self = Self {
+        a: Sym3::ZERO,
+        b: DMat3::ZERO,
+        c: Sym3::ZERO,
+    };
 
     /// As a dense 6×6 matrix, row-major (for tests and diagnostics).
     pub fn to_dense(&self) -> [[f64; 6]; 6] {
@@ -112,7 +124,11 @@ impl ArticulatedInertia {
         let c1 = self.c.rotate_t(e);
         let r = x.r;
         // M = [r]× C₁, column by column.
-        let m = DMat3::from_cols(r.cross(c1.col_x()), r.cross(c1.col_y()), r.cross(c1.col_z()));
+        let m = DMat3::from_cols(
+            r.cross(c1.col_x()),
+            r.cross(c1.col_y()),
+            r.cross(c1.col_z()),
+        );
         // N = B₁ [r]×: column j is B₁ (r × ê_j).
         let (b0, b1c, b2) = (b1.x_axis, b1.y_axis, b1.z_axis);
         let n0 = b1c * r.z - b2 * r.y;
@@ -131,7 +147,11 @@ impl ArticulatedInertia {
             xz: a1.xz - n2.x - n0.z - p0.z,
             yz: a1.yz - n2.y - n1.z - p1.z,
         };
-        Self { a, b: b1 + m, c: c1 }
+        Self {
+            a,
+            b: b1 + m,
+            c: c1,
+        }
     }
 }
 
@@ -164,7 +184,12 @@ mod tests {
         for r in 0..6 {
             for c in 0..6 {
                 // O(1) entries through ~10 products: 1e-14 is a few ulp.
-                assert!((got[r][c] - want[r][c]).abs() < 1e-14, "({r},{c}): {} vs {}", got[r][c], want[r][c]);
+                assert!(
+                    (got[r][c] - want[r][c]).abs() < 1e-14,
+                    "({r},{c}): {} vs {}",
+                    got[r][c],
+                    want[r][c]
+                );
             }
         }
     }

@@ -26,12 +26,24 @@ pub struct Sym3 {
 
 impl Sym3 {
     /// The zero matrix.
-    pub const ZERO: Self = Self { xx: 0.0, yy: 0.0, zz: 0.0, xy: 0.0, xz: 0.0, yz: 0.0 };
+    pub const ZERO: Self = Self {
+        xx: 0.0,
+        yy: 0.0,
+        zz: 0.0,
+        xy: 0.0,
+        xz: 0.0,
+        yz: 0.0,
+    };
 
     /// `s·1`.
     #[inline]
     pub fn scalar(s: f64) -> Self {
-        Self { xx: s, yy: s, zz: s, ..Self::ZERO }
+        Self {
+            xx: s,
+            yy: s,
+            zz: s,
+            ..Self::ZERO
+        }
     }
 
     /// The symmetric part's upper triangle of `m` (exact for a symmetric `m`).

@@ -24,19 +24,28 @@ impl Default for Transform {
 
 impl Transform {
     /// The identity transform.
-    pub const IDENTITY: Self = Self { e: DMat3::IDENTITY, r: DVec3::ZERO };
+    pub const IDENTITY: Self = Self {
+        e: DMat3::IDENTITY,
+        r: DVec3::ZERO,
+    };
 
     /// The transform into a frame B whose pose in A is `rotation` (B's axes in A
     /// coordinates, as columns) and `translation` (B's origin in A).
     #[inline]
     pub fn from_pose(rotation: DMat3, translation: DVec3) -> Self {
-        Self { e: rotation.transpose(), r: translation }
+        Self {
+            e: rotation.transpose(),
+            r: translation,
+        }
     }
 
     /// `X·m`: a motion in A coordinates expressed in B coordinates.
     #[inline]
     pub fn apply_motion(&self, m: Motion) -> Motion {
-        Motion { ang: self.e * m.ang, lin: self.e * (m.lin - self.r.cross(m.ang)) }
+        Motion {
+            ang: self.e * m.ang,
+            lin: self.e * (m.lin - self.r.cross(m.ang)),
+        }
     }
 
     /// `Xᵀ·f`: a force in B coordinates expressed in A coordinates.
@@ -45,14 +54,20 @@ impl Transform {
         let et = self.e.transpose();
         let n = et * f.ang;
         let lin = et * f.lin;
-        Force { ang: n + self.r.cross(lin), lin }
+        Force {
+            ang: n + self.r.cross(lin),
+            lin,
+        }
     }
 
     /// The composition `self · inner` (apply `inner` first): for `inner` A→B and
     /// `self` B→C, the transform A→C.
     #[inline]
     pub fn compose(&self, inner: &Transform) -> Transform {
-        Transform { e: self.e * inner.e, r: inner.r + inner.e.transpose() * self.r }
+        Transform {
+            e: self.e * inner.e,
+            r: inner.r + inner.e.transpose() * self.r,
+        }
     }
 
     /// The pose of frame B in frame A: (rotation with B's axes as columns, origin).

@@ -24,7 +24,10 @@ pub struct Force {
 
 impl Motion {
     /// The zero motion.
-    pub const ZERO: Self = Self { ang: DVec3::ZERO, lin: DVec3::ZERO };
+    pub const ZERO: Self = Self {
+        ang: DVec3::ZERO,
+        lin: DVec3::ZERO,
+    };
 
     /// A motion from its angular and linear parts.
     #[inline]
@@ -65,7 +68,10 @@ impl Motion {
 
 impl Force {
     /// The zero force.
-    pub const ZERO: Self = Self { ang: DVec3::ZERO, lin: DVec3::ZERO };
+    pub const ZERO: Self = Self {
+        ang: DVec3::ZERO,
+        lin: DVec3::ZERO,
+    };
 
     /// A force from its moment and linear parts.
     #[inline]
@@ -80,14 +86,20 @@ macro_rules! vector_ops {
             type Output = $t;
             #[inline]
             fn add(self, o: $t) -> $t {
-                Self { ang: self.ang + o.ang, lin: self.lin + o.lin }
+                Self {
+                    ang: self.ang + o.ang,
+                    lin: self.lin + o.lin,
+                }
             }
         }
         impl Sub for $t {
             type Output = $t;
             #[inline]
             fn sub(self, o: $t) -> $t {
-                Self { ang: self.ang - o.ang, lin: self.lin - o.lin }
+                Self {
+                    ang: self.ang - o.ang,
+                    lin: self.lin - o.lin,
+                }
             }
         }
         impl AddAssign for $t {
@@ -101,14 +113,20 @@ macro_rules! vector_ops {
             type Output = $t;
             #[inline]
             fn neg(self) -> $t {
-                Self { ang: -self.ang, lin: -self.lin }
+                Self {
+                    ang: -self.ang,
+                    lin: -self.lin,
+                }
             }
         }
         impl Mul<f64> for $t {
             type Output = $t;
             #[inline]
             fn mul(self, s: f64) -> $t {
-                Self { ang: self.ang * s, lin: self.lin * s }
+                Self {
+                    ang: self.ang * s,
+                    lin: self.lin * s,
+                }
             }
         }
     };

@@ -123,7 +123,10 @@ impl World {
 
     /// Validate `spec` and spawn its links. A spec that fails validation leaves the
     /// world unchanged.
-    pub fn add_articulation(&mut self, spec: &ArticulationSpec) -> Result<ArticulationId, BuildError> {
+    pub fn add_articulation(
+        &mut self,
+        spec: &ArticulationSpec,
+    ) -> Result<ArticulationId, BuildError> {
         let checked = spec.validate()?;
         let id = ArticulationId(self.articulations.len() as u32);
         let mut entities: Vec<Entity> = Vec::with_capacity(spec.links.len());
@@ -142,8 +145,14 @@ impl World {
                 self.registry.spawn(common)
             } else {
                 let (name, body, joint, parent, member, slot) = common;
-                let state = (JointPosition(link.q), JointVelocity(link.qd), JointAcceleration(0.0));
-                self.registry.spawn((name, body, joint, parent, member, slot, state.0, state.1, state.2))
+                let state = (
+                    JointPosition(link.q),
+                    JointVelocity(link.qd),
+                    JointAcceleration(0.0),
+                );
+                self.registry.spawn((
+                    name, body, joint, parent, member, slot, state.0, state.1, state.2,
+                ))
             };
             if let Some(t) = link.tau {
                 self.insert(e, JointForce(t));
@@ -167,7 +176,9 @@ impl World {
     /// world knows when the groups' copy of the state is stale.
     fn insert<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
         self.ecs_written = true;
-        self.registry.insert(e, value).expect("entity spawned by this world is alive");
+        self.registry
+            .insert(e, value)
+            .expect("entity spawned by this world is alive");
     }
 
     /// Number of articulations.
@@ -183,17 +194,25 @@ impl World {
     /// The link entities of an articulation, parent-before-child (empty for an
     /// unknown id).
     pub fn links(&self, id: ArticulationId) -> &[Entity] {
-        self.articulations.get(id.index()).map_or(&[], Vec::as_slice)
+        self.articulations
+            .get(id.index())
+            .map_or(&[], Vec::as_slice)
     }
 
     /// The entity of the link called `name`, if any.
     pub fn link_by_name(&self, id: ArticulationId, name: &str) -> Option<Entity> {
         let reg = &self.registry;
-        self.links(id).iter().copied().find(|&e| reg.get::<LinkName>(e).is_some_and(|n| n.0 == name))
+        self.links(id)
+            .iter()
+            .copied()
+            .find(|&e| reg.get::<LinkName>(e).is_some_and(|n| n.0 == name))
     }
 
     fn moving_links(&self, id: ArticulationId) -> impl Iterator<Item = Entity> + '_ {
-        self.links(id).iter().copied().filter(|&e| self.registry.has::<JointPosition>(e))
+        self.links(id)
+            .iter()
+            .copied()
+            .filter(|&e| self.registry.has::<JointPosition>(e))
     }
 
     /// Degrees of freedom of an articulation.
@@ -203,11 +222,23 @@ impl World {
 
     /// Names of the moving joints' links, in dof order.
     pub fn joint_names(&self, id: ArticulationId) -> Vec<String> {
-        self.moving_links(id).map(|e| self.registry.get::<LinkName>(e).map_or(String::new(), |n| n.0.clone())).collect()
+        self.moving_links(id)
+            .map(|e| {
+                self.registry
+                    .get::<LinkName>(e)
+                    .map_or(String::new(), |n| n.0.clone())
+            })
+            .collect()
     }
 
-    fn read<T: crate::ecs::Component>(&self, id: ArticulationId, f: impl Fn(&T) -> f64) -> Vec<f64> {
-        self.moving_links(id).map(|e| self.registry.get::<T>(e).map_or(0.0, &f)).collect()
+    fn read<T: crate::ecs::Component>(
+        &self,
+        id: ArticulationId,
+        f: impl Fn(&T) -> f64,
+    ) -> Vec<f64> {
+        self.moving_links(id)
+            .map(|e| self.registry.get::<T>(e).map_or(0.0, &f))
+            .collect()
     }
 
     /// Joint positions q in dof order.
@@ -230,16 +261,32 @@ impl World {
         self.read::<JointForce>(id, |c| c.0)
     }
 
-    fn check_values(&self, id: ArticulationId, quantity: &'static str, v: &[f64]) -> Result<Vec<Entity>, StateError> {
+    fn check_values(
+        &self,
+        id: ArticulationId,
+        quantity: &'static str,
+        v: &[f64],
+    ) -> Result<Vec<Entity>, StateError> {
         if id.index() >= self.articulations.len() {
-            return Err(StateError::NotFound(format!("no articulation {}", id.index())));
+            return Err(StateError::NotFound(format!(
+                "no articulation {}",
+                id.index()
+            )));
         }
         let links: Vec<Entity> = self.moving_links(id).collect();
         if v.len() != links.len() {
-            return Err(StateError::Length { quantity, expected: links.len(), got: v.len() });
+            return Err(StateError::Length {
+                quantity,
+                expected: links.len(),
+                got: v.len(),
+            });
         }
         if let Some(index) = v.iter().position(|x| !x.is_finite()) {
-            return Err(StateError::NonFinite { quantity, index, value: v[index] });
+            return Err(StateError::NonFinite {
+                quantity,
+                index,
+                value: v[index],
+            });
         }
         Ok(links)
     }
@@ -273,7 +320,9 @@ impl World {
         if self.registry.has::<JointPosition>(link) {
             Ok(())
         } else {
-            Err(StateError::NotFound(format!("{link:?} is not a link with a moving joint")))
+            Err(StateError::NotFound(format!(
+                "{link:?} is not a link with a moving joint"
+            )))
         }
     }
 
@@ -298,7 +347,11 @@ impl World {
     }
 
     /// Set or remove a link's joint spring (stiffness ≥ 0, finite rest).
-    pub fn set_spring(&mut self, link: Entity, spring: Option<JointSpring>) -> Result<(), StateError> {
+    pub fn set_spring(
+        &mut self,
+        link: Entity,
+        spring: Option<JointSpring>,
+    ) -> Result<(), StateError> {
         self.moving_link(link)?;
         if let Some(s) = spring {
             non_negative("stiffness", s.stiffness)?;
@@ -345,7 +398,13 @@ impl World {
         for g in &mut self.groups {
             forward_dynamics(g, a_base);
         }
-        systems::check(&self.registry, &self.groups, &["qdd"], self.steps, self.time)?;
+        systems::check(
+            &self.registry,
+            &self.groups,
+            &["qdd"],
+            self.steps,
+            self.time,
+        )?;
         self.systems.scatter_qdd(&mut self.registry, &self.groups);
         Ok(())
     }
@@ -364,7 +423,13 @@ impl World {
         for g in &mut self.groups {
             integrator.step(g, a_base, dt);
         }
-        if let Err(e) = systems::check(&self.registry, &self.groups, &["qdd", "qd", "q"], self.steps, self.time) {
+        if let Err(e) = systems::check(
+            &self.registry,
+            &self.groups,
+            &["qdd", "qd", "q"],
+            self.steps,
+            self.time,
+        ) {
             self.ecs_written = true; // the groups' state is the failed step's: re-gather
             return Err(e);
         }
@@ -386,14 +451,18 @@ impl World {
         // After a successful step the groups hold exactly what was scattered, so the
         // copy back is needed only when the ECS has been written since.
         if self.ecs_written {
-            self.systems.gather(&self.registry, &mut self.groups, self.features);
+            self.systems
+                .gather(&self.registry, &mut self.groups, self.features);
             self.ecs_written = false;
         }
     }
 
     /// Rebuild the chain groups from the ECS and record each link's slot.
     fn rebuild(&mut self) {
-        let models: Vec<_> = self.articulation_ids().map(|id| (id, self.model(id))).collect();
+        let models: Vec<_> = self
+            .articulation_ids()
+            .map(|id| (id, self.model(id)))
+            .collect();
         self.groups = build_groups(&models);
         self.features = Features::default();
         for (gi, g) in self.groups.iter().enumerate() {
@@ -404,21 +473,30 @@ impl World {
             self.features.armature |= f.armature;
             let lanes = g.layout.lanes;
             for k in lanes..g.layout.rows() {
-                let slot = ChainSlot { group: gi as u32, slot: k as u32 };
-                *self.registry.get_mut::<ChainSlot>(g.layout.entity[k]).expect("live link") = slot;
+                let slot = ChainSlot {
+                    group: gi as u32,
+                    slot: k as u32,
+                };
+                *self
+                    .registry
+                    .get_mut::<ChainSlot>(g.layout.entity[k])
+                    .expect("live link") = slot;
             }
         }
         self.built_version = Some(self.registry.structure_version());
         self.ecs_written = true;
     }
-
 }
 
 fn finite(quantity: &'static str, v: f64) -> Result<(), StateError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(StateError::NonFinite { quantity, index: 0, value: v })
+        Err(StateError::NonFinite {
+            quantity,
+            index: 0,
+            value: v,
+        })
     }
 }
 

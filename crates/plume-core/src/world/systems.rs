@@ -13,7 +13,11 @@ use crate::error::StepError;
 /// The cached queries of the per-step systems.
 #[derive(Debug, Default)]
 pub(super) struct Systems {
-    state: QueryState<(&'static ChainSlot, &'static JointPosition, &'static JointVelocity)>,
+    state: QueryState<(
+        &'static ChainSlot,
+        &'static JointPosition,
+        &'static JointVelocity,
+    )>,
     tau: QueryState<(&'static ChainSlot, &'static JointForce)>,
     damping: QueryState<(&'static ChainSlot, &'static JointDamping)>,
     spring: QueryState<(&'static ChainSlot, &'static JointSpring)>,
@@ -55,7 +59,9 @@ impl Systems {
             gather_input(&mut self.tau, reg, groups, |g, k, t| g.inputs.tau[k] = t.0);
         }
         if features.damping {
-            gather_input(&mut self.damping, reg, groups, |g, k, c| g.inputs.damping[k] = c.0);
+            gather_input(&mut self.damping, reg, groups, |g, k, c| {
+                g.inputs.damping[k] = c.0
+            });
         }
         if features.spring {
             gather_input(&mut self.spring, reg, groups, |g, k, s| {
@@ -64,20 +70,23 @@ impl Systems {
             });
         }
         if features.armature {
-            gather_input(&mut self.armature, reg, groups, |g, k, a| g.inputs.armature[k] = a.0);
+            gather_input(&mut self.armature, reg, groups, |g, k, a| {
+                g.inputs.armature[k] = a.0
+            });
         }
     }
 
     /// Groups → ECS: q, q̇, q̈.
     pub fn scatter_state(&mut self, reg: &mut Registry, groups: &[ChainGroup]) {
-        self.write_state.for_each_mut(reg, |_, (slots, q, qd, qdd)| {
-            for (((s, q), qd), qdd) in slots.iter().zip(q).zip(qd).zip(qdd) {
-                let st = &groups[s.group as usize].state;
-                q.0 = st.q[s.slot as usize];
-                qd.0 = st.qd[s.slot as usize];
-                qdd.0 = st.qdd[s.slot as usize];
-            }
-        });
+        self.write_state
+            .for_each_mut(reg, |_, (slots, q, qd, qdd)| {
+                for (((s, q), qd), qdd) in slots.iter().zip(q).zip(qd).zip(qdd) {
+                    let st = &groups[s.group as usize].state;
+                    q.0 = st.q[s.slot as usize];
+                    qd.0 = st.qd[s.slot as usize];
+                    qdd.0 = st.qdd[s.slot as usize];
+                }
+            });
     }
 
     /// Groups → ECS: q̈ only.
@@ -108,8 +117,16 @@ pub(super) fn check(
             };
             if let Some(k) = ChainGroup::first_non_finite(values) {
                 let e = g.layout.entity[k];
-                let link = reg.get::<LinkName>(e).map_or(String::new(), |n| n.0.clone());
-                return Err(StepError::NonFinite { step, time, link, quantity, value: values[k] });
+                let link = reg
+                    .get::<LinkName>(e)
+                    .map_or(String::new(), |n| n.0.clone());
+                return Err(StepError::NonFinite {
+                    step,
+                    time,
+                    link,
+                    quantity,
+                    value: values[k],
+                });
             }
         }
     }

@@ -18,15 +18,31 @@ pub fn criterion() -> Criterion {
 
 /// The thesis cube: mass 1, inertia 1/6, hung corner to corner.
 pub fn cube() -> Body {
-    Body::new(1.0, DVec3::new(0.0, -0.7071067811865476, 0.0), DMat3::from_diagonal(DVec3::splat(1.0 / 6.0)))
+    Body::new(
+        1.0,
+        DVec3::new(0.0, -std::f64::consts::FRAC_1_SQRT_2, 0.0),
+        DMat3::from_diagonal(DVec3::splat(1.0 / 6.0)),
+    )
 }
 
 /// The thesis pendulum with `n` cubes (1 or 2), first joint at 45°.
 pub fn thesis_pendulum(n: usize) -> ArticulationSpec {
     let mut spec = ArticulationSpec::new();
     for i in 0..n {
-        let at = DVec3::new(0.0, if i == 0 { 0.0 } else { -1.4142135623730951 }, 0.0);
-        let mut link = LinkSpec::new(format!("link{}", i + 1), cube(), Joint::revolute(DVec3::Z).at(at, DVec3::ZERO));
+        let at = DVec3::new(
+            0.0,
+            if i == 0 {
+                0.0
+            } else {
+                -std::f64::consts::SQRT_2
+            },
+            0.0,
+        );
+        let mut link = LinkSpec::new(
+            format!("link{}", i + 1),
+            cube(),
+            Joint::revolute(DVec3::Z).at(at, DVec3::ZERO),
+        );
         if i == 0 {
             link = link.q(std::f64::consts::FRAC_PI_4);
         } else {
@@ -42,11 +58,20 @@ pub fn thesis_pendulum(n: usize) -> ArticulationSpec {
 /// started slightly bent. `damping`: give every joint viscous damping.
 pub fn chain(n: usize, damping: bool) -> ArticulationSpec {
     let axes = [DVec3::Z, DVec3::X, DVec3::new(1.0, 0.0, 1.0).normalize()];
-    let body = Body::new(0.5, DVec3::new(0.0, -0.25, 0.0), DMat3::from_diagonal(DVec3::new(0.011, 0.002, 0.011)));
+    let body = Body::new(
+        0.5,
+        DVec3::new(0.0, -0.25, 0.0),
+        DMat3::from_diagonal(DVec3::new(0.011, 0.002, 0.011)),
+    );
     let mut spec = ArticulationSpec::new();
     for i in 0..n {
         let at = DVec3::new(0.0, if i == 0 { 0.0 } else { -0.5 }, 0.0);
-        let mut link = LinkSpec::new(format!("l{i}"), body, Joint::revolute(axes[i % 3]).at(at, DVec3::ZERO)).q(0.05);
+        let mut link = LinkSpec::new(
+            format!("l{i}"),
+            body,
+            Joint::revolute(axes[i % 3]).at(at, DVec3::ZERO),
+        )
+        .q(0.05);
         if i > 0 {
             link = link.parent(format!("l{}", i - 1));
         }
@@ -89,7 +114,9 @@ pub fn time_steps(world: &mut World, iters: u64) -> Duration {
 pub fn world_of(spec: &ArticulationSpec, count: usize) -> World {
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
     for _ in 0..count {
-        world.add_articulation(spec).expect("benchmark scenes are valid");
+        world
+            .add_articulation(spec)
+            .expect("benchmark scenes are valid");
     }
     world.step(DT).expect("first step");
     world

@@ -161,6 +161,17 @@ impl Joint {
     }
 }
 
+/// Z-aligned form for a revolute joint whose tree rotation is the identity:
+/// `X_up = rot(Rz(q)ᵀ)·xlt(r_tree)`, built without a matrix product.
+#[inline]
+pub fn x_up_rz(x_tree: &Transform, q: f64) -> Transform {
+    let (s, c) = q.sin_cos();
+    Transform {
+        e: DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z),
+        r: x_tree.r,
+    }
+}
+
 /// Z-aligned form: `X_up = X_J(q) · X_tree` for a joint whose axis is +z in the
 /// (re-based) child frame. `x_tree` is the constant transform from the parent frame to
 /// the child frame at `q = 0`.

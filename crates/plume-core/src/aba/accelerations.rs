@@ -1,7 +1,7 @@
 //! Pass 3 (outward): link accelerations and joint accelerations q̈.
 
+use crate::chain::LinkKind;
 use crate::chain::{Layout, LinkScratch};
-use crate::joint::JointKind;
 use crate::spatial::Motion;
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
@@ -18,19 +18,23 @@ pub(crate) fn run(layout: &Layout, a_base: Motion, scratch: &mut [LinkScratch], 
             let k = (i + 1) * lanes + lane;
             let a_parent = scratch[parent + lane].a;
             let s = &mut scratch[k];
-            let mut a = s.x_up.apply_motion(a_parent) + s.c;
+            let mut a = if kind == LinkKind::RevoluteAligned {
+                s.x_up.apply_motion_rz(a_parent)
+            } else {
+                s.x_up.apply_motion(a_parent)
+            } + s.c;
             match kind {
-                JointKind::Revolute => {
+                LinkKind::RevoluteAligned | LinkKind::Revolute => {
                     let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
                     a.ang.z += qdd_k;
                     qdd[k] = qdd_k;
                 }
-                JointKind::Prismatic => {
+                LinkKind::Prismatic => {
                     let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
                     a.lin.z += qdd_k;
                     qdd[k] = qdd_k;
                 }
-                JointKind::Fixed => {}
+                LinkKind::Fixed => {}
             }
             s.a = a;
         }

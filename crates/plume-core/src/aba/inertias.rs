@@ -1,7 +1,7 @@
 //! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
 
+use crate::chain::LinkKind;
 use crate::chain::{JointInputs, Layout, LinkScratch};
-use crate::joint::JointKind;
 use crate::spatial::Force;
 use glam::DVec3;
 
@@ -35,7 +35,7 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
             }
             // U = Iᴬ·S is column 2 (revolute) or 5 (prismatic) of Iᴬ = [[A, B], [Bᵀ, C]].
             let (ia_s, d, u) = match kind {
-                JointKind::Revolute => {
+                LinkKind::RevoluteAligned | LinkKind::Revolute => {
                     let b = &s.ia.b;
                     let ia_s = Force::new(
                         s.ia.a.col_z(),
@@ -43,11 +43,11 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
                     );
                     (ia_s, s.ia.a.zz, tau - s.pa.ang.z)
                 }
-                JointKind::Prismatic => {
+                LinkKind::Prismatic => {
                     let ia_s = Force::new(s.ia.b.z_axis, s.ia.c.col_z());
                     (ia_s, s.ia.c.zz, tau - s.pa.lin.z)
                 }
-                JointKind::Fixed => (Force::ZERO, 1.0, 0.0),
+                LinkKind::Fixed => (Force::ZERO, 1.0, 0.0),
             };
             let d = if ARM { d + inputs.armature[k] } else { d };
             let d_inv = 1.0 / d;
@@ -57,14 +57,18 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
             if parent == 0 {
                 continue;
             }
-            let (ia, pa) = if kind == JointKind::Fixed {
+            let (ia, pa) = if kind == LinkKind::Fixed {
                 (s.ia, s.pa)
             } else {
                 let ia = s.ia.sub_rank_one(ia_s, d_inv);
                 (ia, s.pa + ia.mul_motion(s.c) + ia_s * (u * d_inv))
             };
             let x_up = s.x_up;
-            let to_parent = ia.congruence_to_parent(&x_up);
+            let to_parent = if kind == LinkKind::RevoluteAligned {
+                ia.congruence_rz_to_parent(&x_up)
+            } else {
+                ia.congruence_to_parent(&x_up)
+            };
             let pa_parent = x_up.apply_transpose_force(pa);
             let p = &mut scratch[parent + lane];
             p.ia.add_assign(&to_parent);

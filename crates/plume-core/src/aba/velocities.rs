@@ -1,7 +1,8 @@
 //! Pass 1 (outward): joint transforms, velocities, velocity products, bias forces.
 
+use crate::chain::LinkKind;
 use crate::chain::{Layout, LinkConst, LinkScratch};
-use crate::joint::{x_up_z, JointKind};
+use crate::joint::{x_up_rz, x_up_z};
 use crate::spatial::Motion;
 use glam::DVec3;
 
@@ -20,23 +21,28 @@ pub(crate) fn run(
         let parent = layout.parent_block[i] * lanes;
         for lane in 0..lanes {
             let k = (i + 1) * lanes + lane;
-            let x_up = x_up_z(kind, &consts[k].x_tree, q[k]);
-            let mut v = x_up.apply_motion(scratch[parent + lane].v);
+            let (x_up, mut v) = if kind == LinkKind::RevoluteAligned {
+                let x_up = x_up_rz(&consts[k].x_tree, q[k]);
+                (x_up, x_up.apply_motion_rz(scratch[parent + lane].v))
+            } else {
+                let x_up = x_up_z(kind.joint(), &consts[k].x_tree, q[k]);
+                (x_up, x_up.apply_motion(scratch[parent + lane].v))
+            };
             let qd = qd[k];
             // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)
             let cross_z = |w: DVec3| DVec3::new(w.y * qd, -w.x * qd, 0.0);
             let c = match kind {
-                JointKind::Revolute => {
+                LinkKind::RevoluteAligned | LinkKind::Revolute => {
                     let c = Motion::new(cross_z(v.ang), cross_z(v.lin));
                     v.ang.z += qd;
                     c
                 }
-                JointKind::Prismatic => {
+                LinkKind::Prismatic => {
                     let c = Motion::new(DVec3::ZERO, cross_z(v.ang));
                     v.lin.z += qd;
                     c
                 }
-                JointKind::Fixed => Motion::ZERO,
+                LinkKind::Fixed => Motion::ZERO,
             };
             let link = &consts[k];
             let s = &mut scratch[k];

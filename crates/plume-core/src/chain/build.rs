@@ -1,6 +1,8 @@
 //! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
 
-use super::{ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkScratch};
+use super::{
+    ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, LinkScratch,
+};
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
 use crate::spatial::{ArticulatedInertia, RigidInertia, Transform};
@@ -10,13 +12,19 @@ use std::collections::HashMap;
 
 /// Group the articulations by (topology, features) and build each group.
 pub(crate) fn build_groups(models: &[(ArticulationId, ArticulationModel)]) -> Vec<ChainGroup> {
-    type Key = (Vec<Option<usize>>, Vec<JointKind>, Features);
+    type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features);
     let mut order: Vec<Key> = Vec::new();
     let mut members: HashMap<Key, Vec<usize>> = HashMap::new();
+    let frames: Vec<Vec<LinkConst>> = models.iter().map(|(_, m)| link_consts(m)).collect();
     for (m, (_, model)) in models.iter().enumerate() {
         let key = (
             model.links.iter().map(|l| l.parent).collect(),
-            model.links.iter().map(|l| l.joint.kind).collect(),
+            model
+                .links
+                .iter()
+                .zip(&frames[m])
+                .map(|(l, c)| link_kind(l.joint.kind, c))
+                .collect(),
             features_of(model),
         );
         members.entry(key.clone()).or_insert_with(|| {
@@ -29,10 +37,11 @@ pub(crate) fn build_groups(models: &[(ArticulationId, ArticulationModel)]) -> Ve
         .into_iter()
         .map(|key| {
             let ms = &members[&key];
-            build_group(
-                key.2,
-                ms.iter().map(|&m| (&models[m].0, &models[m].1)).collect(),
-            )
+            let group: Vec<_> = ms
+                .iter()
+                .map(|&m| (&models[m].1, frames[m].as_slice()))
+                .collect();
+            build_group(key.1, key.2, group)
         })
         .collect()
 }
@@ -57,32 +66,29 @@ fn rebase(kind: JointKind, axis: DVec3) -> DMat3 {
     }
 }
 
-fn build_group(
-    features: Features,
-    members: Vec<(&ArticulationId, &ArticulationModel)>,
-) -> ChainGroup {
-    let first = members[0].1;
-    let n = first.links.len();
-    let lanes = members.len();
-    let rows = (n + 1) * lanes;
-    let mut consts = vec![
-        LinkConst {
-            x_tree: Transform::IDENTITY,
-            inertia: RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO),
-            ia: ArticulatedInertia::ZERO,
-        };
-        rows
-    ];
-    let mut entity = vec![first.links[0].entity; rows];
-    for (lane, (_, model)) in members.iter().enumerate() {
-        let rebases: Vec<DMat3> = model
-            .links
-            .iter()
-            .map(|l| rebase(l.joint.kind, l.joint.axis))
-            .collect();
-        for (i, link) in model.links.iter().enumerate() {
-            let k = (i + 1) * lanes + lane;
-            let r_a = rebases[i];
+/// A link's kind for the passes.
+fn link_kind(kind: JointKind, c: &LinkConst) -> LinkKind {
+    match kind {
+        JointKind::Revolute if c.x_tree.e == DMat3::IDENTITY => LinkKind::RevoluteAligned,
+        JointKind::Revolute => LinkKind::Revolute,
+        JointKind::Prismatic => LinkKind::Prismatic,
+        JointKind::Fixed => LinkKind::Fixed,
+    }
+}
+
+/// Each link's constants in re-based frames: `X_tree` from the parent's re-based
+/// frame and the body's inertia in its own.
+fn link_consts(model: &ArticulationModel) -> Vec<LinkConst> {
+    let rebases: Vec<DMat3> = model
+        .links
+        .iter()
+        .map(|l| rebase(l.joint.kind, l.joint.axis))
+        .collect();
+    model
+        .links
+        .iter()
+        .zip(&rebases)
+        .map(|(link, &r_a)| {
             let r_ap = link.parent.map_or(DMat3::IDENTITY, |p| rebases[p]);
             let Placement {
                 rotation: r_j,
@@ -95,11 +101,35 @@ fn build_group(
                 r_a.transpose() * b.com,
                 r_a.transpose() * b.inertia * r_a,
             );
-            consts[k] = LinkConst {
+            LinkConst {
                 x_tree,
                 inertia,
                 ia: inertia.into(),
-            };
+            }
+        })
+        .collect()
+}
+
+fn build_group(
+    kind: Vec<LinkKind>,
+    features: Features,
+    members: Vec<(&ArticulationModel, &[LinkConst])>,
+) -> ChainGroup {
+    let first = members[0].0;
+    let n = first.links.len();
+    let lanes = members.len();
+    let rows = (n + 1) * lanes;
+    let world = LinkConst {
+        x_tree: Transform::IDENTITY,
+        inertia: RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO),
+        ia: ArticulatedInertia::ZERO,
+    };
+    let mut consts = vec![world; rows];
+    let mut entity = vec![first.links[0].entity; rows];
+    for (lane, (model, link_consts)) in members.iter().enumerate() {
+        for (i, (link, c)) in model.links.iter().zip(link_consts.iter()).enumerate() {
+            let k = (i + 1) * lanes + lane;
+            consts[k] = *c;
             entity[k] = link.entity;
         }
     }
@@ -113,7 +143,7 @@ fn build_group(
                 .iter()
                 .map(|l| l.parent.map_or(0, |p| p + 1))
                 .collect(),
-            kind: first.links.iter().map(|l| l.joint.kind).collect(),
+            kind,
             features,
             entity,
         },

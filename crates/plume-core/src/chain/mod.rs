@@ -36,6 +36,33 @@ pub struct Features {
     pub armature: bool,
 }
 
+/// How the passes treat a link: its joint kind, with revolute joints split by the
+/// shape of their tree transform.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum LinkKind {
+    /// Revolute, and the link frame at `q = 0` has its parent's axes
+    /// (`E_tree = 1`, as in a planar chain): `X_up`'s rotation is `Rz(q)ᵀ` alone, so
+    /// motions and inertias turn in the x–y plane only.
+    RevoluteAligned,
+    /// Revolute with a general tree rotation.
+    Revolute,
+    /// Prismatic.
+    Prismatic,
+    /// Fixed.
+    Fixed,
+}
+
+impl LinkKind {
+    /// The joint kind this refines.
+    pub fn joint(self) -> JointKind {
+        match self {
+            LinkKind::RevoluteAligned | LinkKind::Revolute => JointKind::Revolute,
+            LinkKind::Prismatic => JointKind::Prismatic,
+            LinkKind::Fixed => JointKind::Fixed,
+        }
+    }
+}
+
 /// Topology and membership of a group, shared by all its members.
 #[derive(Clone, Debug)]
 pub(crate) struct Layout {
@@ -45,8 +72,8 @@ pub(crate) struct Layout {
     pub lanes: usize,
     /// Per link: parent row block, `parent + 1`, or 0 for the world.
     pub parent_block: Vec<usize>,
-    /// Per link: joint kind.
-    pub kind: Vec<JointKind>,
+    /// Per link: how the passes treat it.
+    pub kind: Vec<LinkKind>,
     /// Optional components present.
     pub features: Features,
     /// Link entity at row `k` (world rows hold the first member's root, unused).

@@ -122,7 +122,37 @@ impl ArticulatedInertia {
         let a1 = self.a.rotate_t(e);
         let b1 = e.transpose() * (self.b * *e);
         let c1 = self.c.rotate_t(e);
-        let r = x.r;
+        Self::shifted(a1, b1, c1, x.r)
+    }
+
+    /// [`Self::congruence_to_parent`] for a transform whose rotation is `E = Rz(q)ᵀ`
+    /// (a +z revolute joint whose parent frame is aligned with its own at `q = 0`):
+    /// `Eᵀ·S·E = Rz·S·Rzᵀ` only mixes the x and y rows and columns, a third of the
+    /// work of a general rotation.
+    #[inline(always)]
+    pub fn congruence_rz_to_parent(&self, x: &Transform) -> Self {
+        let (c, s) = (x.e.x_axis.x, x.e.y_axis.x);
+        let rot_sym = |m: &Sym3| {
+            let (cc, ss, cs) = (c * c, s * s, c * s);
+            Sym3 {
+                xx: cc * m.xx - 2.0 * cs * m.xy + ss * m.yy,
+                yy: ss * m.xx + 2.0 * cs * m.xy + cc * m.yy,
+                zz: m.zz,
+                xy: cs * (m.xx - m.yy) + (cc - ss) * m.xy,
+                xz: c * m.xz - s * m.yz,
+                yz: s * m.xz + c * m.yz,
+            }
+        };
+        let rz = |v: DVec3| DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+        let (t0, t1, t2) = (rz(self.b.x_axis), rz(self.b.y_axis), rz(self.b.z_axis));
+        let b1 = DMat3::from_cols(t0 * c - t1 * s, t0 * s + t1 * c, t2);
+        Self::shifted(rot_sym(&self.a), b1, rot_sym(&self.c), x.r)
+    }
+
+    /// The origin shift of the congruence, for blocks already rotated into the
+    /// parent's axes.
+    #[inline(always)]
+    fn shifted(a1: Sym3, b1: DMat3, c1: Sym3, r: DVec3) -> Self {
         // M = [r]× C₁, column by column.
         let m = DMat3::from_cols(
             r.cross(c1.col_x()),
@@ -181,6 +211,17 @@ mod tests {
         };
         let want = dense::congruence(&dense::motion_transform(&x), &ia.to_dense());
         let got = ia.congruence_to_parent(&x).to_dense();
+        let rz = Transform {
+            e: DMat3::from_rotation_z(0.9).transpose(),
+            r: x.r,
+        };
+        let want_rz = dense::congruence(&dense::motion_transform(&rz), &ia.to_dense());
+        let got_rz = ia.congruence_rz_to_parent(&rz).to_dense();
+        for r in 0..6 {
+            for c in 0..6 {
+                assert!((got_rz[r][c] - want_rz[r][c]).abs() < 1e-14, "rz ({r},{c})");
+            }
+        }
         for r in 0..6 {
             for c in 0..6 {
                 // O(1) entries through ~10 products: 1e-14 is a few ulp.

@@ -48,6 +48,18 @@ impl Transform {
         }
     }
 
+    /// [`Self::apply_motion`] for `E = Rz(q)ᵀ` (see
+    /// [`super::ArticulatedInertia::congruence_rz_to_parent`]): 8 multiplies instead of 18.
+    #[inline]
+    pub fn apply_motion_rz(&self, m: Motion) -> Motion {
+        let (c, s) = (self.e.x_axis.x, self.e.y_axis.x);
+        let rot = |v: DVec3| DVec3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z);
+        Motion {
+            ang: rot(m.ang),
+            lin: rot(m.lin - self.r.cross(m.ang)),
+        }
+    }
+
     /// `Xᵀ·f`: a force in B coordinates expressed in A coordinates.
     #[inline]
     pub fn apply_transpose_force(&self, f: Force) -> Force {

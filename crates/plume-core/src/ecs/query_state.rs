@@ -21,6 +21,9 @@ use super::registry::Registry;
 struct Matched {
     archetype: usize,
     columns: [usize; MAX_TYPES],
+    /// `(column, slot)` pairs sorted by column, to hand out disjoint `&mut` columns
+    /// in one forward walk.
+    by_column: [(usize, usize); MAX_TYPES],
 }
 
 /// A query whose archetype matching is cached across calls.
@@ -83,9 +86,15 @@ impl<Q: Query> QueryState<Q> {
         let archetypes = reg.archetypes();
         for (index, arch) in archetypes.iter().enumerate().skip(self.seen) {
             if let Some(columns) = self.columns_in(arch) {
+                let mut by_column = [(0, 0); MAX_TYPES];
+                for (slot, &column) in columns[..self.plan.len].iter().enumerate() {
+                    by_column[slot] = (column, slot);
+                }
+                by_column[..self.plan.len].sort_unstable();
                 self.matched.push(Matched {
                     archetype: index,
                     columns,
+                    by_column,
                 });
             }
         }
@@ -117,10 +126,12 @@ impl<Q: Query> QueryState<Q> {
             }
             let (entities, _, columns) = arch.split_mut();
             let mut slots: [Option<&mut dyn Any>; MAX_TYPES] = Default::default();
-            for (index, column) in columns.iter_mut().enumerate() {
-                if let Some(slot) = m.columns[..len].iter().position(|&c| c == index) {
-                    slots[slot] = Some(column.as_any_mut());
-                }
+            let mut walk = columns.iter_mut();
+            let mut next = 0;
+            for &(column, slot) in &m.by_column[..len] {
+                let col = walk.nth(column - next).expect("cached column index");
+                next = column + 1;
+                slots[slot] = Some(col.as_any_mut());
             }
             let mut picked = slots
                 .into_iter()

@@ -12,7 +12,11 @@ fn qdd_by_name(spec: &ArticulationSpec, gravity: glam::DVec3) -> HashMap<String,
     let mut world = World::new(gravity);
     let id = world.add_articulation(spec).unwrap();
     world.forward().unwrap();
-    world.joint_names(id).into_iter().zip(world.qdd(id)).collect()
+    world
+        .joint_names(id)
+        .into_iter()
+        .zip(world.qdd(id))
+        .collect()
 }
 
 /// The same links in another parent-before-child order: repeatedly take a random

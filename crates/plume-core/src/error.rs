@@ -47,6 +47,28 @@ pub enum StepError {
         /// The offending value.
         value: f64,
     },
+    /// The implicit integrator's Newton iteration did not converge.
+    #[error("step {step} (t = {time} s): implicit solve did not converge in {iterations} iterations (last update {residual:e})")]
+    NotConverged {
+        /// Index of the step that failed.
+        step: u64,
+        /// Simulated time at the start of the failed step, in s.
+        time: f64,
+        /// Iterations taken.
+        iterations: usize,
+        /// Size of the last Newton update.
+        residual: f64,
+    },
+    /// The adaptive integrator's substep shrank below what it can resolve.
+    #[error("step {step} (t = {time} s): adaptive substep fell to {h:e} s")]
+    StepTooSmall {
+        /// Index of the step that failed.
+        step: u64,
+        /// Simulated time at the start of the failed step, in s.
+        time: f64,
+        /// The substep size reached.
+        h: f64,
+    },
     /// The time step is not finite and positive.
     #[error("time step dt = {0}: must be finite and > 0")]
     InvalidDt(f64),

@@ -1,35 +1,166 @@
 //! Time integrators: each advances a chain group's state by one step `dt`, calling
-//! forward dynamics as often as its scheme needs. They live side by side here, one
-//! small module each, and none allocates per step.
+//! forward dynamics (`q̈ = f(q, q̇)`, the ABA) as often as its scheme needs. They live
+//! side by side here, one small module each. Their work buffers ([`Scratch`]) are sized
+//! when the chains are built, so no integrator allocates per step.
+//!
+//! Every scheme leaves `state.q`, `state.qd` at the end of the step and `state.qdd`
+//! holding q̈ at the *start* of the step (the value the step began from).
 
+mod dopri5;
+mod explicit_euler;
+mod implicit_midpoint;
+mod rk4;
 mod semi_implicit_euler;
 
 use crate::chain::ChainGroup;
 use crate::spatial::Motion;
 
 /// The integration scheme a [`crate::World`] steps with.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Integrator {
     /// Semi-implicit (symplectic) Euler, the default:
     /// `q̇ ← q̇ + dt·q̈(q, q̇)`, then `q ← q + dt·q̇` with the new q̇.
-    /// One forward-dynamics evaluation per step; first order; energy is not exactly
-    /// conserved on non-separable systems such as the double pendulum.
+    /// One evaluation per step; first order; energy is not exactly conserved on
+    /// non-separable systems such as the double pendulum.
     #[default]
     SemiImplicitEuler,
+    /// Explicit (forward) Euler: `q ← q + dt·q̇`, `q̇ ← q̇ + dt·q̈` from the old state.
+    /// One evaluation; first order; gains energy on every oscillator.
+    ExplicitEuler,
+    /// Classic fourth-order Runge–Kutta on `(q, q̇)`. Four evaluations per step.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4): internal substeps, sized so that the estimated
+    /// local error stays below `tol` (absolute and relative, per coordinate), advance
+    /// the world by exactly `dt`. Six evaluations per accepted substep (the seventh is
+    /// reused by the next).
+    DormandPrince {
+        /// Error tolerance per substep.
+        tol: f64,
+    },
+    /// Implicit midpoint: `y₁ = y₀ + dt·f((y₀ + y₁)/2)`, second order, symplectic:
+    /// energy error stays bounded (no secular drift). Solved by a simplified Newton
+    /// iteration on the midpoint velocity with a finite-difference Jacobian: `dof + 1`
+    /// evaluations to form it and one per iteration, then an O(dof³) solve per
+    /// articulation; iterates until the update is below 1e-12·(1 + |q̇|), at most 50
+    /// times.
+    ImplicitMidpoint,
 }
 
 impl Integrator {
+    /// Every integrator, with the default tolerance for the adaptive one.
+    pub const ALL: [Integrator; 5] = [
+        Integrator::SemiImplicitEuler,
+        Integrator::ExplicitEuler,
+        Integrator::Rk4,
+        Integrator::DormandPrince { tol: 1e-8 },
+        Integrator::ImplicitMidpoint,
+    ];
+
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Integrator::SemiImplicitEuler => "semi-implicit-euler",
+            Integrator::ExplicitEuler => "explicit-euler",
+            Integrator::Rk4 => "rk4",
+            Integrator::DormandPrince { .. } => "dopri5",
+            Integrator::ImplicitMidpoint => "implicit-midpoint",
         }
     }
 
-    /// Advance `group` by `dt`. On return `state.qdd` holds q̈ at the start of the step.
-    pub(crate) fn step(self, group: &mut ChainGroup, a_base: Motion, dt: f64) {
+    /// The integrator called `name` (see [`Integrator::name`]); `dopri5` gets
+    /// tolerance 1e-8.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|i| i.name() == name)
+    }
+
+    /// Advance `group` by `dt`.
+    pub(crate) fn step(
+        self,
+        group: &mut ChainGroup,
+        scratch: &mut Scratch,
+        a_base: Motion,
+        dt: f64,
+    ) -> Result<(), IntegrateError> {
+        scratch.fit(group.state.q.len(), self);
         match self {
             Integrator::SemiImplicitEuler => semi_implicit_euler::step(group, a_base, dt),
+            Integrator::ExplicitEuler => explicit_euler::step(group, a_base, dt),
+            Integrator::Rk4 => rk4::step(group, scratch, a_base, dt),
+            Integrator::DormandPrince { tol } => {
+                return dopri5::step(group, scratch, a_base, dt, tol)
+            }
+            Integrator::ImplicitMidpoint => {
+                return implicit_midpoint::step(group, scratch, a_base, dt)
+            }
         }
+        Ok(())
+    }
+}
+
+impl std::str::FromStr for Integrator {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::from_name(s).ok_or_else(|| {
+            let names: Vec<_> = Self::ALL.iter().map(|i| i.name()).collect();
+            format!(
+                "unknown integrator \"{s}\" (expected one of: {})",
+                names.join(", ")
+            )
+        })
+    }
+}
+
+/// Why an integrator could not take its step.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum IntegrateError {
+    /// The implicit solve did not converge.
+    NotConverged { iterations: usize, residual: f64 },
+    /// The adaptive step size fell below what f64 time can resolve.
+    StepTooSmall { h: f64 },
+}
+
+/// Work buffers of the integrators for one chain group, one `Vec` per quantity,
+/// each `rows` long. Sized on first use after a rebuild, never per step.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    rows: usize,
+    pub q0: Vec<f64>,
+    pub qd0: Vec<f64>,
+    pub qdd0: Vec<f64>,
+    /// Stage values: `kq[s]` (q̇ at stage s) and `kqd[s]` (q̈ at stage s).
+    pub kq: Vec<Vec<f64>>,
+    pub kqd: Vec<Vec<f64>>,
+    /// Adaptive step size carried between world steps (0 = not yet chosen).
+    pub h: f64,
+    /// Dense per-lane Newton matrices (implicit midpoint).
+    pub jac: Vec<f64>,
+    pub pivots: Vec<usize>,
+}
+
+impl Scratch {
+    fn fit(&mut self, rows: usize, integrator: Integrator) {
+        let stages = match integrator {
+            Integrator::Rk4 => 4,
+            Integrator::DormandPrince { .. } => 7,
+            Integrator::ImplicitMidpoint => 2,
+            _ => 0,
+        };
+        if self.rows == rows && self.kq.len() >= stages {
+            return;
+        }
+        self.rows = rows;
+        self.q0 = vec![0.0; rows];
+        self.qd0 = vec![0.0; rows];
+        self.qdd0 = vec![0.0; rows];
+        self.kq = vec![vec![0.0; rows]; stages];
+        self.kqd = vec![vec![0.0; rows]; stages];
+        self.h = 0.0;
+    }
+
+    /// Save the group's state as `y₀`.
+    fn save_start(&mut self, g: &ChainGroup) {
+        self.q0.copy_from_slice(&g.state.q);
+        self.qd0.copy_from_slice(&g.state.qd);
     }
 }

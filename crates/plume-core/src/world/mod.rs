@@ -17,7 +17,7 @@ use crate::chain::{build_groups, ChainGroup, Features};
 use crate::components::*;
 use crate::ecs::{Entity, Registry};
 use crate::error::{BuildError, StateError, StepError};
-use crate::integrate::Integrator;
+use crate::integrate::{IntegrateError, Integrator, Scratch};
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
@@ -59,6 +59,8 @@ pub struct World {
     integrator: Integrator,
     articulations: Vec<Vec<Entity>>,
     groups: Vec<ChainGroup>,
+    /// Integrator work buffers, one per group.
+    scratch: Vec<Scratch>,
     features: Features,
     systems: Systems,
     /// The ECS was written since the groups last gathered from it.
@@ -77,6 +79,7 @@ impl World {
             integrator: Integrator::default(),
             articulations: Vec::new(),
             groups: Vec::new(),
+            scratch: Vec::new(),
             features: Features::default(),
             systems: Systems::default(),
             ecs_written: true,
@@ -420,8 +423,28 @@ impl World {
         self.prepare();
         let a_base = self.base_acceleration();
         let integrator = self.integrator;
-        for g in &mut self.groups {
-            integrator.step(g, a_base, dt);
+        self.scratch
+            .resize_with(self.groups.len(), Default::default);
+        for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
+            if let Err(e) = integrator.step(g, scratch, a_base, dt) {
+                self.ecs_written = true; // the groups' state is mid-step: re-gather
+                return Err(match e {
+                    IntegrateError::NotConverged {
+                        iterations,
+                        residual,
+                    } => StepError::NotConverged {
+                        step: self.steps,
+                        time: self.time,
+                        iterations,
+                        residual,
+                    },
+                    IntegrateError::StepTooSmall { h } => StepError::StepTooSmall {
+                        step: self.steps,
+                        time: self.time,
+                        h,
+                    },
+                });
+            }
         }
         if let Err(e) = systems::check(
             &self.registry,
@@ -464,6 +487,7 @@ impl World {
             .map(|id| (id, self.model(id)))
             .collect();
         self.groups = build_groups(&models);
+        self.scratch.clear();
         self.features = Features::default();
         for (gi, g) in self.groups.iter().enumerate() {
             let f = g.layout.features;

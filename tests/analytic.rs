@@ -97,35 +97,47 @@ fn prismatic_joint_falls_at_g_along_its_axis() {
 #[test]
 fn spring_damper_joint_decays_like_the_analytic_oscillator() {
     // No gravity: a rotor on a revolute spring-damper joint obeys I q̈ = −k q − c q̇
-    // (armature a adds to I). Compare q(t) with the closed-form under-damped solution;
-    // SIE at dt = 1e-5 is first order: error ≈ 1e-5 relative to the amplitude.
-    let (izz, arm, k, c, q0) = (0.3, 0.2, 50.0, 0.4, 0.5);
-    let mut world = World::new(DVec3::ZERO);
-    let body = Body::new(
-        1.0,
-        DVec3::ZERO,
-        DMat3::from_diagonal(DVec3::new(0.2, 0.2, izz)),
-    );
-    let link = LinkSpec::new("rotor", body, Joint::revolute(DVec3::Z))
-        .q(q0)
-        .spring(k, 0.0)
-        .damping(c)
-        .armature(arm);
-    let id = world
-        .add_articulation(&ArticulationSpec::new().link(link))
-        .unwrap();
+    // (armature a adds to I). Compare q(t) with the closed-form under-damped solution,
+    // for both treatments of the joint spring-damper under semi-implicit Euler.
+    let (izz, arm, k, c, q0): (f64, f64, f64, f64, f64) = (0.3, 0.2, 50.0, 0.4, 0.5);
     let i = izz + arm;
     let (w0, zeta) = ((k / i).sqrt(), c / (2.0 * (k * i).sqrt()));
     let wd = w0 * (1.0 - zeta * zeta).sqrt();
     let dt = 1e-5;
-    for _ in 0..100_000 {
-        world.step(dt).unwrap();
+    // Explicit: symplectic Euler's phase error after t = 1 s is ≈ ω²·dt·t/2 ≈ 5e-4 rad
+    // of phase, times |q̇|/ω ≤ q0 → bound 2e-4·q0 holds with the slow decay here
+    // (measured ≈ 1e-5·q0). Implicit (backward Euler on the joint): an extra
+    // amplitude decay ≈ ½·ω²·dt·t = 5e-4 relative → bound 1e-3·q0.
+    for (implicit, bound) in [(false, 2e-4), (true, 1e-3)] {
+        let mut world = World::new(DVec3::ZERO);
+        world.set_implicit_joints(implicit);
+        let body = Body::new(
+            1.0,
+            DVec3::ZERO,
+            DMat3::from_diagonal(DVec3::new(0.2, 0.2, izz)),
+        );
+        let link = LinkSpec::new("rotor", body, Joint::revolute(DVec3::Z))
+            .q(q0)
+            .spring(k, 0.0)
+            .damping(c)
+            .armature(arm);
+        let id = world
+            .add_articulation(&ArticulationSpec::new().link(link))
+            .unwrap();
+        for _ in 0..100_000 {
+            world.step(dt).unwrap();
+        }
+        let t = world.time();
+        let exact =
+            q0 * (-zeta * w0 * t).exp() * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin());
+        let got = world.q(id)[0];
+        println!(
+            "implicit {implicit}: q({t}) = {got}, exact {exact}, error {:.2e}",
+            (got - exact).abs() / q0
+        );
+        assert!(
+            (got - exact).abs() < bound * q0,
+            "implicit {implicit}: q({t}) = {got}, exact {exact}"
+        );
     }
-    let t = world.time();
-    let exact = q0 * (-zeta * w0 * t).exp() * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin());
-    let got = world.q(id)[0];
-    assert!(
-        (got - exact).abs() < 2e-4 * q0,
-        "q({t}) = {got}, exact {exact}"
-    );
 }

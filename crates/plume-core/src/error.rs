@@ -47,6 +47,22 @@ pub enum StepError {
         /// The offending value.
         value: f64,
     },
+    /// A quantity exceeded its configured bound ([`crate::World::set_limits`]).
+    #[error("step {step} (t = {time} s): link \"{link}\": |{quantity}| = {} exceeds the limit {limit}", value.abs())]
+    LimitExceeded {
+        /// Index of the step that failed.
+        step: u64,
+        /// Simulated time at the start of the failed step, in s.
+        time: f64,
+        /// Name of the first link over the limit.
+        link: String,
+        /// Which quantity: `qdd` or `qd`.
+        quantity: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
     /// The implicit integrator's Newton iteration did not converge.
     #[error("step {step} (t = {time} s): implicit solve did not converge in {iterations} iterations (last update {residual:e})")]
     NotConverged {

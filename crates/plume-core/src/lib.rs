@@ -46,4 +46,4 @@ pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};
 pub use model::ArticulationModel;
 pub use reference::Energy;
-pub use world::{ArticulationId, World};
+pub use world::{ArticulationId, Limits, World};

@@ -8,12 +8,14 @@ use glam::DVec3;
 /// For each link, children first: `U`, `D`, `u`, then hand the articulated inertia
 /// and bias force, with this joint's freedom removed, to the parent. The joint force is
 /// `τ − c·q̇ − k·(q − rest)` with each term present only if its switch is on; armature
-/// adds to `D`.
+/// adds to `D`. With `h > 0` springs and dampers are implicit over a step `h`
+/// (see [`super::forward_dynamics_implicit`]).
 pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     layout: &Layout,
     inputs: &JointInputs,
     q: &[f64],
     qd: &[f64],
+    h: f64,
     scratch: &mut [LinkScratch],
 ) {
     let lanes = layout.lanes;
@@ -24,14 +26,20 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
             let k = (i + 1) * lanes + lane;
             let s = &mut scratch[k];
             let mut tau = 0.0;
+            // Joint-local inertia from taking springs and dampers implicitly (h > 0).
+            let mut d_implicit = 0.0;
             if TAU {
                 tau += inputs.tau[k];
             }
             if DAMP {
-                tau -= inputs.damping[k] * qd[k];
+                let c = inputs.damping[k];
+                tau -= c * qd[k];
+                d_implicit += h * c;
             }
             if SPRING {
-                tau -= inputs.stiffness[k] * (q[k] - inputs.rest[k]);
+                let stiffness = inputs.stiffness[k];
+                tau -= stiffness * (q[k] + h * qd[k] - inputs.rest[k]);
+                d_implicit += h * h * stiffness;
             }
             // U = Iᴬ·S is column 2 (revolute) or 5 (prismatic) of Iᴬ = [[A, B], [Bᵀ, C]].
             let (ia_s, d, u) = match kind {
@@ -50,6 +58,7 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
                 LinkKind::Fixed => (Force::ZERO, 1.0, 0.0),
             };
             let d = if ARM { d + inputs.armature[k] } else { d };
+            let d = if DAMP || SPRING { d + d_implicit } else { d };
             let d_inv = 1.0 / d;
             s.ia_s = ia_s;
             s.d_inv = d_inv;

@@ -30,11 +30,25 @@ use crate::spatial::Motion;
 /// q̈ for the group's current `state.q`, `state.qd` into `state.qdd`, with
 /// `a_base = [0; −g]` the world's fictitious acceleration (world coordinates).
 pub(crate) fn forward_dynamics(g: &mut ChainGroup, a_base: Motion) {
+    forward_dynamics_implicit(g, a_base, 0.0);
+}
+
+/// [`forward_dynamics`] with the joint springs and dampers taken implicitly over a
+/// step `h` of semi-implicit Euler (`h = 0`: explicitly).
+///
+/// The step uses `q̇₁ = q̇₀ + h·q̈` and `q₁ = q₀ + h·q̇₁`; evaluating the joint force
+/// `−c·q̇₁ − k·(q₁ − rest)` at the *end* of the step instead of the start gives
+/// `−c·q̇₀ − k·(q₀ + h·q̇₀ − rest) − (h·c + h²·k)·q̈`. The last term is a joint-local
+/// inertia: it is added to the joint's `D`, the rest goes into `u`. On a single
+/// spring-damper joint this is backward Euler, stable for every k, c ≥ 0 and dt; as
+/// h → 0 it is the explicit map. Cost: two multiplies per joint, only in groups that
+/// have springs or dampers.
+pub(crate) fn forward_dynamics_implicit(g: &mut ChainGroup, a_base: Motion, h: f64) {
     let f = g.layout.features;
     macro_rules! dispatch {
         ($($t:literal $d:literal $s:literal $a:literal),*) => {
             match (f.tau, f.damping, f.spring, f.armature) {
-                $(($t, $d, $s, $a) => run::<$t, $d, $s, $a>(g, a_base),)*
+                $(($t, $d, $s, $a) => run::<$t, $d, $s, $a>(g, a_base, h),)*
             }
         };
     }
@@ -51,6 +65,7 @@ pub(crate) fn forward_dynamics(g: &mut ChainGroup, a_base: Motion) {
 fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
+    h: f64,
 ) {
     let ChainGroup {
         layout,
@@ -60,6 +75,6 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
         scratch,
     } = g;
     velocities::run(layout, consts, &state.q, &state.qd, scratch);
-    inertias::run::<TAU, DAMP, SPRING, ARM>(layout, inputs, &state.q, &state.qd, scratch);
+    inertias::run::<TAU, DAMP, SPRING, ARM>(layout, inputs, &state.q, &state.qd, h, scratch);
     accelerations::run(layout, a_base, scratch, &mut state.qdd);
 }

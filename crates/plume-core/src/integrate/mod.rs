@@ -21,7 +21,8 @@ pub enum Integrator {
     /// Semi-implicit (symplectic) Euler, the default:
     /// `q̇ ← q̇ + dt·q̈(q, q̇)`, then `q ← q + dt·q̇` with the new q̇.
     /// One evaluation per step; first order; energy is not exactly conserved on
-    /// non-separable systems such as the double pendulum.
+    /// non-separable systems such as the double pendulum. Joint springs and dampers
+    /// are taken implicitly unless [`crate::World::set_implicit_joints`] turns it off.
     #[default]
     SemiImplicitEuler,
     /// Explicit (forward) Euler: `q ← q + dt·q̇`, `q̇ ← q̇ + dt·q̈` from the old state.
@@ -73,17 +74,21 @@ impl Integrator {
         Self::ALL.into_iter().find(|i| i.name() == name)
     }
 
-    /// Advance `group` by `dt`.
+    /// Advance `group` by `dt`. `implicit_joints`: semi-implicit Euler takes joint
+    /// springs and dampers implicitly (the other schemes ignore it).
     pub(crate) fn step(
         self,
         group: &mut ChainGroup,
         scratch: &mut Scratch,
         a_base: Motion,
         dt: f64,
+        implicit_joints: bool,
     ) -> Result<(), IntegrateError> {
         scratch.fit(group.state.q.len(), self);
         match self {
-            Integrator::SemiImplicitEuler => semi_implicit_euler::step(group, a_base, dt),
+            Integrator::SemiImplicitEuler => {
+                semi_implicit_euler::step(group, a_base, dt, implicit_joints)
+            }
             Integrator::ExplicitEuler => explicit_euler::step(group, a_base, dt),
             Integrator::Rk4 => rk4::step(group, scratch, a_base, dt),
             Integrator::DormandPrince { tol } => {

@@ -23,6 +23,7 @@ use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
 use crate::spatial::Motion;
 use glam::DVec3;
+pub use systems::Limits;
 use systems::Systems;
 
 mod systems;
@@ -57,6 +58,8 @@ pub struct World {
     registry: Registry,
     gravity: DVec3,
     integrator: Integrator,
+    implicit_joints: bool,
+    limits: Limits,
     articulations: Vec<Vec<Entity>>,
     groups: Vec<ChainGroup>,
     /// Integrator work buffers, one per group.
@@ -77,6 +80,8 @@ impl World {
             registry: Registry::new(),
             gravity,
             integrator: Integrator::default(),
+            implicit_joints: true,
+            limits: Limits::default(),
             articulations: Vec::new(),
             groups: Vec::new(),
             scratch: Vec::new(),
@@ -107,6 +112,30 @@ impl World {
     /// Choose the integrator.
     pub fn set_integrator(&mut self, integrator: Integrator) {
         self.integrator = integrator;
+    }
+
+    /// Whether semi-implicit Euler takes joint springs and dampers implicitly.
+    pub fn implicit_joints(&self) -> bool {
+        self.implicit_joints
+    }
+
+    /// Take joint springs and dampers implicitly under semi-implicit Euler (the
+    /// default, `true`: stable for any stiffness and damping at any dt) or explicitly
+    /// (`false`: the plain map, unstable once `ω·dt` exceeds 2).
+    pub fn set_implicit_joints(&mut self, on: bool) {
+        self.implicit_joints = on;
+    }
+
+    /// The bounds every step is checked against.
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    /// Set the bounds every step is checked against (besides finiteness): a step whose
+    /// |q̇| or |q̈| exceeds them returns [`StepError::LimitExceeded`] and keeps the
+    /// previous state. The check is one pass over the step's values.
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
     }
 
     /// Simulated time in s (the sum of the dt of every successful step).
@@ -405,6 +434,7 @@ impl World {
             &self.registry,
             &self.groups,
             &["qdd"],
+            &self.limits,
             self.steps,
             self.time,
         )?;
@@ -426,7 +456,7 @@ impl World {
         self.scratch
             .resize_with(self.groups.len(), Default::default);
         for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
-            if let Err(e) = integrator.step(g, scratch, a_base, dt) {
+            if let Err(e) = integrator.step(g, scratch, a_base, dt, self.implicit_joints) {
                 self.ecs_written = true; // the groups' state is mid-step: re-gather
                 return Err(match e {
                     IntegrateError::NotConverged {
@@ -450,6 +480,7 @@ impl World {
             &self.registry,
             &self.groups,
             &["qdd", "qd", "q"],
+            &self.limits,
             self.steps,
             self.time,
         ) {

@@ -99,27 +99,49 @@ impl Systems {
     }
 }
 
-/// The first non-finite value among the named state arrays (`qdd`, `qd`, `q`), as
-/// an error naming its link.
+/// Bounds a step's result must respect, beyond being finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest allowed |q̇| (rad/s or m/s); `f64::INFINITY` for none.
+    pub max_qd: f64,
+    /// Largest allowed |q̈| (rad/s² or m/s²); `f64::INFINITY` for none.
+    pub max_qdd: f64,
+}
+
+impl Default for Limits {
+    /// No bounds beyond finiteness.
+    fn default() -> Self {
+        Self {
+            max_qd: f64::INFINITY,
+            max_qdd: f64::INFINITY,
+        }
+    }
+}
+
+/// The first non-finite value among the named state arrays (`qdd`, `qd`, `q`), or
+/// the first beyond its limit, as an error naming its link.
 pub(super) fn check(
     reg: &Registry,
     groups: &[ChainGroup],
     quantities: &[&'static str],
+    limits: &Limits,
     step: u64,
     time: f64,
 ) -> Result<(), StepError> {
+    let name = |g: &ChainGroup, k: usize| {
+        let e = g.layout.entity[k];
+        reg.get::<LinkName>(e)
+            .map_or(String::new(), |n| n.0.clone())
+    };
     for g in groups {
         for &quantity in quantities {
-            let values = match quantity {
-                "qdd" => &g.state.qdd,
-                "qd" => &g.state.qd,
-                _ => &g.state.q,
+            let (values, limit) = match quantity {
+                "qdd" => (&g.state.qdd, limits.max_qdd),
+                "qd" => (&g.state.qd, limits.max_qd),
+                _ => (&g.state.q, f64::INFINITY),
             };
             if let Some(k) = ChainGroup::first_non_finite(values) {
-                let e = g.layout.entity[k];
-                let link = reg
-                    .get::<LinkName>(e)
-                    .map_or(String::new(), |n| n.0.clone());
+                let link = name(g, k);
                 return Err(StepError::NonFinite {
                     step,
                     time,
@@ -127,6 +149,19 @@ pub(super) fn check(
                     quantity,
                     value: values[k],
                 });
+            }
+            if limit.is_finite() {
+                if let Some(k) = values.iter().position(|v| v.abs() > limit) {
+                    let (link, value) = (name(g, k), values[k]);
+                    return Err(StepError::LimitExceeded {
+                        step,
+                        time,
+                        link,
+                        quantity,
+                        value,
+                        limit,
+                    });
+                }
             }
         }
     }

@@ -3,7 +3,8 @@
 //! step; run it under `perf record` or `valgrind --tool=callgrind` to see where a
 //! step's time goes (callgrind's instruction counts repeat exactly run to run).
 //!
-//! `cargo run --release --example profile_chain -- [N=1] [STEPS=2000000/N]`
+//! `cargo run --release --example profile_chain -- [N=1] [STEPS=2000000/N] [COPIES=1]`
+//! (COPIES chains side by side in one world).
 
 use glam::{DMat3, DVec3};
 use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
@@ -15,6 +16,7 @@ fn main() {
         .map(|s| s.parse::<usize>().expect("a whole number"));
     let n = args.next().unwrap_or(1).max(1);
     let steps = args.next().unwrap_or(2_000_000 / n);
+    let copies = args.next().unwrap_or(1).max(1);
     let cube = Body::new(
         1.0,
         DVec3::new(0.0, -FRAC_1_SQRT_2, 0.0),
@@ -35,7 +37,9 @@ fn main() {
         spec = spec.link(link);
     }
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
-    world.add_articulation(&spec).expect("valid chain");
+    for _ in 0..copies {
+        world.add_articulation(&spec).expect("valid chain");
+    }
     let start = std::time::Instant::now();
     for _ in 0..steps {
         // A failed (diverged) step does the same work; keep timing.

@@ -53,3 +53,25 @@ fn adding_damping_adds_a_column_and_changes_the_motion() {
     assert_eq!(plain.q(id), damped.q(jd));
     assert_eq!(damped.registry().count_with::<JointDamping>(), 0);
 }
+
+#[test]
+fn chains_are_rebuilt_only_on_structural_change() {
+    let (mut world, id) = pendulum(false);
+    assert_eq!(world.chain_builds(), 0);
+    for _ in 0..100 {
+        world.step(0.01).unwrap();
+    }
+    assert_eq!(world.chain_builds(), 1);
+    // Writing state is not structural.
+    world.set_q(id, &[0.2]).unwrap();
+    world.set_qd(id, &[0.1]).unwrap();
+    world.step(0.01).unwrap();
+    assert_eq!(world.chain_builds(), 1);
+    // Adding a force component is; changing its value afterwards is not.
+    world.set_tau(id, &[0.5]).unwrap();
+    world.step(0.01).unwrap();
+    world.set_tau(id, &[0.7]).unwrap();
+    world.step(0.01).unwrap();
+    assert_eq!(world.chain_builds(), 2);
+    assert_eq!(world.tau(id), vec![0.7]);
+}

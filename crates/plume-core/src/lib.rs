@@ -39,7 +39,6 @@ pub mod spatial;
 mod world;
 
 pub use articulation::{ArticulationSpec, LinkSpec};
-pub use chain::Features;
 pub use components::{Body, JointSpring};
 pub use error::{BuildError, StateError, StepError};
 pub use integrate::Integrator;

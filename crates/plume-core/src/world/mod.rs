@@ -69,6 +69,7 @@ pub struct World {
     /// The ECS was written since the groups last gathered from it.
     ecs_written: bool,
     built_version: Option<u64>,
+    chain_builds: u64,
     steps: u64,
     time: f64,
 }
@@ -89,6 +90,7 @@ impl World {
             systems: Systems::default(),
             ecs_written: true,
             built_version: None,
+            chain_builds: 0,
             steps: 0,
             time: 0.0,
         }
@@ -146,6 +148,13 @@ impl World {
     /// Number of successful steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// How many times the flattened chain buffers have been built: once before the
+    /// first step, then once after each structural change (adding an articulation,
+    /// adding or removing an optional joint component) — never per step.
+    pub fn chain_builds(&self) -> u64 {
+        self.chain_builds
     }
 
     /// Read-only access to the ECS, for queries over the link components.
@@ -540,6 +549,7 @@ impl World {
         }
         self.built_version = Some(self.registry.structure_version());
         self.ecs_written = true;
+        self.chain_builds += 1;
     }
 }
 

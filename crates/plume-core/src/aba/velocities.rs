@@ -21,12 +21,19 @@ pub(crate) fn run(
         let parent = layout.parent_block[i] * lanes;
         for lane in 0..lanes {
             let k = (i + 1) * lanes + lane;
-            let (x_up, mut v) = if kind == LinkKind::RevoluteAligned {
-                let x_up = x_up_rz(&consts[k].x_tree, q[k]);
-                (x_up, x_up.apply_motion_rz(scratch[parent + lane].v))
+            let aligned = kind == LinkKind::RevoluteAligned;
+            let x_up = if aligned {
+                x_up_rz(&consts[k].x_tree, q[k])
             } else {
-                let x_up = x_up_z(kind.joint(), &consts[k].x_tree, q[k]);
-                (x_up, x_up.apply_motion(scratch[parent + lane].v))
+                x_up_z(kind.joint(), &consts[k].x_tree, q[k])
+            };
+            // A root's parent is the world, at rest: nothing to carry over.
+            let mut v = if parent == 0 {
+                Motion::ZERO
+            } else if aligned {
+                x_up.apply_motion_rz(scratch[parent + lane].v)
+            } else {
+                x_up.apply_motion(scratch[parent + lane].v)
             };
             let qd = qd[k];
             // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)

@@ -3,3 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace
+# The CLI's MCAP traces, read by an independent reader: the `mcap` package from PyPI.
+python3 -c "import mcap" 2>/dev/null ||
+    python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore mcap
+python3 -m pytest -q crates/plume-cli/tests/python

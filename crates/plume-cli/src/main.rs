@@ -1,0 +1,98 @@
+//! `plume`: check a scene file, or run it and write an MCAP trace for Foxglove.
+//!
+//! The command only wires the parts together — [`plume_scene`] reads and checks the
+//! file, plume-core steps the world, [`plume_trace`] records it — so that everything it
+//! does is also reachable from code. What it adds is what a person at a terminal needs:
+//! messages that say where a file is wrong, a progress bar, a summary, Ctrl-C that still
+//! leaves a readable trace, and exit codes a script can test:
+//!
+//! | code | meaning |
+//! |---|---|
+//! | 0 | ok |
+//! | 1 | the trace could not be written |
+//! | 2 | bad input: the scene file or a command-line value (the message names the field) |
+//! | 3 | the simulation diverged (the trace keeps the last finite state) |
+//! | 130 | interrupted by Ctrl-C (SIGINT); the trace is finished and readable |
+
+mod check;
+mod run;
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit code: the trace could not be written.
+pub const EXIT_FAILED: u8 = 1;
+/// Exit code: bad input.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code: the simulation diverged.
+pub const EXIT_DIVERGED: u8 = 3;
+/// Exit code: interrupted by SIGINT (128 + 2, the shell's convention).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+#[derive(Parser)]
+#[command(
+    name = "plume",
+    version,
+    about = "Forward dynamics of articulated rigid bodies: run a scene, write an MCAP trace"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (TOML or URDF) and write an MCAP trace.
+    Run(RunArgs),
+    /// Validate a scene and print its articulation tree, dof count and components.
+    Check {
+        /// The scene file (`.toml` or `.urdf`).
+        scene: PathBuf,
+    },
+}
+
+/// Options of `plume run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// The scene file (`.toml` or `.urdf`).
+    pub scene: PathBuf,
+    /// Trace file to write [default: the scene file's stem + .mcap, in the current directory].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Number of steps to run [default: the scene's duration / dt].
+    #[arg(long, conflicts_with = "duration")]
+    pub steps: Option<u64>,
+    /// Simulated seconds to run [default: the scene's duration].
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Time step in s [default: the scene's dt].
+    #[arg(long, allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// Integrator [default: the scene's]: semi-implicit-euler, explicit-euler, rk4, dopri5 (tolerance 1e-8), implicit-midpoint.
+    #[arg(long, value_name = "NAME")]
+    pub integrator: Option<String>,
+    /// Write every K-th step to the trace (the first and last states are always written).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub log_every: u64,
+    /// Treat |q̈| above this as divergence (rad/s² or m/s²).
+    #[arg(
+        long,
+        value_name = "QDD",
+        default_value_t = 1e6,
+        allow_negative_numbers = true
+    )]
+    pub max_qdd: f64,
+    /// No progress bar, notes or summary; errors are still reported.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Run(args) => run::run(&args),
+        Command::Check { scene } => check::check(&scene),
+    };
+    ExitCode::from(code)
+}

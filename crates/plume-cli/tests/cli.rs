@@ -1,0 +1,497 @@
+//! End-to-end: the `plume` binary on every shipped scene, on bad input, on a run that
+//! diverges and on a run interrupted by SIGINT. Traces are read back with the `mcap`
+//! crate's reader. Long scenes run with a small `--steps` so that every test stays fast
+//! in a debug build.
+
+use plume_scene::Scene;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const PLUME: &str = env!("CARGO_BIN_EXE_plume");
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scene_path(name: &str) -> PathBuf {
+    repo().join("scenes").join(name)
+}
+
+fn plume(args: &[&str], cwd: &Path) -> Output {
+    Command::new(PLUME)
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+struct Trace {
+    /// (topic, log time, body), in file order.
+    messages: Vec<(String, u64, Value)>,
+    metadata: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+impl Trace {
+    fn read(path: &Path) -> Trace {
+        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let summary = mcap::Summary::read(&bytes)
+            .unwrap()
+            .expect("a finished trace has a summary");
+        let metadata = summary
+            .metadata_indexes
+            .iter()
+            .map(|i| {
+                let m = mcap::read::metadata(&bytes, i).unwrap();
+                (m.name, m.metadata)
+            })
+            .collect();
+        let messages = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (
+                    m.channel.topic.clone(),
+                    m.log_time,
+                    serde_json::from_slice(&m.data).unwrap(),
+                )
+            })
+            .collect();
+        Trace { messages, metadata }
+    }
+
+    fn on<'a>(&'a self, topic: &'a str) -> impl Iterator<Item = &'a Value> + 'a {
+        self.messages
+            .iter()
+            .filter(move |m| m.0 == topic)
+            .map(|m| &m.2)
+    }
+
+    fn frames(&self) -> usize {
+        self.on("/joint_states").count()
+    }
+
+    fn status(&self) -> &str {
+        &self.metadata["plume.outcome"]["status"]
+    }
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+const SHIPPED: [(&str, u64); 11] = [
+    ("pendulum_0.toml", 30),
+    ("pendulum_45.toml", 30),
+    ("pendulum_135.toml", 30),
+    ("double_pendulum_0.toml", 30),
+    ("double_pendulum_45.toml", 30),
+    ("double_pendulum_135.toml", 30),
+    ("double_pendulum_135_dt240.toml", 30),
+    ("motorised_arm.toml", 30),
+    ("chain_64.toml", 10),
+    ("tree.toml", 30),
+    ("arm.urdf", 30),
+];
+
+#[test]
+fn every_shipped_scene_checks_and_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, steps) in SHIPPED {
+        let path = scene_path(name);
+        let path = path.to_str().unwrap();
+        let check = plume(&["check", path], dir.path());
+        assert_eq!(
+            check.status.code(),
+            Some(0),
+            "{name}: {}",
+            text(&check.stderr)
+        );
+        let report = text(&check.stdout);
+        assert!(
+            report.contains("dof") && report.contains("└─") && report.contains("JointPosition"),
+            "{report}"
+        );
+
+        let out = dir.path().join(format!("{name}.mcap"));
+        let run = plume(
+            &[
+                "run",
+                path,
+                "--steps",
+                &steps.to_string(),
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            dir.path(),
+        );
+        assert_eq!(run.status.code(), Some(0), "{name}: {}", text(&run.stderr));
+        assert!(run.stdout.is_empty(), "--quiet prints no summary");
+        let trace = Trace::read(&out);
+        assert_eq!(trace.frames() as u64, steps + 1, "{name}");
+        assert_eq!(trace.on("/scene").count(), 1);
+        assert_eq!(trace.status(), "completed");
+    }
+}
+
+#[test]
+fn a_run_prints_its_summary_and_writes_the_default_trace_here() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_path("double_pendulum_45.toml");
+    let run = plume(
+        &["run", path.to_str().unwrap(), "--duration", "1"],
+        dir.path(),
+    );
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let summary = text(&run.stdout);
+    for line in [
+        "steps             60 of 60",
+        "simulated time",
+        "wall time",
+        "real-time factor",
+        "energy            start",
+        "max energy drift",
+    ] {
+        assert!(summary.contains(line), "{line:?} missing from\n{summary}");
+    }
+    let trace = Trace::read(&dir.path().join("double_pendulum_45.mcap"));
+    assert_eq!(trace.frames(), 61);
+}
+
+#[test]
+fn the_first_message_holds_the_initial_state_and_its_forward_dynamics() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_path("motorised_arm.toml");
+    let out = dir.path().join("arm.mcap");
+    let run = plume(
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--steps",
+            "5",
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+
+    let scene = Scene::load(&path).unwrap();
+    let (mut world, id) = scene.build().unwrap();
+    world.forward().unwrap();
+    let trace = Trace::read(&out);
+    let first = trace.on("/joint_states").next().unwrap();
+    assert_eq!(first["t"], 0.0);
+    // Exact: the same engine on the same numbers, and JSON keeps every bit.
+    assert_eq!(floats(&first["acceleration"]), world.qdd(id));
+    assert_eq!(floats(&first["position"]), world.q(id));
+    assert_eq!(floats(&first["effort"]), world.tau(id));
+}
+
+#[test]
+fn log_every_thins_the_trace_but_keeps_the_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_path("pendulum_45.toml");
+    let out = dir.path().join("p.mcap");
+    let args = [
+        "run",
+        path.to_str().unwrap(),
+        "--steps",
+        "95",
+        "--log-every",
+        "10",
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    assert_eq!(plume(&args, dir.path()).status.code(), Some(0));
+    let times: Vec<f64> = Trace::read(&out)
+        .on("/joint_states")
+        .map(|m| m["t"].as_f64().unwrap())
+        .collect();
+    assert_eq!(
+        times.len(),
+        11,
+        "t = 0, every 10th step, and the last: {times:?}"
+    );
+    assert!((times[10] - 95.0 / 60.0).abs() < 1e-12);
+}
+
+#[test]
+fn command_line_overrides_are_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_path("pendulum_45.toml");
+    let out = dir.path().join("p.mcap");
+    let args = [
+        "run",
+        path.to_str().unwrap(),
+        "--steps",
+        "4",
+        "--dt",
+        "0.01",
+        "--integrator",
+        "rk4",
+        "-q",
+        "-o",
+    ];
+    let run = plume(&[&args[..], &[out.to_str().unwrap()]].concat(), dir.path());
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let trace = Trace::read(&out);
+    assert_eq!(trace.metadata["plume"]["integrator"], "rk4");
+    assert_eq!(trace.metadata["plume"]["dt"], "0.01");
+    let last = trace.on("/joint_states").last().unwrap();
+    assert!((last["t"].as_f64().unwrap() - 0.04).abs() < 1e-15);
+}
+
+/// Write `edit(good scene)` to a file, run and check it, and expect exit 2 with
+/// `file:line: path` on stderr and no trace left behind.
+fn bad_scene(case: &str, from: &str, to: &str, line: usize, path: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(scene_path("double_pendulum_45.toml")).unwrap();
+    assert!(good.contains(from), "{case}: base scene has {from:?}");
+    let file = dir.path().join(format!("{case}.toml"));
+    std::fs::write(&file, good.replacen(from, to, 1)).unwrap();
+    let name = file.to_str().unwrap();
+    for cmd in ["run", "check"] {
+        let out = plume(&[cmd, name], dir.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{case} ({cmd}): {stderr}");
+        assert!(
+            stderr.contains(&format!("{name}:{line}: {path}: ")),
+            "{case} ({cmd}): {stderr}"
+        );
+    }
+    assert!(
+        !dir.path().join(format!("{case}.mcap")).exists(),
+        "{case}: bad input leaves no trace"
+    );
+}
+
+#[test]
+fn each_bad_scene_exits_2_and_names_its_field_and_line() {
+    // Lines of the base scene: 14 = upper's mass, 15 = com, 16 = inertia, 19 = axis,
+    // 27 = lower's parent, 26 = lower's name, 7 = dt.
+    bad_scene(
+        "unknown_key",
+        "mass = 1.0\n",
+        "mass = 1.0\nmasss = 1.0\n",
+        15,
+        "link \"upper\".masss",
+    );
+    bad_scene(
+        "bad_parent",
+        "parent = \"upper\"",
+        "parent = \"uper\"",
+        27,
+        "link \"lower\".parent",
+    );
+    bad_scene(
+        "duplicate",
+        "name = \"lower\"",
+        "name = \"upper\"",
+        26,
+        "link \"upper\".name",
+    );
+    bad_scene(
+        "non_finite",
+        "com = [0.0, -0.7071067811865476",
+        "com = [0.0, nan",
+        15,
+        "link \"upper\".com[1]",
+    );
+    bad_scene(
+        "mass",
+        "mass = 1.0\n",
+        "mass = 0.0\n",
+        14,
+        "link \"upper\".mass",
+    );
+    let inertia =
+        "inertia = [0.16666666666666666, 0.16666666666666666, 0.16666666666666666, 0.0, 0.0, 0.0]";
+    bad_scene(
+        "not_pd",
+        inertia,
+        "inertia = [0.1, 0.1, 0.1, 0.3, 0.0, 0.0]",
+        16,
+        "link \"upper\".inertia",
+    );
+    bad_scene(
+        "triangle",
+        inertia,
+        "inertia = [0.1, 0.1, 0.3, 0.0, 0.0, 0.0]",
+        16,
+        "link \"upper\".inertia",
+    );
+    bad_scene(
+        "zero_axis",
+        "axis = [0.0, 0.0, 1.0]",
+        "axis = [0.0, 0.0, 0.0]",
+        19,
+        "link \"upper\".joint.axis",
+    );
+    bad_scene("dt", "dt = 0.016666666666666666", "dt = 0.0", 7, "world.dt");
+}
+
+#[test]
+fn bad_command_line_values_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_path("pendulum_45.toml");
+    let scene = scene.to_str().unwrap();
+    let cases: [(&[&str], &str); 7] = [
+        (&["run", scene, "--dt", "0"], "--dt"),
+        (&["run", scene, "--dt", "nan"], "--dt"),
+        (&["run", scene, "--duration", "-1"], "--duration"),
+        (
+            &["run", scene, "--integrator", "rk5"],
+            "--integrator: unknown integrator \"rk5\"",
+        ),
+        (&["run", scene, "--log-every", "0"], "--log-every"),
+        (
+            &["run", scene, "--steps", "3", "--duration", "1"],
+            "cannot be used with",
+        ),
+        (
+            &["run", "no/such/scene.toml"],
+            "no/such/scene.toml: cannot read",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = plume(args, dir.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "bad input leaves no trace"
+    );
+}
+
+#[test]
+fn an_unsupported_urdf_joint_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = std::fs::read_to_string(scene_path("arm.urdf")).unwrap();
+    let file = dir.path().join("planar.urdf");
+    std::fs::write(
+        &file,
+        urdf.replace("type=\"continuous\"", "type=\"planar\""),
+    )
+    .unwrap();
+    let out = plume(&["check", file.to_str().unwrap()], dir.path());
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let line = 1 + urdf[..urdf.find("<joint name=\"elbow\"").unwrap()]
+        .matches('\n')
+        .count();
+    assert!(
+        stderr.contains(&format!(
+            ":{line}: joint \"elbow\".type: planar joints are not supported"
+        )),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn divergence_exits_3_and_the_trace_ends_at_the_last_finite_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_path("double_pendulum_135.toml");
+    let scene = scene.to_str().unwrap();
+    // dt = 0.5 s is far too coarse: q̈ runs away within a few steps. Once through the
+    // q̈ bound, once (bound lifted) until a value is NaN or infinite.
+    for (extra, needle) in [
+        (None, "exceeds --max-qdd"),
+        (Some("1e300"), "is not finite"),
+    ] {
+        let out = dir.path().join("div.mcap");
+        let mut args = vec![
+            "run",
+            scene,
+            "--dt",
+            "0.5",
+            "--steps",
+            "100000",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if let Some(bound) = extra {
+            args.extend(["--max-qdd", bound]);
+        }
+        let run = plume(&args, dir.path());
+        let stderr = text(&run.stderr);
+        assert_eq!(run.status.code(), Some(3), "{stderr}");
+        assert!(
+            stderr.contains("diverged: step ")
+                && stderr.contains("link \"")
+                && stderr.contains(needle),
+            "{stderr}"
+        );
+        let trace = Trace::read(&out);
+        assert_eq!(trace.status(), "diverged");
+        assert!(trace.frames() >= 2);
+        for m in trace.on("/joint_states") {
+            for key in ["position", "velocity", "acceleration"] {
+                assert!(floats(&m[key]).iter().all(|x| x.is_finite()), "{m}");
+            }
+        }
+    }
+}
+
+#[test]
+fn sigint_during_a_long_run_leaves_a_readable_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("long.mcap");
+    let scene = scene_path("chain_64.toml");
+    let mut child = Command::new(PLUME)
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--steps",
+            "100000000",
+            "--log-every",
+            "10",
+            "-q",
+            "-o",
+        ])
+        .arg(&out)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (the trace exists), then let it write a little.
+    let start = Instant::now();
+    while !out.exists() && start.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(400));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let trace = Trace::read(&out);
+    assert_eq!(trace.status(), "interrupted");
+    assert!(
+        trace.frames() >= 2,
+        "the initial state and the state at the interrupt"
+    );
+}

@@ -1,0 +1,135 @@
+"""The `plume` CLI's MCAP traces, read by an independent reader: the `mcap` package
+from PyPI (no plume code on the reading side).
+
+Run with `python3 -m pytest crates/plume-cli/tests/python` (needs `pip install mcap`).
+The binary is built with cargo unless PLUME_BIN names one.
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+REPO = Path(__file__).resolve().parents[4]
+SCENES = REPO / "scenes"
+
+
+@pytest.fixture(scope="session")
+def plume():
+    if "PLUME_BIN" in os.environ:
+        return os.environ["PLUME_BIN"]
+    subprocess.run(["cargo", "build", "-q", "-p", "plume-cli"], cwd=REPO, check=True)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    return str(target / "debug" / "plume")
+
+
+def run(plume, *args, cwd):
+    return subprocess.run([plume, *map(str, args)], cwd=cwd, capture_output=True, text=True)
+
+
+def read(path):
+    """(summary, messages as (topic, schema name, log time, body), metadata by name)."""
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        messages = [
+            (channel.topic, schema.name, message.log_time, json.loads(message.data))
+            for schema, channel, message in reader.iter_messages()
+        ]
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    return summary, messages, metadata
+
+
+def double_pendulum_qdd(q1, q2, g=9.81):
+    """q̈ at rest of the thesis double pendulum (two unit cubes, mass 1, inertia 1/6
+    about the com, com 0.7071 m below each joint, joints 1.4142 m apart), from the
+    planar two-link equations M(q)·q̈ + G(q) = 0 solved by hand."""
+    m, inertia, c, length = 1.0, 1.0 / 6.0, math.sqrt(0.5), math.sqrt(2.0)
+    m22 = inertia + m * c * c
+    m12 = m22 + m * length * c * math.cos(q2)
+    m11 = 2 * m22 + m * length * length + 2 * m * length * c * math.cos(q2)
+    g2 = m * c * g * math.sin(q1 + q2)
+    g1 = (m * c + m * length) * g * math.sin(q1) + g2
+    det = m11 * m22 - m12 * m12
+    return [-(m22 * g1 - m12 * g2) / det, -(m11 * g2 - m12 * g1) / det]
+
+
+def test_topics_schemas_counts_metadata_and_first_message(plume, tmp_path):
+    out = tmp_path / "double.mcap"
+    steps = 120
+    result = run(plume, "run", SCENES / "double_pendulum_45.toml", "--steps", steps, "-q", "-o", out, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary, messages, metadata = read(out)
+
+    topics = {c.topic: (summary.schemas[c.schema_id], c) for c in summary.channels.values()}
+    assert {t: s.name for t, (s, _) in topics.items()} == {
+        "/joint_states": "plume.JointState",
+        "/energy": "plume.Energy",
+        "/tf": "foxglove.FrameTransforms",
+        "/scene": "foxglove.SceneUpdate",
+    }
+    for schema, channel in topics.values():
+        assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+        assert json.loads(schema.data)["title"] == schema.name
+    counts = {summary.channels[i].topic: n for i, n in summary.statistics.channel_message_counts.items()}
+    assert counts == {"/joint_states": steps + 1, "/energy": steps + 1, "/tf": steps + 1, "/scene": 1}
+
+    first = next(body for topic, _, t, body in messages if topic == "/joint_states")
+    assert first["t"] == 0.0 and first["name"] == ["upper", "lower"]
+    assert first["position"] == [math.pi / 4, 0.0] and first["velocity"] == [0.0, 0.0]
+    # Hand-derived equations against the engine: agreement to round-off.
+    for got, want in zip(first["acceleration"], double_pendulum_qdd(math.pi / 4, 0.0)):
+        assert abs(got - want) < 1e-12 * abs(want)
+
+    times = [t for topic, _, t, _ in messages if topic == "/joint_states"]
+    assert times == sorted(times) and times[0] == 0
+    assert abs(times[-1] - steps / 60 * 1e9) < 1e3  # log time is simulated time, in ns
+
+    tf = next(body for topic, _, _, body in messages if topic == "/tf")
+    assert [(x["parent_frame_id"], x["child_frame_id"]) for x in tf["transforms"]] == [
+        ("world", "upper"),
+        ("upper", "lower"),
+    ]
+    assert metadata["plume"]["scene"] == (SCENES / "double_pendulum_45.toml").read_text()
+    assert metadata["plume"]["integrator"] == "semi-implicit-euler"
+    assert metadata["plume.outcome"]["status"] == "completed"
+
+
+def test_a_diverged_run_leaves_a_valid_trace(plume, tmp_path):
+    out = tmp_path / "div.mcap"
+    scene = SCENES / "double_pendulum_135.toml"
+    result = run(plume, "run", scene, "--dt", "0.5", "--steps", "100000", "-q", "-o", out, cwd=tmp_path)
+    assert result.returncode == 3, result.stderr
+    assert "diverged" in result.stderr
+    _, messages, metadata = read(out)
+    assert metadata["plume.outcome"]["status"] == "diverged"
+    states = [body for topic, _, _, body in messages if topic == "/joint_states"]
+    assert len(states) >= 2
+    assert all(math.isfinite(x) for s in states for x in s["position"] + s["velocity"])
+
+
+def test_sigint_leaves_a_valid_trace(plume, tmp_path):
+    out = tmp_path / "long.mcap"
+    scene = SCENES / "chain_64.toml"
+    child = subprocess.Popen(
+        [plume, "run", str(scene), "--steps", "100000000", "--log-every", "10", "-q", "-o", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 20
+    while not out.exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    time.sleep(0.4)
+    child.send_signal(signal.SIGINT)
+    _, stderr = child.communicate(timeout=20)
+    assert child.returncode == 130, stderr
+    _, messages, metadata = read(out)
+    assert metadata["plume.outcome"]["status"] == "interrupted"
+    assert sum(1 for topic, *_ in messages if topic == "/joint_states") >= 2

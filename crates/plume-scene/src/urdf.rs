@@ -1,0 +1,415 @@
+//! URDF import: a robot description becomes a [`Scene`] with the same dynamics.
+//!
+//! plume simulates one body per moving joint, so **fixed joints are welded away**: a
+//! link hung from its parent by a fixed joint adds its mass, com and inertia to the
+//! nearest ancestor that moves (the parallel-axis theorem), and the joints below it are
+//! re-based onto that ancestor. This keeps the dof order and the dynamics of the robot
+//! while leaving plume nothing to do for frames that cannot move, and it accepts the
+//! massless frames (`tool0`, sensor mounts) URDF files are full of, which plume-core
+//! would refuse as bodies of mass 0. Welded links are kept as [`FixedFrame`]s so that a
+//! viewer still sees every URDF frame.
+//!
+//! What plume cannot represent is refused, not dropped: `floating`, `planar` and
+//! `spherical` joints, and `<mimic>`. What it reads but does not simulate (joint
+//! limits, friction, the root link's own inertia) is listed in [`Scene::notes`].
+//! Visuals and collisions are ignored. `continuous` is a revolute joint.
+//!
+//! The import runs in three steps: `index` checks every joint against the links,
+//! `walk` goes down the tree from the root building plume links and welding fixed
+//! ones, and plume-core's validation has the last word, its errors placed on the
+//! offending `<link>` or `<joint>` element.
+
+use crate::error::{Reporter, SceneError};
+use crate::inertia::{express_in, weld};
+use crate::shape::Shape;
+use crate::toml_scene::placement;
+use crate::{FixedFrame, Scene, SceneFormat};
+use glam::{DMat3, DVec3};
+use plume_core::{ArticulationSpec, Body, BuildError, Integrator, Joint, LinkSpec, Placement};
+use std::collections::HashMap;
+use urdf_rs::{JointType, Robot};
+
+/// URDF has no world settings; these are used unless the caller overrides them.
+pub const URDF_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+/// Time step for URDF scenes, s.
+pub const URDF_DT: f64 = 1.0 / 240.0;
+/// Run length for URDF scenes, s.
+pub const URDF_DURATION: f64 = 10.0;
+
+pub(crate) fn parse(file: &str, text: &str) -> Result<Scene, SceneError> {
+    let src = Source {
+        report: Reporter { file, text },
+        text,
+    };
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| src.err(0, "robot", format!("not a readable URDF: {e}")))?;
+    let index = index(&robot, &src)?;
+    let imported = walk(&robot, &index, &src)?;
+    imported.spec.validate().map_err(|e| match e {
+        BuildError::Field {
+            link,
+            field,
+            reason,
+        } => {
+            let joint_field = field.starts_with("joint") || ["q", "qd", "damping"].contains(&field);
+            let at = match index.parent_joint.get(link.as_str()) {
+                Some(&k) if joint_field => src.joint(&robot.joints[k].name),
+                _ => src.link(&link),
+            };
+            src.err(at, format!("link \"{link}\".{field}"), reason)
+        }
+        BuildError::Empty => src.err(0, "robot", "no moving joint"),
+    })?;
+
+    let Import {
+        spec,
+        joint_names,
+        fixed_frames,
+        notes,
+    } = imported;
+    let shapes = spec
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| Shape::joint_to_com(&l.body, Shape::palette(i)))
+        .collect();
+    Ok(Scene {
+        file: file.to_owned(),
+        source: text.to_owned(),
+        format: SceneFormat::Urdf,
+        gravity: DVec3::from(URDF_GRAVITY),
+        dt: URDF_DT,
+        duration: URDF_DURATION,
+        integrator: Integrator::default(),
+        spec,
+        joint_names,
+        shapes,
+        fixed_frames,
+        notes,
+    })
+}
+
+/// The text, for placing errors on elements.
+struct Source<'a> {
+    report: Reporter<'a>,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn err(&self, at: usize, path: impl Into<String>, reason: impl Into<String>) -> SceneError {
+        self.report.at(at, path, reason)
+    }
+
+    fn link(&self, name: &str) -> usize {
+        element_offset(self.text, "link", name)
+    }
+
+    fn joint(&self, name: &str) -> usize {
+        element_offset(self.text, "joint", name)
+    }
+}
+
+/// Links by name, the joint above each link, and the root.
+struct Index<'r> {
+    links: HashMap<&'r str, usize>,
+    parent_joint: HashMap<&'r str, usize>,
+    root: &'r str,
+}
+
+/// Check every joint against the links and find the root: the one link without a
+/// parent joint.
+fn index<'r>(robot: &'r Robot, src: &Source<'_>) -> Result<Index<'r>, SceneError> {
+    let mut links = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if links.insert(l.name.as_str(), i).is_some() {
+            return Err(src.err(
+                src.link(&l.name),
+                format!("link \"{}\"", l.name),
+                "duplicate link name",
+            ));
+        }
+    }
+    let mut parent_joint = HashMap::new();
+    for (k, j) in robot.joints.iter().enumerate() {
+        let err = |field: &str, reason: String| {
+            src.err(
+                src.joint(&j.name),
+                format!("joint \"{}\".{field}", j.name),
+                reason,
+            )
+        };
+        let unsupported = match j.joint_type {
+            JointType::Floating => Some("floating"),
+            JointType::Planar => Some("planar"),
+            JointType::Spherical => Some("spherical"),
+            JointType::Revolute
+            | JointType::Continuous
+            | JointType::Prismatic
+            | JointType::Fixed => None,
+        };
+        if let Some(kind) = unsupported {
+            let known = "plume has revolute, continuous, prismatic and fixed";
+            return Err(err(
+                "type",
+                format!("{kind} joints are not supported ({known})"),
+            ));
+        }
+        if let Some(m) = &j.mimic {
+            let reason = format!(
+                "mimic joints are not supported (this one follows \"{}\")",
+                m.joint
+            );
+            return Err(err("mimic", reason));
+        }
+        for (role, name) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !links.contains_key(name.as_str()) {
+                return Err(err(role, format!("no link \"{name}\"")));
+            }
+        }
+        if parent_joint.insert(j.child.link.as_str(), k).is_some() {
+            return Err(err(
+                "child",
+                format!("link \"{}\" already has a parent joint", j.child.link),
+            ));
+        }
+        if !j
+            .origin
+            .xyz
+            .iter()
+            .chain(j.origin.rpy.iter())
+            .all(|x| x.is_finite())
+        {
+            return Err(err("origin", "not finite".into()));
+        }
+        if !j.axis.xyz.iter().all(|x| x.is_finite()) {
+            return Err(err("axis", "not finite".into()));
+        }
+    }
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !parent_joint.contains_key(n))
+        .collect();
+    let root = match roots.as_slice() {
+        [root] => *root,
+        [] => return Err(src.err(0, "robot", "no root link (every link has a parent joint)")),
+        _ => {
+            return Err(src.err(
+                0,
+                "robot",
+                format!("more than one root link: {}", roots.join(", ")),
+            ))
+        }
+    };
+    Ok(Index {
+        links,
+        parent_joint,
+        root,
+    })
+}
+
+/// What the walk down the tree produces (see [`Scene`] for each field).
+struct Import {
+    spec: ArticulationSpec,
+    joint_names: Vec<String>,
+    fixed_frames: Vec<FixedFrame>,
+    notes: Vec<String>,
+}
+
+/// Where a URDF link's frame lives: on which plume link (`None`: the fixed world) and
+/// where in that link's frame.
+#[derive(Clone, Copy)]
+struct Mount {
+    owner: Option<usize>,
+    pose: Placement,
+}
+
+/// Build the plume links parent-before-child, walking down from the root with each
+/// link's children in file order; weld fixed children into their moving ancestor.
+fn walk(robot: &Robot, index: &Index<'_>, src: &Source<'_>) -> Result<Import, SceneError> {
+    let mut out = Import {
+        spec: ArticulationSpec::new(),
+        joint_names: Vec::new(),
+        fixed_frames: Vec::new(),
+        notes: Vec::new(),
+    };
+    let root = index.root;
+    if robot.links[index.links[root]].inertial.mass.value > 0.0 {
+        out.notes.push(format!(
+            "root link \"{root}\" is fixed to the world: its inertial is not simulated"
+        ));
+    }
+    let (mut limited, mut frictional) = (Vec::new(), Vec::new());
+    let mut mounts: HashMap<&str, Mount> = HashMap::new();
+    mounts.insert(
+        root,
+        Mount {
+            owner: None,
+            pose: Placement::IDENTITY,
+        },
+    );
+    let mut stack = vec![root];
+    while let Some(parent) = stack.pop() {
+        let children: Vec<&urdf_rs::Joint> = robot
+            .joints
+            .iter()
+            .filter(|j| j.parent.link == parent)
+            .collect();
+        stack.extend(children.iter().rev().map(|j| j.child.link.as_str()));
+        for j in children {
+            let child = j.child.link.as_str();
+            let up = mounts[parent];
+            let frame = compose(&up.pose, &placement(j.origin.xyz.0, j.origin.rpy.0));
+            let body = link_body(&robot.links[index.links[child]].inertial);
+            if !(body.mass.is_finite() && body.com.is_finite() && body.inertia.is_finite()) {
+                return Err(src.err(
+                    src.link(child),
+                    format!("link \"{child}\".inertial"),
+                    "not finite",
+                ));
+            }
+            let axis = DVec3::from(j.axis.xyz.0);
+            let joint = match j.joint_type {
+                JointType::Prismatic => Joint::prismatic(axis),
+                JointType::Fixed => {
+                    let spec = &mut out.spec;
+                    match up.owner {
+                        Some(k) => spec.links[k].body = weld(&spec.links[k].body, &express_in(&body, &frame)),
+                        None if body.mass > 0.0 => out
+                            .notes
+                            .push(format!("link \"{child}\" is welded to the world: its inertial is not simulated")),
+                        None => {}
+                    }
+                    mounts.insert(
+                        child,
+                        Mount {
+                            owner: up.owner,
+                            pose: frame,
+                        },
+                    );
+                    let parent = up.owner.map(|k| spec.links[k].name.clone());
+                    out.fixed_frames.push(FixedFrame {
+                        name: child.to_owned(),
+                        parent,
+                        placement: frame,
+                    });
+                    continue;
+                }
+                _ => Joint::revolute(axis),
+            };
+            let mut link = LinkSpec::new(
+                child,
+                body,
+                Joint {
+                    origin: frame,
+                    ..joint
+                },
+            );
+            if let Some(k) = up.owner {
+                link = link.parent(out.spec.links[k].name.clone());
+            }
+            if let Some(d) = &j.dynamics {
+                if d.damping != 0.0 {
+                    link = link.damping(d.damping);
+                }
+                if d.friction != 0.0 {
+                    frictional.push(j.name.clone());
+                }
+            }
+            let has_limits = j.limit.lower != 0.0 || j.limit.upper != 0.0;
+            if j.joint_type != JointType::Continuous && has_limits {
+                limited.push(j.name.clone());
+            }
+            mounts.insert(
+                child,
+                Mount {
+                    owner: Some(out.spec.links.len()),
+                    pose: Placement::IDENTITY,
+                },
+            );
+            out.spec.links.push(link);
+            out.joint_names.push(j.name.clone());
+        }
+    }
+    if let Some(lost) = robot
+        .links
+        .iter()
+        .find(|l| !mounts.contains_key(l.name.as_str()))
+    {
+        let name = &lost.name;
+        return Err(src.err(
+            src.link(name),
+            format!("link \"{name}\""),
+            "not connected to the root link",
+        ));
+    }
+    if out.spec.links.is_empty() {
+        return Err(src.err(
+            0,
+            "robot",
+            "no revolute, continuous or prismatic joint: nothing moves",
+        ));
+    }
+    if !limited.is_empty() {
+        out.notes.push(format!(
+            "joint limits are not enforced ({})",
+            limited.join(", ")
+        ));
+    }
+    if !frictional.is_empty() {
+        out.notes.push(format!(
+            "joint friction is not simulated ({})",
+            frictional.join(", ")
+        ));
+    }
+    Ok(out)
+}
+
+/// A URDF `<inertial>` in its link's frame: the com at the inertial origin, the
+/// inertia (given in the inertial frame) turned into link axes.
+fn link_body(inertial: &urdf_rs::Inertial) -> Body {
+    let i = &inertial.inertia;
+    let entries = [i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz];
+    let local = Body::from_entries(inertial.mass.value, DVec3::ZERO, entries);
+    let frame = placement(inertial.origin.xyz.0, inertial.origin.rpy.0);
+    if frame.rotation == DMat3::IDENTITY {
+        Body {
+            com: frame.translation,
+            ..local
+        }
+    } else {
+        express_in(&local, &frame)
+    }
+}
+
+/// `outer · inner`: the pose of a frame placed by `inner` inside a frame placed by
+/// `outer`. Exact when `outer` is the identity (the common case), so that a URDF
+/// robot without fixed joints reproduces its TOML twin bit for bit.
+fn compose(outer: &Placement, inner: &Placement) -> Placement {
+    if *outer == Placement::IDENTITY {
+        return *inner;
+    }
+    Placement {
+        rotation: outer.rotation * inner.rotation,
+        translation: outer.translation + outer.rotation * inner.translation,
+    }
+}
+
+/// Byte offset of the `<tag name="…">` element, or 0 when it cannot be found.
+fn element_offset(text: &str, tag: &str, name: &str) -> usize {
+    let open = format!("<{tag}");
+    let quoted = [format!("name=\"{name}\""), format!("name='{name}'")];
+    let mut from = 0;
+    while let Some(found) = text[from..].find(&open) {
+        let start = from + found;
+        let rest = &text[start + open.len()..];
+        let head = &rest[..rest.find('>').unwrap_or(rest.len())];
+        let is_tag = rest.starts_with(char::is_whitespace);
+        if is_tag && quoted.iter().any(|q| head.contains(q.as_str())) {
+            return start;
+        }
+        from = start + open.len();
+    }
+    0
+}

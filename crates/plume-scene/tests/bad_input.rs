@@ -1,0 +1,337 @@
+//! Every kind of bad scene is refused before anything runs, and the error names the
+//! file, the line and the field path. Each case edits one line of a good scene (the
+//! thesis double pendulum) and expects the error on the edited line.
+
+use plume_scene::{Scene, SceneError};
+
+const GOOD: &str = include_str!("../../../scenes/double_pendulum_45.toml");
+
+/// Apply `edit` (first occurrence of `from` → `to`), load, and check the error's path,
+/// its line (the line where `marker` sits in the edited text) and its reason.
+fn refused(from: &str, to: &str, marker: &str, path: &str, reason: &str) {
+    assert!(GOOD.contains(from), "the base scene has `{from}`");
+    let text = GOOD.replacen(from, to, 1);
+    let err = Scene::from_toml_str("double.toml", &text).expect_err(to);
+    let line = 1 + text[..text.find(marker).expect(marker)]
+        .matches('\n')
+        .count();
+    let SceneError::Invalid {
+        file,
+        line: got_line,
+        path: got_path,
+        reason: got_reason,
+    } = &err
+    else {
+        panic!("{err}")
+    };
+    assert_eq!(file, "double.toml");
+    assert_eq!(got_path, path, "{err}");
+    assert_eq!(*got_line, line, "{err}");
+    assert!(got_reason.contains(reason), "{err}");
+    assert_eq!(
+        err.to_string(),
+        format!("double.toml:{line}: {path}: {got_reason}")
+    );
+}
+
+const MASS: &str = "mass = 1.0\n";
+const UPPER_INERTIA: &str =
+    "inertia = [0.16666666666666666, 0.16666666666666666, 0.16666666666666666, 0.0, 0.0, 0.0]";
+
+#[test]
+fn an_unknown_key_is_named() {
+    refused(
+        MASS,
+        "mass = 1.0\nmasss = 2.0\n",
+        "masss",
+        "link \"upper\".masss",
+        "unknown field `masss`",
+    );
+    refused(
+        "q = 0.7853981633974483",
+        "q = 0.78\nspeed = 1.0",
+        "speed",
+        "link \"upper\".joint.speed",
+        "unknown field",
+    );
+    refused(
+        "dt = 0.01",
+        "dtt = 1.0\ndt = 0.01",
+        "dtt",
+        "world.dtt",
+        "unknown field `dtt`",
+    );
+    refused(
+        "[world]",
+        "[wrld]\n[world]",
+        "[wrld]",
+        "wrld",
+        "unknown field `wrld`",
+    );
+    refused(
+        "box = ",
+        "sphere = 1.0\nbox = ",
+        "sphere",
+        "link \"upper\".shape.sphere",
+        "unknown field",
+    );
+}
+
+#[test]
+fn a_parent_must_be_defined_above() {
+    refused(
+        "parent = \"upper\"",
+        "parent = \"nope\"",
+        "parent = \"nope\"",
+        "link \"lower\".parent",
+        "no link \"nope\"",
+    );
+}
+
+#[test]
+fn names_are_unique_and_world_is_reserved() {
+    refused(
+        "name = \"lower\"",
+        "name = \"upper\"",
+        "name = \"upper\"\nparent = \"upper\"",
+        "link \"upper\".name",
+        "duplicate",
+    );
+    refused(
+        "name = \"upper\"",
+        "name = \"world\"",
+        "name = \"world\"",
+        "link \"world\".name",
+        "fixed base",
+    );
+}
+
+#[test]
+fn numbers_must_be_finite() {
+    refused(
+        "com = [0.0, -0.7071067811865476",
+        "com = [0.0, nan",
+        "nan",
+        "link \"upper\".com[1]",
+        "not finite (nan)",
+    );
+    refused(
+        "gravity = [0.0, -9.81, 0.0]",
+        "gravity = [0.0, -inf, 0.0]",
+        "-inf",
+        "world.gravity[1]",
+        "not finite",
+    );
+    refused(
+        "q = 0.7853981633974483",
+        "q = inf",
+        "q = inf",
+        "link \"upper\".joint.q",
+        "not finite",
+    );
+}
+
+#[test]
+fn mass_must_be_positive() {
+    refused(
+        MASS,
+        "mass = 0.0\n",
+        "mass = 0.0",
+        "link \"upper\".mass",
+        "> 0",
+    );
+    refused(
+        MASS,
+        "mass = -1.0\n",
+        "mass = -1.0",
+        "link \"upper\".mass",
+        "> 0",
+    );
+}
+
+#[test]
+fn inertia_must_be_positive_definite_and_obey_the_triangle_inequality() {
+    let not_pd = "inertia = [0.1, 0.1, 0.1, 0.3, 0.0, 0.0]";
+    refused(
+        UPPER_INERTIA,
+        not_pd,
+        not_pd,
+        "link \"upper\".inertia",
+        "not positive definite (eigenvalue -0.19",
+    );
+    let flat = "inertia = [0.1, 0.1, 0.3, 0.0, 0.0, 0.0]";
+    refused(
+        UPPER_INERTIA,
+        flat,
+        flat,
+        "link \"upper\".inertia",
+        "triangle inequality",
+    );
+    let short = "inertia = [0.1, 0.1, 0.1]";
+    refused(
+        UPPER_INERTIA,
+        short,
+        short,
+        "link \"upper\".inertia",
+        "invalid length 3",
+    );
+}
+
+#[test]
+fn an_axis_must_not_be_zero_or_missing() {
+    let axis = "axis = [0.0, 0.0, 1.0]";
+    refused(
+        axis,
+        "axis = [0.0, 0.0, 0.0]",
+        "axis = [0.0, 0.0, 0.0]",
+        "link \"upper\".joint.axis",
+        "zero axis",
+    );
+    refused(
+        &format!("{axis}\n"),
+        "",
+        "[link.joint]",
+        "link \"upper\".joint",
+        "missing field `axis`",
+    );
+    let fixed = "type = \"fixed\"\naxis = [0.0, 0.0, 1.0]";
+    refused(
+        &format!("type = \"revolute\"\n{axis}"),
+        fixed,
+        "axis",
+        "link \"upper\".joint.axis",
+        "no axis",
+    );
+}
+
+#[test]
+fn world_settings_are_checked() {
+    refused(
+        "dt = 0.016666666666666666",
+        "dt = 0.0",
+        "dt = 0.0",
+        "world.dt",
+        "> 0",
+    );
+    refused(
+        "dt = 0.016666666666666666",
+        "dt = -0.01",
+        "dt = -0.01",
+        "world.dt",
+        "> 0",
+    );
+    refused(
+        "duration = 60.0",
+        "duration = 0.0",
+        "duration = 0.0",
+        "world.duration",
+        "> 0",
+    );
+    refused(
+        "integrator = \"semi-implicit-euler\"",
+        "integrator = \"leapfrog\"",
+        "leapfrog",
+        "world.integrator",
+        "unknown integrator \"leapfrog\"",
+    );
+    refused(
+        "dt = 0.016666666666666666\n",
+        "",
+        "[world]",
+        "world",
+        "missing field `dt`",
+    );
+}
+
+#[test]
+fn joint_parts_are_checked() {
+    let q = "q = 0.7853981633974483";
+    refused(
+        q,
+        "q = 0.78\ndamping = -1.0",
+        "damping",
+        "link \"upper\".joint.damping",
+        "≥ 0",
+    );
+    refused(
+        q,
+        "q = 0.78\nrest = 0.5",
+        "rest",
+        "link \"upper\".joint.rest",
+        "rest without stiffness",
+    );
+    refused(
+        q,
+        "q = 0.78\narmature = -0.1",
+        "armature",
+        "link \"upper\".joint.armature",
+        "≥ 0",
+    );
+    refused(
+        "type = \"revolute\"",
+        "type = \"ball\"",
+        "ball",
+        "link \"upper\".joint.type",
+        "unknown variant `ball`",
+    );
+}
+
+#[test]
+fn shapes_are_checked() {
+    let b = "box = [1.0, 1.0, 1.0]";
+    refused(
+        b,
+        "box = [1.0, 0.0, 1.0]",
+        "box = [1.0, 0.0",
+        "link \"upper\".shape.box",
+        "> 0",
+    );
+    refused(
+        b,
+        "capsule = { radius = -0.1, length = 1.0 }",
+        "capsule",
+        "link \"upper\".shape.capsule",
+        "radius",
+    );
+    refused(
+        b,
+        "box = [1.0, 1.0, 1.0]\ncapsule = { radius = 0.1, length = 1.0 }",
+        "[link.shape]",
+        "link \"upper\".shape",
+        "not both",
+    );
+    refused(
+        b,
+        "box = [1.0, 1.0, 1.0]\ncolor = [2.0, 0.0, 0.0, 1.0]",
+        "color",
+        "link \"upper\".shape.color",
+        "[0, 1]",
+    );
+}
+
+#[test]
+fn toml_syntax_errors_have_a_line() {
+    refused("[world]", "[world\n", "[world", "(syntax)", "");
+}
+
+#[test]
+fn a_scene_needs_a_link() {
+    let err = Scene::from_toml_str(
+        "empty.toml",
+        "[world]\ngravity = [0.0, 0.0, 0.0]\ndt = 0.1\nduration = 1.0\n",
+    )
+    .unwrap_err();
+    assert_eq!(err.path(), Some("link"));
+    assert_eq!(err.line(), Some(1));
+}
+
+#[test]
+fn a_missing_file_is_a_read_error() {
+    let err = Scene::load("/nonexistent/scene.toml").unwrap_err();
+    assert!(matches!(err, SceneError::Read { .. }));
+    assert!(
+        err.to_string()
+            .starts_with("/nonexistent/scene.toml: cannot read"),
+        "{err}"
+    );
+}

@@ -1,0 +1,201 @@
+//! URDF import: `scenes/arm.urdf` against the same robot written by hand as TOML
+//! (`tests/fixtures/arm_twin.toml`, its welded inertia computed in Python), and every
+//! unsupported feature refused with the joint's line.
+
+use plume_core::Placement;
+use plume_scene::{Scene, SceneError};
+use std::path::Path;
+
+fn load(rel: &str) -> Scene {
+    Scene::load(Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+// Round-off between two computations of the same welded inertia (a few products and
+// sums of O(0.01) numbers in a different order): far below 1e-15 in absolute terms.
+const WELD_TOL: f64 = 1e-15;
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+#[test]
+fn the_urdf_arm_is_its_toml_twin() {
+    let urdf = load("../../scenes/arm.urdf");
+    let twin = load("tests/fixtures/arm_twin.toml");
+    assert_eq!(urdf.gravity, twin.gravity);
+    assert_eq!(urdf.dt, twin.dt);
+    assert_eq!(urdf.spec.links.len(), twin.spec.links.len());
+    for (u, t) in urdf.spec.links.iter().zip(&twin.spec.links) {
+        assert_eq!(u.name, t.name);
+        assert_eq!(u.parent, t.parent, "{}", u.name);
+        assert_eq!(u.joint.kind, t.joint.kind, "{}", u.name);
+        assert_eq!(u.joint.axis, t.joint.axis, "{}", u.name);
+        assert_eq!(
+            u.joint.origin.rotation, t.joint.origin.rotation,
+            "{}",
+            u.name
+        );
+        assert!(
+            (u.joint.origin.translation - t.joint.origin.translation)
+                .abs()
+                .max_element()
+                <= WELD_TOL,
+            "{}",
+            u.name
+        );
+        assert_eq!(u.body.mass, t.body.mass, "{}", u.name);
+        assert!(
+            (u.body.com - t.body.com).abs().max_element() <= WELD_TOL,
+            "{}",
+            u.name
+        );
+        let (ui, ti) = (
+            u.body.inertia.to_cols_array(),
+            t.body.inertia.to_cols_array(),
+        );
+        assert!(
+            ui.iter().zip(ti).all(|(a, b)| close(*a, b, WELD_TOL)),
+            "{}: {ui:?} vs {ti:?}",
+            u.name
+        );
+        assert_eq!(u.damping, t.damping, "{}", u.name);
+    }
+
+    let (mut a, ia) = urdf.build().unwrap();
+    let (mut b, ib) = twin.build().unwrap();
+    for _ in 0..240 {
+        a.step(urdf.dt).unwrap();
+        b.step(twin.dt).unwrap();
+    }
+    // 1e-15 differences in the inputs, carried through one second of a swinging arm,
+    // stay many orders of magnitude below this.
+    for (x, y) in a.q(ia).iter().zip(b.q(ib)) {
+        assert!(close(*x, y, 1e-10), "{:?} vs {:?}", a.q(ia), b.q(ib));
+    }
+}
+
+#[test]
+fn welded_links_stay_visible_and_unsimulated_features_are_noted() {
+    let urdf = load("../../scenes/arm.urdf");
+    assert_eq!(
+        urdf.joint_names,
+        ["base_yaw", "shoulder", "elbow", "finger_slide"]
+    );
+    let frames: Vec<(&str, Option<&str>, f64)> = urdf
+        .fixed_frames
+        .iter()
+        .map(|f| {
+            (
+                f.name.as_str(),
+                f.parent.as_deref(),
+                f.placement.translation.z,
+            )
+        })
+        .collect();
+    assert_eq!(
+        frames,
+        [
+            ("hand", Some("forearm"), 0.3),
+            ("tool0", Some("forearm"), 0.4)
+        ]
+    );
+    let notes = urdf.notes.join("\n");
+    assert!(notes.contains("base_link"), "{notes}");
+    assert!(
+        notes.contains("limits are not enforced (base_yaw, shoulder, finger_slide)"),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("friction is not simulated (elbow)"),
+        "{notes}"
+    );
+}
+
+const TWO_LINKS: &str = r#"<robot name="r">
+  <link name="base"/>
+  <link name="arm">
+    <inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="arm"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+</robot>
+"#;
+
+fn refused(text: &str, marker: &str, path: &str, reason: &str) {
+    let err = Scene::from_urdf_str("robot.urdf", text).expect_err(marker);
+    let line = 1 + text[..text.find(marker).expect(marker)]
+        .matches('\n')
+        .count();
+    let SceneError::Invalid {
+        line: got_line,
+        path: got_path,
+        reason: got_reason,
+        ..
+    } = &err
+    else {
+        panic!("{err}")
+    };
+    assert_eq!(got_path, path, "{err}");
+    assert_eq!(*got_line, line, "{err}");
+    assert!(got_reason.contains(reason), "{err}");
+}
+
+#[test]
+fn a_plain_urdf_imports() {
+    let s = Scene::from_urdf_str("robot.urdf", TWO_LINKS).unwrap();
+    assert_eq!(s.spec.links.len(), 1);
+    assert_eq!(s.spec.links[0].joint.origin, Placement::IDENTITY);
+    assert!(s.notes.is_empty(), "{:?}", s.notes);
+}
+
+#[test]
+fn unsupported_joints_are_refused_not_dropped() {
+    for kind in ["floating", "planar", "spherical"] {
+        let text = TWO_LINKS.replace("type=\"revolute\"", &format!("type=\"{kind}\""));
+        refused(
+            &text,
+            "<joint",
+            "joint \"j1\".type",
+            &format!("{kind} joints are not supported"),
+        );
+    }
+    let mimic = TWO_LINKS.replace(
+        "<axis xyz=\"0 0 1\"/>",
+        "<axis xyz=\"0 0 1\"/><mimic joint=\"j0\"/>",
+    );
+    refused(
+        &mimic,
+        "<joint",
+        "joint \"j1\".mimic",
+        "mimic joints are not supported",
+    );
+}
+
+#[test]
+fn structural_errors_name_the_element() {
+    let massless = TWO_LINKS.replace("<mass value=\"1\"/>", "<mass value=\"0\"/>");
+    refused(&massless, "<link name=\"arm\"", "link \"arm\".mass", "> 0");
+    let stray = TWO_LINKS.replace("<child link=\"arm\"/>", "<child link=\"hand\"/>");
+    refused(&stray, "<joint", "joint \"j1\".child", "no link \"hand\"");
+    let zero_axis = TWO_LINKS.replace("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>");
+    refused(&zero_axis, "<joint", "link \"arm\".joint.axis", "zero axis");
+    let two_roots = TWO_LINKS.replace(
+        "<link name=\"base\"/>",
+        "<link name=\"base\"/><link name=\"other\"/>",
+    );
+    refused(
+        &two_roots,
+        "<robot",
+        "robot",
+        "more than one root link: base, other",
+    );
+    refused(
+        "<robot name=\"r\"><link name=\"a\"></robot>",
+        "<robot",
+        "robot",
+        "not a readable URDF",
+    );
+}

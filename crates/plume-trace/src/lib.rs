@@ -1,0 +1,449 @@
+//! # plume-trace
+//!
+//! Record a simulation as an [MCAP](https://mcap.dev) file that Foxglove opens as it is:
+//! joint states and energy to plot, link poses and shapes for the 3D panel, and the
+//! scene text itself so that a trace says exactly what produced it.
+//!
+//! A trace is only worth having if it survives the runs that go wrong, so the writer
+//! finishes the file (summary, footer) on [`TraceWriter::finish`] *and* when it is
+//! dropped — a run that diverges, is interrupted or hits an error still leaves a valid
+//! file. The writer only reads the world; it never steps or mutates it, so the same
+//! writer serves the command line and, later, the Python bindings.
+//!
+//! ## What is in a trace
+//! All messages are JSON with JSON Schema schemas ([`schemas`]); log time = simulated
+//! time.
+//! - `/joint_states` (`plume.JointState`): `t`, `name`, `position`, `velocity`,
+//!   `acceleration`, `effort`, in dof order — one per [`TraceWriter::write_frame`].
+//! - `/energy` (`plume.Energy`): `t`, `kinetic`, `potential`, `total`, with each frame.
+//! - `/tf` (`foxglove.FrameTransforms`): every link's frame in its parent's (root links
+//!   in `world`), plus the scene's fixed frames, with each frame.
+//! - `/scene` (`foxglove.SceneUpdate`): one entity per link (its box or capsule),
+//!   written once when the trace is created.
+//! - metadata `plume`: `scene` (the text), `scene_file`, `scene_format`,
+//!   `plume_version`, `integrator`, `dt`, `gravity`; and `plume.outcome`
+//!   ([`TraceWriter::record_outcome`]) when the run says how it ended.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let scene = plume_scene::Scene::load("scenes/double_pendulum_45.toml")?;
+//! let (mut world, id) = scene.build()?;
+//! let mut trace = plume_trace::TraceWriter::create("double.mcap", &scene)?;
+//! world.forward()?; // q̈ at the initial state, for the first message
+//! trace.write_frame(&world, id)?;
+//! for _ in 0..600 {
+//!     world.step(scene.dt)?;
+//!     trace.write_frame(&world, id)?;
+//! }
+//! trace.finish()?;
+//! # Ok(())
+//! # }
+//! ```
+#![warn(missing_docs)]
+
+mod messages;
+pub mod schemas;
+
+pub use messages::WORLD_FRAME;
+
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{WriteOptions, Writer};
+use messages::{EnergyMsg, FrameTransform, FrameTransforms, JointState};
+use plume_core::{reference, ArticulationId, Energy, Placement, World};
+use plume_scene::Scene;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Topic of the joint states.
+pub const TOPIC_JOINT_STATES: &str = "/joint_states";
+/// Topic of the energy.
+pub const TOPIC_ENERGY: &str = "/energy";
+/// Topic of the link poses.
+pub const TOPIC_TF: &str = "/tf";
+/// Topic of the link shapes.
+pub const TOPIC_SCENE: &str = "/scene";
+
+/// plume's version, as recorded in every trace.
+pub const PLUME_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// A trace that could not be written.
+#[derive(Debug, Error)]
+pub enum TraceError {
+    /// Creating or writing the file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The trace file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The MCAP writer refused a record.
+    #[error("{path}: {source}")]
+    Mcap {
+        /// The trace file.
+        path: PathBuf,
+        /// The MCAP error.
+        source: mcap::McapError,
+    },
+}
+
+/// How many messages a trace holds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraceSummary {
+    /// Frames written: messages on `/joint_states` (and on each of `/energy` and `/tf`).
+    pub frames: u64,
+    /// All messages, `/scene` included.
+    pub messages: u64,
+}
+
+/// Writes one articulation's run into an MCAP file. Finishes the file when dropped.
+#[derive(Debug)]
+pub struct TraceWriter {
+    sink: Sink,
+    /// Joint names in dof order.
+    dof_names: Vec<String>,
+    /// Per link: its name and its parent's frame.
+    frames: Vec<(String, String)>,
+    /// Fixed frames: (parent frame, name, placement).
+    fixed: Vec<(String, String, Placement)>,
+    /// Log time of the last frame written, to skip writing the same instant twice.
+    last_time: Option<u64>,
+    written: u64,
+}
+
+impl TraceWriter {
+    /// Create (or truncate) the trace at `path` for `scene`: writes the metadata, the
+    /// schemas and channels, and the `/scene` shapes.
+    pub fn create(path: impl AsRef<Path>, scene: &Scene) -> Result<Self, TraceError> {
+        let mut sink = Sink::create(path.as_ref())?;
+        sink.write_metadata("plume", metadata(scene))?;
+        sink.add_channel(
+            Topic::JointStates,
+            schemas::JOINT_STATE,
+            &schemas::joint_state(),
+        )?;
+        sink.add_channel(Topic::Energy, schemas::ENERGY, &schemas::energy())?;
+        sink.add_channel(
+            Topic::Tf,
+            schemas::FRAME_TRANSFORMS,
+            &schemas::frame_transforms(),
+        )?;
+        sink.add_channel(
+            Topic::Scene,
+            schemas::SCENE_UPDATE,
+            &schemas::scene_update(),
+        )?;
+        let links = scene.links();
+        let entities: Vec<_> = links
+            .iter()
+            .zip(&scene.shapes)
+            .map(|(l, s)| messages::entity(&l.name, s))
+            .collect();
+        sink.write(
+            Topic::Scene,
+            0,
+            &serde_json::json!({ "deletions": [], "entities": entities }),
+        )?;
+
+        let world = || WORLD_FRAME.to_owned();
+        Ok(TraceWriter {
+            sink,
+            dof_names: links
+                .iter()
+                .zip(&scene.joint_names)
+                .filter(|(l, _)| l.joint.kind.dof() == 1)
+                .map(|(_, n)| n.clone())
+                .collect(),
+            frames: links
+                .iter()
+                .map(|l| (l.name.clone(), l.parent.clone().unwrap_or_else(world)))
+                .collect(),
+            fixed: scene
+                .fixed_frames
+                .iter()
+                .map(|f| {
+                    (
+                        f.parent.clone().unwrap_or_else(world),
+                        f.name.clone(),
+                        f.placement,
+                    )
+                })
+                .collect(),
+            last_time: None,
+            written: 0,
+        })
+    }
+
+    /// The trace file's path.
+    pub fn path(&self) -> &Path {
+        &self.sink.path
+    }
+
+    /// Messages written so far.
+    pub fn summary(&self) -> TraceSummary {
+        TraceSummary {
+            frames: self.written,
+            messages: self.sink.messages,
+        }
+    }
+
+    /// Write the articulation's current state at the world's current time: one message
+    /// on each of `/joint_states`, `/energy` and `/tf`. `acceleration` is whatever q̈ the
+    /// world holds — call [`World::forward`] before the first frame. A second frame at
+    /// the same instant is skipped. Returns the energy written, or `None` if skipped.
+    pub fn write_frame(
+        &mut self,
+        world: &World,
+        id: ArticulationId,
+    ) -> Result<Option<Energy>, TraceError> {
+        let t = world.time();
+        let log_time = messages::nanos(t);
+        if self.last_time == Some(log_time) {
+            return Ok(None);
+        }
+        let model = world.model(id);
+        let (q, qd, qdd, tau) = (world.q(id), world.qd(id), world.qdd(id), world.tau(id));
+        let energy = reference::energy(&model, world.gravity(), &q, &qd);
+        // Each link's frame in its parent's: the joint transform at its q.
+        let poses: Vec<Placement> = model
+            .links
+            .iter()
+            .map(|l| {
+                let (rotation, translation) = l.joint.transform(l.dof.map_or(0.0, |j| q[j])).pose();
+                Placement {
+                    rotation,
+                    translation,
+                }
+            })
+            .collect();
+        let links = self
+            .frames
+            .iter()
+            .zip(&poses)
+            .map(|((name, parent), p)| (parent, name, p));
+        let fixed = self.fixed.iter().map(|(parent, name, p)| (parent, name, p));
+        let transforms: Vec<FrameTransform> = links
+            .chain(fixed)
+            .map(|(parent, name, p)| FrameTransform::new(t, parent, name, p))
+            .collect();
+        let state = JointState {
+            t,
+            name: &self.dof_names,
+            position: &q,
+            velocity: &qd,
+            acceleration: &qdd,
+            effort: &tau,
+        };
+        self.sink.write(Topic::JointStates, log_time, &state)?;
+        self.sink
+            .write(Topic::Energy, log_time, &EnergyMsg::new(t, &energy))?;
+        self.sink.write(
+            Topic::Tf,
+            log_time,
+            &FrameTransforms {
+                transforms: &transforms,
+            },
+        )?;
+        self.written += 1;
+        self.last_time = Some(log_time);
+        Ok(Some(energy))
+    }
+
+    /// Record how the run ended (metadata `plume.outcome`: `status`, e.g. `completed`,
+    /// `diverged`, `interrupted`, and free-form `detail`).
+    pub fn record_outcome(&mut self, status: &str, detail: &str) -> Result<(), TraceError> {
+        let mut m = BTreeMap::new();
+        m.insert("status".to_owned(), status.to_owned());
+        m.insert("detail".to_owned(), detail.to_owned());
+        m.insert("frames".to_owned(), self.written.to_string());
+        self.sink.write_metadata("plume.outcome", m)
+    }
+
+    /// Write the summary and footer and close the file.
+    pub fn finish(mut self) -> Result<TraceSummary, TraceError> {
+        self.sink.close()?;
+        Ok(self.summary())
+    }
+}
+
+impl Drop for TraceWriter {
+    /// Finish the file so that an early exit still leaves a valid trace.
+    fn drop(&mut self) {
+        let _ = self.sink.close();
+    }
+}
+
+/// The four channels, as indices into [`Sink::channels`].
+#[derive(Clone, Copy)]
+enum Topic {
+    JointStates,
+    Energy,
+    Tf,
+    Scene,
+}
+
+impl Topic {
+    fn name(self) -> &'static str {
+        match self {
+            Topic::JointStates => TOPIC_JOINT_STATES,
+            Topic::Energy => TOPIC_ENERGY,
+            Topic::Tf => TOPIC_TF,
+            Topic::Scene => TOPIC_SCENE,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Channel {
+    id: u16,
+    sequence: u32,
+}
+
+/// The MCAP file itself: records go in, errors come out with the file's path.
+struct Sink {
+    path: PathBuf,
+    /// `None` once closed.
+    mcap: Option<Writer<BufWriter<File>>>,
+    channels: [Channel; 4],
+    messages: u64,
+    /// Reused for every message's JSON.
+    buffer: Vec<u8>,
+}
+
+impl std::fmt::Debug for Sink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sink")
+            .field("path", &self.path)
+            .field("messages", &self.messages)
+            .finish()
+    }
+}
+
+impl Sink {
+    fn create(path: &Path) -> Result<Self, TraceError> {
+        let path = path.to_path_buf();
+        let file = File::create(&path).map_err(|source| TraceError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        // zstd level 1: on these JSON traces it compresses as well as the default level
+        // (64-link chain, 4800 frames: 15.7 MB against 17.2 MB) in half the run time.
+        let options = WriteOptions::new()
+            .compression_level(1)
+            .library(format!("plume {PLUME_VERSION}"));
+        let mcap = options
+            .create(BufWriter::new(file))
+            .map_err(|source| TraceError::Mcap {
+                path: path.clone(),
+                source,
+            })?;
+        Ok(Sink {
+            path,
+            mcap: Some(mcap),
+            channels: [Channel::default(); 4],
+            messages: 0,
+            buffer: Vec::new(),
+        })
+    }
+
+    fn mcap(&mut self) -> Result<&mut Writer<BufWriter<File>>, TraceError> {
+        let path = &self.path;
+        self.mcap.as_mut().ok_or_else(|| TraceError::Io {
+            path: path.clone(),
+            source: std::io::Error::other("the trace is already finished"),
+        })
+    }
+
+    fn fail(&self) -> impl Fn(mcap::McapError) -> TraceError + '_ {
+        |source| TraceError::Mcap {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn add_channel(
+        &mut self,
+        topic: Topic,
+        schema_name: &str,
+        schema: &serde_json::Value,
+    ) -> Result<(), TraceError> {
+        let data = serde_json::to_vec(schema).expect("a JSON value serialises");
+        let w = self.mcap()?;
+        let added = w
+            .add_schema(schema_name, "jsonschema", &data)
+            .and_then(|schema_id| w.add_channel(schema_id, topic.name(), "json", &BTreeMap::new()));
+        let id = added.map_err(self.fail())?;
+        self.channels[topic as usize] = Channel { id, sequence: 0 };
+        Ok(())
+    }
+
+    fn write(
+        &mut self,
+        topic: Topic,
+        log_time: u64,
+        message: &impl Serialize,
+    ) -> Result<(), TraceError> {
+        let mut data = std::mem::take(&mut self.buffer);
+        data.clear();
+        serde_json::to_writer(&mut data, message).expect("plume's messages serialise");
+        let channel = self.channels[topic as usize];
+        let header = MessageHeader {
+            channel_id: channel.id,
+            sequence: channel.sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        let written = self.mcap()?.write_to_known_channel(&header, &data);
+        self.buffer = data;
+        written.map_err(self.fail())?;
+        self.channels[topic as usize].sequence = channel.sequence.wrapping_add(1);
+        self.messages += 1;
+        Ok(())
+    }
+
+    fn write_metadata(
+        &mut self,
+        name: &str,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<(), TraceError> {
+        let record = Metadata {
+            name: name.to_owned(),
+            metadata,
+        };
+        let written = self.mcap()?.write_metadata(&record);
+        written.map_err(self.fail())
+    }
+
+    /// Write the summary section and footer, flush, and close. Idempotent.
+    fn close(&mut self) -> Result<(), TraceError> {
+        let Some(mut w) = self.mcap.take() else {
+            return Ok(());
+        };
+        w.finish().map_err(self.fail())?;
+        let mut file = w.into_inner();
+        file.flush().map_err(|source| TraceError::Io {
+            path: self.path.clone(),
+            source,
+        })
+    }
+}
+
+fn metadata(scene: &Scene) -> BTreeMap<String, String> {
+    let g = scene.gravity;
+    [
+        ("scene", scene.source.clone()),
+        ("scene_file", scene.file.clone()),
+        ("scene_format", scene.format.name().to_owned()),
+        ("plume_version", PLUME_VERSION.to_owned()),
+        ("integrator", scene.integrator.name().to_owned()),
+        ("dt", format!("{:?}", scene.dt)),
+        ("gravity", format!("[{:?}, {:?}, {:?}]", g.x, g.y, g.z)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_owned(), v))
+    .collect()
+}

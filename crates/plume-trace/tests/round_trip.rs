@@ -1,0 +1,265 @@
+//! Write a trace, read it back with the `mcap` crate's own reader (none of plume's
+//! code on the reading side), and check what Foxglove will see: topics, schemas,
+//! message counts, the metadata, and a first `/joint_states` message whose q̈ is the
+//! engine's forward dynamics at the initial state.
+
+use plume_scene::Scene;
+use plume_trace::TraceWriter;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+struct Read {
+    /// (topic, schema name, schema encoding, message encoding, log time, body)
+    messages: Vec<(String, String, String, String, u64, Value)>,
+    metadata: BTreeMap<String, BTreeMap<String, String>>,
+    schemas: BTreeMap<String, Value>,
+}
+
+fn read(path: &Path) -> Read {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a finished trace has a summary");
+    let mut metadata = BTreeMap::new();
+    for index in &summary.metadata_indexes {
+        let m = mcap::read::metadata(&bytes, index).unwrap();
+        metadata.insert(m.name, m.metadata);
+    }
+    let mut messages = Vec::new();
+    let mut schemas = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        schemas.insert(
+            schema.name.clone(),
+            serde_json::from_slice(&schema.data).unwrap(),
+        );
+        messages.push((
+            m.channel.topic.clone(),
+            schema.name.clone(),
+            schema.encoding.clone(),
+            m.channel.message_encoding.clone(),
+            m.log_time,
+            serde_json::from_slice(&m.data).unwrap(),
+        ));
+    }
+    Read {
+        messages,
+        metadata,
+        schemas,
+    }
+}
+
+fn scene(name: &str) -> Scene {
+    Scene::load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("double.mcap");
+    let s = scene("double_pendulum_45.toml");
+    let (mut world, id) = s.build().unwrap();
+    let mut trace = TraceWriter::create(&path, &s).unwrap();
+    world.forward().unwrap();
+    let qdd0 = world.qdd(id);
+    trace.write_frame(&world, id).unwrap();
+    let steps = 100;
+    for _ in 0..steps {
+        world.step(s.dt).unwrap();
+        trace.write_frame(&world, id).unwrap();
+    }
+    trace.record_outcome("completed", "").unwrap();
+    let summary = trace.finish().unwrap();
+    assert_eq!(summary.frames, steps + 1);
+    assert_eq!(summary.messages, 3 * (steps + 1) + 1);
+
+    let r = read(&path);
+    let count = |topic: &str| r.messages.iter().filter(|m| m.0 == topic).count() as u64;
+    assert_eq!(count("/joint_states"), steps + 1);
+    assert_eq!(count("/energy"), steps + 1);
+    assert_eq!(count("/tf"), steps + 1);
+    assert_eq!(count("/scene"), 1);
+    for (topic, schema, schema_encoding, encoding, _, _) in &r.messages {
+        let want = match topic.as_str() {
+            "/joint_states" => "plume.JointState",
+            "/energy" => "plume.Energy",
+            "/tf" => "foxglove.FrameTransforms",
+            "/scene" => "foxglove.SceneUpdate",
+            other => panic!("unexpected topic {other}"),
+        };
+        assert_eq!(schema, want);
+        assert_eq!(schema_encoding, "jsonschema");
+        assert_eq!(encoding, "json");
+    }
+    for (name, schema) in &r.schemas {
+        assert_eq!(schema["title"], Value::from(name.as_str()));
+        assert_eq!(schema["type"], "object");
+    }
+
+    // The first joint state is the initial state with the engine's own q̈, before any
+    // integration. JSON keeps f64 exactly (shortest round-trip printing), so compare
+    // bit for bit.
+    let (_, _, _, _, t0, first) = r.messages.iter().find(|m| m.0 == "/joint_states").unwrap();
+    assert_eq!(*t0, 0);
+    assert_eq!(first["t"], 0.0);
+    assert_eq!(first["name"], serde_json::json!(["upper", "lower"]));
+    assert_eq!(
+        floats(&first["position"]),
+        [std::f64::consts::FRAC_PI_4, 0.0]
+    );
+    assert_eq!(floats(&first["velocity"]), [0.0, 0.0]);
+    assert_eq!(floats(&first["acceleration"]), qdd0);
+    assert_eq!(floats(&first["effort"]), [0.0, 0.0]);
+
+    // Log time is simulated time, and the last state is the world's.
+    let last = r
+        .messages
+        .iter()
+        .rev()
+        .find(|m| m.0 == "/joint_states")
+        .unwrap();
+    assert_eq!(last.4, (world.time() * 1e9).round() as u64);
+    assert_eq!(floats(&last.5["position"]), world.q(id));
+
+    let energy = &r.messages.iter().find(|m| m.0 == "/energy").unwrap().5;
+    let e = s.build().unwrap().0.energy(id);
+    assert_eq!(energy["total"].as_f64().unwrap(), e.total());
+    assert_eq!(energy["kinetic"].as_f64().unwrap(), 0.0);
+
+    let tf = &r.messages.iter().find(|m| m.0 == "/tf").unwrap().5["transforms"];
+    let pairs: Vec<(&str, &str)> = tf
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["parent_frame_id"].as_str().unwrap(),
+                t["child_frame_id"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(pairs, [("world", "upper"), ("upper", "lower")]);
+    // The upper cube turned 45° about z: quaternion (0, 0, sin 22.5°, cos 22.5°).
+    let rot = &tf[0]["rotation"];
+    assert!((rot["z"].as_f64().unwrap() - (std::f64::consts::PI / 8.0).sin()).abs() < 1e-15);
+
+    let scene_update = &r.messages.iter().find(|m| m.0 == "/scene").unwrap().5;
+    let entities = scene_update["entities"].as_array().unwrap();
+    assert_eq!(entities.len(), 2);
+    assert_eq!(entities[0]["frame_id"], "upper");
+    assert_eq!(entities[0]["cubes"].as_array().unwrap().len(), 1);
+    for key in [
+        "arrows",
+        "spheres",
+        "cylinders",
+        "lines",
+        "triangles",
+        "texts",
+        "models",
+        "metadata",
+    ] {
+        assert!(entities[0][key].is_array(), "Foxglove requires `{key}`");
+    }
+
+    let meta = &r.metadata["plume"];
+    assert_eq!(meta["scene"], s.source);
+    assert_eq!(meta["integrator"], "semi-implicit-euler");
+    assert_eq!(meta["dt"].parse::<f64>().unwrap(), s.dt);
+    assert_eq!(meta["plume_version"], plume_trace::PLUME_VERSION);
+    assert_eq!(r.metadata["plume.outcome"]["status"], "completed");
+}
+
+#[test]
+fn dropping_the_writer_still_leaves_a_finished_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dropped.mcap");
+    let s = scene("pendulum_45.toml");
+    let (mut world, id) = s.build().unwrap();
+    {
+        let mut trace = TraceWriter::create(&path, &s).unwrap();
+        world.forward().unwrap();
+        trace.write_frame(&world, id).unwrap();
+        world.step(s.dt).unwrap();
+        trace.write_frame(&world, id).unwrap();
+        // No finish(): an early return or a panic drops the writer here.
+    }
+    let r = read(&path);
+    assert_eq!(
+        r.messages.iter().filter(|m| m.0 == "/joint_states").count(),
+        2
+    );
+}
+
+#[test]
+fn a_frame_at_the_same_instant_is_written_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("pendulum_0.toml");
+    let (world, id) = s.build().unwrap();
+    let mut trace = TraceWriter::create(dir.path().join("t.mcap"), &s).unwrap();
+    assert!(trace.write_frame(&world, id).unwrap().is_some());
+    assert!(trace.write_frame(&world, id).unwrap().is_none());
+    assert_eq!(trace.finish().unwrap().frames, 1);
+}
+
+#[test]
+fn urdf_welded_frames_are_in_tf_and_capsules_in_the_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("arm.mcap");
+    let s = scene("arm.urdf");
+    let (world, id) = s.build().unwrap();
+    let mut trace = TraceWriter::create(&path, &s).unwrap();
+    trace.write_frame(&world, id).unwrap();
+    trace.finish().unwrap();
+    let r = read(&path);
+    let tf = &r.messages.iter().find(|m| m.0 == "/tf").unwrap().5["transforms"];
+    let children: Vec<&str> = tf
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["child_frame_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        children,
+        ["turret", "upper_arm", "forearm", "finger", "hand", "tool0"]
+    );
+    let first = &tf[0];
+    assert_eq!(first["parent_frame_id"], "world");
+    assert_eq!(first["translation"]["z"], 0.1);
+    let joint_names = &r
+        .messages
+        .iter()
+        .find(|m| m.0 == "/joint_states")
+        .unwrap()
+        .5["name"];
+    assert_eq!(
+        *joint_names,
+        serde_json::json!(["base_yaw", "shoulder", "elbow", "finger_slide"])
+    );
+    // No shapes in URDF scenes: each link is a capsule from its joint to its com.
+    let entities = r.messages.iter().find(|m| m.0 == "/scene").unwrap().5["entities"]
+        .as_array()
+        .unwrap()
+        .clone();
+    assert!(entities
+        .iter()
+        .all(|e| e["spheres"].as_array().unwrap().len() == 2));
+}

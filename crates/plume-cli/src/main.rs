@@ -15,6 +15,7 @@
 //! | 130 | interrupted by Ctrl-C (SIGINT); the trace is finished and readable |
 
 mod check;
+mod report;
 mod run;
 
 use clap::{Args, Parser, Subcommand};
@@ -50,6 +51,36 @@ enum Command {
         /// The scene file (`.toml` or `.urdf`).
         scene: PathBuf,
     },
+    /// Reports over a scene.
+    #[command(subcommand)]
+    Report(ReportKind),
+}
+
+#[derive(Subcommand)]
+enum ReportKind {
+    /// Error against run time for every integrator over a sweep of dt (1/15 … 1/3840),
+    /// plus energy drift: accuracy.csv, accuracy.svg/png, energy.svg/png and a
+    /// markdown table on stdout.
+    Accuracy(ReportArgs),
+}
+
+/// Options of `plume report accuracy`.
+#[derive(Args)]
+pub struct ReportArgs {
+    /// The scene file (`.toml` or `.urdf`).
+    pub scene: PathBuf,
+    /// Simulated seconds after which the state error is measured [default: 10].
+    #[arg(long, value_name = "S")]
+    pub horizon: Option<f64>,
+    /// Simulated seconds over which energy drift is measured [default: 60].
+    #[arg(long, value_name = "S")]
+    pub long_horizon: Option<f64>,
+    /// Directory to write the CSV and charts into.
+    #[arg(long, short, default_value = "report")]
+    pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Options of `plume run`.
@@ -93,6 +124,7 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Check { scene } => check::check(&scene),
+        Command::Report(ReportKind::Accuracy(args)) => report::accuracy(&args),
     };
     ExitCode::from(code)
 }

@@ -495,3 +495,42 @@ fn sigint_during_a_long_run_leaves_a_readable_trace() {
         "the initial state and the state at the interrupt"
     );
 }
+
+#[test]
+fn report_accuracy_writes_csv_charts_and_a_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    let scene = scene_path("pendulum_45.toml");
+    let o = plume(
+        &[
+            "report",
+            "accuracy",
+            scene.to_str().unwrap(),
+            "--horizon",
+            "0.5",
+            "--long-horizon",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let table = text(&o.stdout);
+    for name in plume_core::Integrator::ALL.map(|i| i.name()) {
+        assert!(
+            table.contains(&format!("| {name} |")),
+            "{name} missing:\n{table}"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
+    // A header plus one row per integrator and dt (5 × 9).
+    assert_eq!(csv.lines().count(), 1 + 5 * 9, "{csv}");
+    for chart in ["accuracy.svg", "accuracy.png", "energy.svg", "energy.png"] {
+        let bytes = std::fs::read(out.join(chart)).unwrap();
+        assert!(bytes.len() > 1000, "{chart} is {} bytes", bytes.len());
+    }
+    let bad = plume(&["report", "accuracy", "no/such.toml"], dir.path());
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -1,0 +1,93 @@
+//! What a sweep measures and how hard it may work: [`AccuracyOptions`].
+
+use plume_core::Integrator;
+use std::fmt;
+use std::sync::Arc;
+
+/// The default dt sweep: 1/15 s halving down to 1/3840 s (nine steps; 1/60 s is the
+/// usual game rate, 1/3840 s is 64 substeps of it).
+pub fn default_dts() -> Vec<f64> {
+    (0..9)
+        .map(|k| 1.0 / (15.0 * f64::from(1u32 << k)))
+        .collect()
+}
+
+/// Settings of an accuracy sweep. `AccuracyOptions::default()` is the sweep:
+/// every integrator, dt from 1/15 s to 1/3840 s, a 10 s horizon for the error and a
+/// 60 s one for the energy drift.
+#[derive(Clone, Debug)]
+pub struct AccuracyOptions {
+    /// A name for the scene, used as the table heading and in chart titles.
+    pub title: String,
+    /// Simulated time (s) at which the state error is measured, and the length of the
+    /// timed runs.
+    pub horizon: f64,
+    /// Simulated time (s) over which the energy drift is measured.
+    pub long_horizon: f64,
+    /// The time steps to sweep, in s (any order; reported in this order).
+    pub dts: Vec<f64>,
+    /// The integrators to sweep, reported in this order.
+    pub integrators: Vec<Integrator>,
+    /// How many timed runs over the horizon each combination gets (at least 1); per
+    /// sixteenth of the run the fastest repeat counts (see [`crate::Row`]).
+    pub repeats: usize,
+    /// Wall-time budget (s) of one combination (its timed runs plus its energy run), as
+    /// estimated from a short calibration run. A combination over budget is not run and
+    /// is reported as [`crate::Status::Skipped`]. The reference trajectory may use
+    /// four times this budget (it coarsens its step to fit, see
+    /// [`crate::ReferenceCheck`]).
+    pub budget_s: f64,
+    /// Where to report progress.
+    pub progress: Progress,
+}
+
+impl Default for AccuracyOptions {
+    fn default() -> Self {
+        Self {
+            title: "scene".into(),
+            horizon: 10.0,
+            long_horizon: 60.0,
+            dts: default_dts(),
+            integrators: Integrator::ALL.to_vec(),
+            repeats: 3,
+            // The slowest default combination on the double pendulum (dopri5 at
+            // 1/3840 s) takes ~2.5 s on a 2 GHz Zen 1 core: 10 s leaves room for a
+            // slower machine and stops a 64-link implicit run taking minutes.
+            budget_s: 10.0,
+            progress: Progress::Hidden,
+        }
+    }
+}
+
+/// Where a sweep reports its progress.
+#[derive(Clone, Default)]
+pub enum Progress {
+    /// Nowhere (the default).
+    #[default]
+    Hidden,
+    /// An indicatif progress bar on stderr (hidden when stderr is not a terminal).
+    Bar,
+    /// Call this after each piece of work. It is never called inside a timed run.
+    Callback(Arc<dyn Fn(&ProgressUpdate) + Send + Sync>),
+}
+
+impl fmt::Debug for Progress {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Progress::Hidden => f.write_str("Hidden"),
+            Progress::Bar => f.write_str("Bar"),
+            Progress::Callback(_) => f.write_str("Callback(..)"),
+        }
+    }
+}
+
+/// One progress report: work is counted in simulation steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProgressUpdate {
+    /// Steps done so far (skipped work counts as done).
+    pub done: u64,
+    /// Steps the whole sweep will take.
+    pub total: u64,
+    /// What is running, e.g. `rk4 dt = 1/60: energy`.
+    pub stage: String,
+}

@@ -1,0 +1,210 @@
+//! Building a plume articulation as a rapier multibody (the mapping is in the parent
+//! module's doc).
+
+use super::super::rapier::dynamics::{GenericJointBuilder, JointAxesMask, RigidBodyBuilder};
+use super::super::rapier::math::{Pose, Rotation};
+use super::super::rapier::parry::mass_properties::MassProperties;
+use super::super::Real;
+use super::{spatial_axis, vector, Articulation, Link, RapierId, RapierWorld};
+use crate::inertia::principal_axes;
+use crate::RapierError;
+use glam::{DMat3, DQuat, DVec3};
+use plume_core::{ArticulationModel, ArticulationSpec, JointKind};
+
+impl RapierWorld {
+    /// Validate `spec` (as plume does) and build it as a new multibody on its own fixed
+    /// base. On error the world may hold bodies of the failed articulation, but no
+    /// articulation refers to them.
+    pub fn add_articulation(&mut self, spec: &ArticulationSpec) -> Result<RapierId, RapierError> {
+        let model = plume_model(spec, self.gravity)?;
+        check_representable(&model, spec)?;
+        let physics = &mut self.physics;
+        let base = physics.bodies.insert(RigidBodyBuilder::fixed());
+        let mut links: Vec<Link> = Vec::with_capacity(model.links.len());
+        for l in &model.links {
+            let b = &l.body;
+            let (moments, axes) = principal_axes(b.inertia);
+            let mprops = MassProperties::with_principal_inertia_frame(
+                vector(b.com),
+                b.mass as Real,
+                vector(moments),
+                rotation(axes),
+            );
+            let body = physics.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .additional_mass_properties(mprops)
+                    // A pendulum at rest must not be put to sleep mid-comparison.
+                    .can_sleep(false),
+            );
+            let j = &l.joint;
+            let (locked, frame1, frame2) = match j.kind {
+                JointKind::Fixed => (
+                    JointAxesMask::LOCKED_FIXED_AXES,
+                    pose(j.origin.rotation, j.origin.translation),
+                    Pose::IDENTITY,
+                ),
+                kind => {
+                    let r_a = x_to(j.axis);
+                    let locked = if kind == JointKind::Revolute {
+                        JointAxesMask::LOCKED_REVOLUTE_AXES
+                    } else {
+                        JointAxesMask::LOCKED_PRISMATIC_AXES
+                    };
+                    (
+                        locked,
+                        pose(j.origin.rotation * r_a, j.origin.translation),
+                        pose(r_a, DVec3::ZERO),
+                    )
+                }
+            };
+            let joint = GenericJointBuilder::new(locked)
+                .local_frame1(frame1)
+                .local_frame2(frame2)
+                .contacts_enabled(false)
+                .build();
+            let (parent_body, on_base) = match l.parent {
+                None => (base, true),
+                Some(p) => (links[p].body, false),
+            };
+            physics
+                .multibody_joints
+                .insert(parent_body, body, joint, true)
+                .ok_or_else(|| RapierError::Rejected {
+                    link: l.name.clone(),
+                })?;
+            links.push(Link {
+                body,
+                parent_body,
+                on_base,
+                link_id: 0,
+                kind: j.kind,
+                axis: j.axis,
+                assembly: None,
+            });
+        }
+        // Mass properties now, not at the first step: the kinematics below need the
+        // centres of mass.
+        for link in &links {
+            physics.bodies[link.body].recompute_mass_properties_from_colliders(&physics.colliders);
+        }
+        let rejected = || RapierError::Rejected {
+            link: model.links[0].name.clone(),
+        };
+        let multibody = physics
+            .multibody_joints
+            .rigid_body_link(base)
+            .ok_or_else(rejected)?
+            .multibody;
+        for link in &mut links {
+            let id = physics
+                .multibody_joints
+                .rigid_body_link(link.body)
+                .ok_or_else(rejected)?;
+            if id.multibody != multibody {
+                return Err(rejected());
+            }
+            link.link_id = id.id;
+        }
+        let mb = physics
+            .multibody_joints
+            .get_multibody_mut(multibody)
+            .ok_or_else(rejected)?;
+        // The root starts as a free 6-dof joint until the kinematics see that the base
+        // is fixed; only then do the assembly ids below mean the link dofs.
+        mb.forward_kinematics(&physics.bodies, true);
+        if mb.ndofs() != model.dof {
+            return Err(rejected());
+        }
+        let mut dofs = vec![0; model.dof];
+        for (i, (link, l)) in links.iter_mut().zip(&model.links).enumerate() {
+            let Some(dof) = l.dof else { continue };
+            let a = mb.link(link.link_id).ok_or_else(rejected)?.assembly_id();
+            link.assembly = Some(a);
+            dofs[dof] = i;
+            mb.damping_mut()[a] = l.damping.unwrap_or(0.0) as Real;
+            mb.armature_mut()[a] = l.armature.unwrap_or(0.0) as Real;
+            if let Some(s) = l.spring {
+                let axis = spatial_axis(link.kind);
+                mb.link_mut(link.link_id)
+                    .ok_or_else(rejected)?
+                    .joint
+                    .set_spring(axis, s.stiffness as Real, s.rest as Real);
+            }
+        }
+        let tau = model.applied_forces();
+        let q: Vec<f64> = spec
+            .links
+            .iter()
+            .filter(|l| l.joint.kind != JointKind::Fixed)
+            .map(|l| l.q)
+            .collect();
+        let qd: Vec<f64> = spec
+            .links
+            .iter()
+            .filter(|l| l.joint.kind != JointKind::Fixed)
+            .map(|l| l.qd)
+            .collect();
+        self.articulations.push(Articulation {
+            multibody,
+            links,
+            dofs,
+            model,
+            tau,
+        });
+        let id = RapierId(self.articulations.len() - 1);
+        self.set_state(id, &q, &qd)?;
+        Ok(id)
+    }
+}
+
+/// Validate with plume and take its model (axes normalised, dofs numbered).
+fn plume_model(spec: &ArticulationSpec, gravity: DVec3) -> Result<ArticulationModel, RapierError> {
+    let mut world = plume_core::World::new(gravity);
+    let id = world.add_articulation(spec)?;
+    Ok(world.model(id))
+}
+
+/// Every number rapier will store must survive the conversion to `Real` (a no-op in
+/// f64; in f32, magnitudes beyond 3.4e38 or masses that round to 0 fail).
+fn check_representable(
+    model: &ArticulationModel,
+    spec: &ArticulationSpec,
+) -> Result<(), RapierError> {
+    for (l, s) in model.links.iter().zip(&spec.links) {
+        let o = &l.joint.origin;
+        let mut values = vec![("mass", l.body.mass), ("q", s.q), ("qd", s.qd)];
+        values.extend(l.body.com.to_array().map(|x| ("com", x)));
+        values.extend(l.body.inertia.to_cols_array().map(|x| ("inertia", x)));
+        values.extend(o.translation.to_array().map(|x| ("joint.origin", x)));
+        values.extend(l.tau.map(|x| ("tau", x)));
+        values.extend(l.damping.map(|x| ("damping", x)));
+        values.extend(l.armature.map(|x| ("armature", x)));
+        values.extend(l.spring.map(|x| ("stiffness", x.stiffness)));
+        values.extend(l.spring.map(|x| ("rest", x.rest)));
+        for (field, x) in values {
+            let r = x as Real;
+            if !r.is_finite() || (field == "mass" && r <= 0.0) {
+                return Err(RapierError::Unsupported {
+                    link: l.name.clone(),
+                    reason: format!("{field} = {x} is outside rapier's range"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A rotation taking +x to the unit vector `a` (any twist about `a` will do).
+fn x_to(a: DVec3) -> DMat3 {
+    let u = a.any_orthonormal_vector();
+    DMat3::from_cols(a, u, a.cross(u))
+}
+
+fn rotation(m: DMat3) -> Rotation {
+    let q = DQuat::from_mat3(&m).normalize();
+    Rotation::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real)
+}
+
+fn pose(r: DMat3, t: DVec3) -> Pose {
+    Pose::from_parts(vector(t), rotation(r))
+}

@@ -51,6 +51,7 @@ fn fixtures() -> Vec<(String, AbaFixture)> {
 #[test]
 fn aba_matches_extended_precision_reference_on_every_fixture() {
     let mut worst = (0.0f64, String::new());
+    let mut worst_random = 0.0f64;
     for (name, fx) in fixtures() {
         let (mut world, id) = fx.scene.world();
         world.set_q(id, &fx.q).unwrap();
@@ -63,12 +64,15 @@ fn aba_matches_extended_precision_reference_on_every_fixture() {
             "{name}: relative error {err:e} > {:e}",
             fx.tol_rel_hint
         );
+        if !name.starts_with('x') {
+            worst_random = worst_random.max(err);
+        }
         if err > worst.0 {
             worst = (err, name);
         }
     }
     println!(
-        "worst relative q̈ error vs qdd_longdouble: {:e} ({})",
+        "worst relative q̈ error vs qdd_longdouble: {:e} ({}); over the random chains and trees: {worst_random:e}",
         worst.0, worst.1
     );
 }

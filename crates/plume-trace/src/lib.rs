@@ -24,6 +24,10 @@
 //!   `plume_version`, `integrator`, `dt`, `gravity`; and `plume.outcome`
 //!   ([`TraceWriter::record_outcome`]) when the run says how it ended.
 //!
+//! [`CompareTraceWriter`] writes the finished runs of several engines (`plume compare`:
+//! plume and rapier) into one trace, each engine's topics and frames under its own
+//! prefix (`/plume/joint_states`, `rapier/<link>`), so that Foxglove overlays them.
+//!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let scene = plume_scene::Scene::load("scenes/double_pendulum_45.toml")?;
@@ -41,20 +45,20 @@
 //! ```
 #![warn(missing_docs)]
 
+mod compare;
 mod messages;
 pub mod schemas;
+mod sink;
+
+pub use compare::{CompareTraceWriter, EngineState, Overlay};
 
 pub use messages::WORLD_FRAME;
 
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{WriteOptions, Writer};
 use messages::{EnergyMsg, FrameTransform, FrameTransforms, JointState};
 use plume_core::{reference, ArticulationId, Energy, Placement, World};
 use plume_scene::Scene;
-use serde::Serialize;
+use sink::{ChannelIndex, Sink};
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -121,22 +125,23 @@ impl TraceWriter {
     pub fn create(path: impl AsRef<Path>, scene: &Scene) -> Result<Self, TraceError> {
         let mut sink = Sink::create(path.as_ref())?;
         sink.write_metadata("plume", metadata(scene))?;
-        sink.add_channel(
-            Topic::JointStates,
-            schemas::JOINT_STATE,
-            &schemas::joint_state(),
-        )?;
-        sink.add_channel(Topic::Energy, schemas::ENERGY, &schemas::energy())?;
-        sink.add_channel(
-            Topic::Tf,
-            schemas::FRAME_TRANSFORMS,
-            &schemas::frame_transforms(),
-        )?;
-        sink.add_channel(
-            Topic::Scene,
-            schemas::SCENE_UPDATE,
-            &schemas::scene_update(),
-        )?;
+        for (topic, schema_name, schema) in [
+            (
+                Topic::JointStates,
+                schemas::JOINT_STATE,
+                schemas::joint_state(),
+            ),
+            (Topic::Energy, schemas::ENERGY, schemas::energy()),
+            (
+                Topic::Tf,
+                schemas::FRAME_TRANSFORMS,
+                schemas::frame_transforms(),
+            ),
+            (Topic::Scene, schemas::SCENE_UPDATE, schemas::scene_update()),
+        ] {
+            let added = sink.add_channel(topic.name(), schema_name, &schema)?;
+            debug_assert_eq!(added, topic.channel(), "channels are added in Topic order");
+        }
         let links = scene.links();
         let entities: Vec<_> = links
             .iter()
@@ -144,7 +149,7 @@ impl TraceWriter {
             .map(|(l, s)| messages::entity(&l.name, s))
             .collect();
         sink.write(
-            Topic::Scene,
+            Topic::Scene.channel(),
             0,
             &serde_json::json!({ "deletions": [], "entities": entities }),
         )?;
@@ -238,11 +243,15 @@ impl TraceWriter {
             acceleration: &qdd,
             effort: &tau,
         };
-        self.sink.write(Topic::JointStates, log_time, &state)?;
         self.sink
-            .write(Topic::Energy, log_time, &EnergyMsg::new(t, &energy))?;
+            .write(Topic::JointStates.channel(), log_time, &state)?;
         self.sink.write(
-            Topic::Tf,
+            Topic::Energy.channel(),
+            log_time,
+            &EnergyMsg::new(t, &energy),
+        )?;
+        self.sink.write(
+            Topic::Tf.channel(),
             log_time,
             &FrameTransforms {
                 transforms: &transforms,
@@ -277,7 +286,7 @@ impl Drop for TraceWriter {
     }
 }
 
-/// The four channels, as indices into [`Sink::channels`].
+/// The four channels of a [`TraceWriter`], in the order they are added to its sink.
 #[derive(Clone, Copy)]
 enum Topic {
     JointStates,
@@ -295,140 +304,9 @@ impl Topic {
             Topic::Scene => TOPIC_SCENE,
         }
     }
-}
 
-#[derive(Clone, Copy, Debug, Default)]
-struct Channel {
-    id: u16,
-    sequence: u32,
-}
-
-/// The MCAP file itself: records go in, errors come out with the file's path.
-struct Sink {
-    path: PathBuf,
-    /// `None` once closed.
-    mcap: Option<Writer<BufWriter<File>>>,
-    channels: [Channel; 4],
-    messages: u64,
-    /// Reused for every message's JSON.
-    buffer: Vec<u8>,
-}
-
-impl std::fmt::Debug for Sink {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Sink")
-            .field("path", &self.path)
-            .field("messages", &self.messages)
-            .finish()
-    }
-}
-
-impl Sink {
-    fn create(path: &Path) -> Result<Self, TraceError> {
-        let path = path.to_path_buf();
-        let file = File::create(&path).map_err(|source| TraceError::Io {
-            path: path.clone(),
-            source,
-        })?;
-        // zstd level 1: on these JSON traces it compresses as well as the default level
-        // (64-link chain, 4800 frames: 15.7 MB against 17.2 MB) in half the run time.
-        let options = WriteOptions::new()
-            .compression_level(1)
-            .library(format!("plume {PLUME_VERSION}"));
-        let mcap = options
-            .create(BufWriter::new(file))
-            .map_err(|source| TraceError::Mcap {
-                path: path.clone(),
-                source,
-            })?;
-        Ok(Sink {
-            path,
-            mcap: Some(mcap),
-            channels: [Channel::default(); 4],
-            messages: 0,
-            buffer: Vec::new(),
-        })
-    }
-
-    fn mcap(&mut self) -> Result<&mut Writer<BufWriter<File>>, TraceError> {
-        let path = &self.path;
-        self.mcap.as_mut().ok_or_else(|| TraceError::Io {
-            path: path.clone(),
-            source: std::io::Error::other("the trace is already finished"),
-        })
-    }
-
-    fn fail(&self) -> impl Fn(mcap::McapError) -> TraceError + '_ {
-        |source| TraceError::Mcap {
-            path: self.path.clone(),
-            source,
-        }
-    }
-
-    fn add_channel(
-        &mut self,
-        topic: Topic,
-        schema_name: &str,
-        schema: &serde_json::Value,
-    ) -> Result<(), TraceError> {
-        let data = serde_json::to_vec(schema).expect("a JSON value serialises");
-        let w = self.mcap()?;
-        let added = w
-            .add_schema(schema_name, "jsonschema", &data)
-            .and_then(|schema_id| w.add_channel(schema_id, topic.name(), "json", &BTreeMap::new()));
-        let id = added.map_err(self.fail())?;
-        self.channels[topic as usize] = Channel { id, sequence: 0 };
-        Ok(())
-    }
-
-    fn write(
-        &mut self,
-        topic: Topic,
-        log_time: u64,
-        message: &impl Serialize,
-    ) -> Result<(), TraceError> {
-        let mut data = std::mem::take(&mut self.buffer);
-        data.clear();
-        serde_json::to_writer(&mut data, message).expect("plume's messages serialise");
-        let channel = self.channels[topic as usize];
-        let header = MessageHeader {
-            channel_id: channel.id,
-            sequence: channel.sequence,
-            log_time,
-            publish_time: log_time,
-        };
-        let written = self.mcap()?.write_to_known_channel(&header, &data);
-        self.buffer = data;
-        written.map_err(self.fail())?;
-        self.channels[topic as usize].sequence = channel.sequence.wrapping_add(1);
-        self.messages += 1;
-        Ok(())
-    }
-
-    fn write_metadata(
-        &mut self,
-        name: &str,
-        metadata: BTreeMap<String, String>,
-    ) -> Result<(), TraceError> {
-        let record = Metadata {
-            name: name.to_owned(),
-            metadata,
-        };
-        let written = self.mcap()?.write_metadata(&record);
-        written.map_err(self.fail())
-    }
-
-    /// Write the summary section and footer, flush, and close. Idempotent.
-    fn close(&mut self) -> Result<(), TraceError> {
-        let Some(mut w) = self.mcap.take() else {
-            return Ok(());
-        };
-        w.finish().map_err(self.fail())?;
-        let mut file = w.into_inner();
-        file.flush().map_err(|source| TraceError::Io {
-            path: self.path.clone(),
-            source,
-        })
+    fn channel(self) -> ChannelIndex {
+        ChannelIndex(self as usize)
     }
 }
 

@@ -32,10 +32,10 @@ pub(super) fn step(
     s.save_start(g);
     forward_dynamics(g, a_base);
     s.qdd0.copy_from_slice(&g.state.qdd);
-    // Predictor (explicit midpoint velocity).
-    for r in 0..rows {
-        s.kq[0][r] = s.qd0[r] + 0.5 * h * s.qdd0[r];
-    }
+    // Start from w = q̇₀: for stiff joints the explicit predictor q̇₀ + h/2·q̈₀ lands far
+    // from the solution (hundreds of rad/s for a spring with ω·dt ≈ 40), where the
+    // frozen Jacobian no longer describes the residual.
+    s.kq[0][..rows].copy_from_slice(&s.qd0[..rows]);
     // a(w) at the predictor, then one perturbed evaluation per link.
     eval_at(g, s, a_base, h, None);
     s.kqd[0].copy_from_slice(&g.state.qdd);

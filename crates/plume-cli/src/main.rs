@@ -13,8 +13,20 @@
 //! | 2 | bad input: the scene file or a command-line value (the message names the field) |
 //! | 3 | the simulation diverged (the trace keeps the last finite state) |
 //! | 130 | interrupted by Ctrl-C (SIGINT); the trace is finished and readable |
+//!
+//! ## Subcommands
+//! - `plume check SCENE`: validate a scene; print its tree, dof count and components.
+//! - `plume run SCENE [--duration S | --steps N] [--dt H] [--integrator NAME] [--out FILE]`:
+//!   step it and write an MCAP trace.
+//! - `plume report accuracy SCENE`: error against run time for every integrator.
+//! - `plume compare SCENE [--duration S] [--out FILE]`: run it in plume and in rapier3d
+//!   (`plume_rapier`) and print how far apart they end up (max |Δq| at 1 s, 10 s and the
+//!   end), each one's energy drift in m·g·L and wall time per step, and the ratio; the
+//!   trace (`<scene-stem>-compare.mcap`) holds both runs, `/plume/...` and `/rapier/...`,
+//!   for Foxglove to overlay. Exit 3 if either engine stopped early.
 
 mod check;
+mod compare;
 mod report;
 mod run;
 
@@ -54,6 +66,9 @@ enum Command {
     /// Reports over a scene.
     #[command(subcommand)]
     Report(ReportKind),
+    /// Run a scene in plume and in rapier3d: print the joint-angle difference, energy
+    /// drift and wall time per step of each, and write both runs into one MCAP trace.
+    Compare(CompareArgs),
 }
 
 #[derive(Subcommand)]
@@ -62,6 +77,24 @@ enum ReportKind {
     /// plus energy drift: accuracy.csv, accuracy.svg/png, energy.svg/png and a
     /// markdown table on stdout.
     Accuracy(ReportArgs),
+    /// Every stress scene × every integrator × dt ∈ {1/15, 1/60, 1/240} (and
+    /// rapier-f64 at the same h): stable / drifting / diverged, energy drift, max |q̇|,
+    /// wall time; stability.csv, stability.md, stability.svg/png and a table on stdout.
+    Stability(StabilityArgs),
+}
+
+/// Options of `plume report stability`.
+#[derive(Args)]
+pub struct StabilityArgs {
+    /// Directory of stress scenes (every `*.toml` directly in it).
+    #[arg(long, default_value = "scenes/stress")]
+    pub scenes: PathBuf,
+    /// Directory to write the CSV, markdown and chart into.
+    #[arg(long, short, default_value = "report")]
+    pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Options of `plume report accuracy`.
@@ -81,6 +114,19 @@ pub struct ReportArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// Options of `plume compare`.
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The scene file (`.toml` or `.urdf`).
+    pub scene: PathBuf,
+    /// Simulated seconds to run [default: the scene's duration].
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Trace file to write [default: the scene file's stem + -compare.mcap, in the current directory].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
 }
 
 /// Options of `plume run`.
@@ -125,6 +171,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(&args),
         Command::Check { scene } => check::check(&scene),
         Command::Report(ReportKind::Accuracy(args)) => report::accuracy(&args),
+        Command::Report(ReportKind::Stability(args)) => report::stability(&args),
+        Command::Compare(args) => compare::compare(&args),
     };
     ExitCode::from(code)
 }

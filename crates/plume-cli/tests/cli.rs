@@ -534,3 +534,127 @@ fn report_accuracy_writes_csv_charts_and_a_table() {
     let bad = plume(&["report", "accuracy", "no/such.toml"], dir.path());
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn compare_prints_both_engines_and_traces_both_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_path("pendulum_45.toml");
+    let o = plume(
+        &["compare", path.to_str().unwrap(), "--duration", "2"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let table = text(&o.stdout);
+    for needle in [
+        "plume vs rapier3d-f64",
+        "max |q_plume − q_rapier|",
+        "energy drift",
+        "  plume ",
+        "  rapier ",
+        "ratio",
+        "(rapier / plume)",
+    ] {
+        assert!(table.contains(needle), "{needle:?} missing from\n{table}");
+    }
+
+    let scene = Scene::load(&path).unwrap();
+    let trace = Trace::read(&dir.path().join("pendulum_45-compare.mcap"));
+    // 2 s at h = 1/60: t = 0 and 120 steps, for each engine.
+    for engine in ["plume", "rapier"] {
+        for topic in ["joint_states", "energy", "tf"] {
+            let topic = format!("/{engine}/{topic}");
+            assert_eq!(trace.on(&topic).count(), 121, "{topic}");
+        }
+        let (joint_states, tf) = (format!("/{engine}/joint_states"), format!("/{engine}/tf"));
+        let first = trace.on(&joint_states).next().unwrap();
+        assert_eq!(first["t"], 0.0);
+        // Exact: both engines start from the scene's q, and JSON keeps every bit.
+        assert_eq!(floats(&first["position"]), [scene.links()[0].q], "{engine}");
+        let tf = trace.on(&tf).next().unwrap();
+        let frame = &tf["transforms"][0];
+        assert_eq!(frame["parent_frame_id"], "world");
+        assert_eq!(frame["child_frame_id"], format!("{engine}/cube"));
+    }
+    assert!(trace.on("/joint_states").next().is_none(), "prefixed only");
+    let scenes: Vec<&Value> = trace.on("/scene").collect();
+    assert_eq!(scenes.len(), 1);
+    let ids: Vec<&str> = scenes[0]["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["frame_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["plume/cube", "rapier/cube"]);
+    let meta = &trace.metadata["plume"];
+    assert_eq!(meta["scene"], scene.source);
+    assert_eq!(meta["integrator"], "semi-implicit-euler");
+    assert_eq!(meta["dt"], format!("{:?}", scene.dt));
+    assert_eq!(meta["engines"], "plume,rapier");
+    assert_eq!(meta["rapier_substeps"], "1");
+    assert!(meta.contains_key("plume_version"));
+    assert_eq!(trace.status(), "completed");
+}
+
+#[test]
+fn compare_on_bad_input_exits_2_and_leaves_no_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(scene_path("pendulum_45.toml")).unwrap();
+    let bad = dir.path().join("massless.toml");
+    std::fs::write(&bad, good.replacen("mass = 1.0", "mass = 0.0", 1)).unwrap();
+    let bad = bad.to_str().unwrap();
+    let scene = scene_path("pendulum_45.toml");
+    let cases: [(&[&str], &str); 3] = [
+        (&["compare", bad], "link \"cube\".mass"),
+        (&["compare", "no/such/scene.toml"], "cannot read"),
+        (
+            &["compare", scene.to_str().unwrap(), "--duration", "-1"],
+            "--duration",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = plume(args, dir.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["massless.toml"], "bad input leaves no trace");
+}
+
+#[test]
+fn compare_exits_3_when_an_engine_diverges_and_traces_only_finite_states() {
+    let dir = tempfile::tempdir().unwrap();
+    // dt = 0.5 s is far too coarse: both engines run away within a few steps.
+    let good = std::fs::read_to_string(scene_path("double_pendulum_135.toml")).unwrap();
+    let file = dir.path().join("coarse.toml");
+    std::fs::write(
+        &file,
+        good.replacen("dt = 0.016666666666666666", "dt = 0.5", 1),
+    )
+    .unwrap();
+    let o = plume(
+        &["compare", file.to_str().unwrap(), "--duration", "20"],
+        dir.path(),
+    );
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("plume stopped early"), "{stderr}");
+    let trace = Trace::read(&dir.path().join("coarse-compare.mcap"));
+    assert_eq!(trace.status(), "diverged");
+    for engine in ["plume", "rapier"] {
+        let states = format!("/{engine}/joint_states");
+        assert!(trace.on(&states).count() >= 2, "{engine}");
+        // `floats` unwraps every number: a NaN or ∞ would have been written as null.
+        for m in trace.on(&states) {
+            for key in ["position", "velocity", "acceleration"] {
+                assert!(floats(&m[key]).iter().all(|x| x.is_finite()), "{m}");
+            }
+        }
+        for m in trace.on(&format!("/{engine}/energy")) {
+            assert!(m["total"].as_f64().unwrap().is_finite(), "{m}");
+        }
+    }
+}

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 const SIZE: (u32, u32) = (1100, 760);
 
 /// One colour per integrator, in [`plume_core::Integrator::ALL`] order (matplotlib's
@@ -31,13 +31,13 @@ const COLORS: [RGBColor; 6] = [
 
 /// Register the shipped font with plotters (once per process); false if it does not
 /// parse, which the tests would catch.
-fn register_font() -> bool {
+pub(crate) fn register_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED
         .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok())
 }
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Which chart to draw.
 #[derive(Clone, Copy, Debug)]
@@ -86,18 +86,7 @@ impl AccuracyReport {
                 .and_then(|()| Ok(root.present()?))
                 .map_err(|e| chart_error(path, e))?;
         }
-        let io = |source| ReportError::Io {
-            path: path.to_owned(),
-            source,
-        };
-        let file = std::fs::File::create(path).map_err(io)?;
-        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder
-            .write_header()
-            .and_then(|mut writer| writer.write_image_data(&rgb))
-            .map_err(|e| chart_error(path, e.into()))
+        write_rgb_png(path, SIZE, &rgb)
     }
 
     fn draw<DB: DrawingBackend>(&self, which: Which, root: &DrawingArea<DB, Shift>) -> DrawResult
@@ -316,6 +305,22 @@ impl AccuracyReport {
     }
 }
 
+/// Encode an 8-bit RGB buffer of `size` (width, height) as the PNG file `path`.
+pub(crate) fn write_rgb_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> Result<(), ReportError> {
+    let io = |source| ReportError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder
+        .write_header()
+        .and_then(|mut writer| writer.write_image_data(rgb))
+        .map_err(|e| chart_error(path, e.into()))
+}
+
 /// The energy chart's point of a row: (1/dt, drift). A drift of exactly 0 has no
 /// place on a log axis: it is shown at 1e-16 units, below any f64 round-off of an
 /// O(1) energy.
@@ -410,7 +415,7 @@ fn tick(v: f64) -> String {
     }
 }
 
-fn chart_error(path: &Path, e: Box<dyn std::error::Error>) -> ReportError {
+pub(crate) fn chart_error(path: &Path, e: Box<dyn std::error::Error>) -> ReportError {
     ReportError::Chart {
         path: path.to_owned(),
         reason: e.to_string(),

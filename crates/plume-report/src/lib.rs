@@ -25,6 +25,15 @@
 //! [`Status::Diverged`]. Work is capped: a combination whose calibrated cost exceeds
 //! [`AccuracyOptions::budget_s`] is [`Status::Skipped`].
 //!
+//! ## Stability
+//! [`stability`] runs a list of [`StressScene`]s (`scenes/stress/`, read by
+//! [`load_stress_scenes`]) with every integrator and rapier3d-f64 at dt ∈ {1/15, 1/60,
+//! 1/240} s and reports, per run, whether it stayed **stable**, **drifted** (finite but
+//! the energy error above a tolerance) or **diverged** (a step failed, and when), with
+//! the energy error, the largest |q̇| and the wall time: a [`StabilityReport`] with CSV,
+//! markdown and an SVG/PNG grid chart. The definitions are in the module's docs
+//! ([`stability()`]).
+//!
 //! Charts draw their text with DejaVu Sans, shipped in `assets/` (Bitstream Vera
 //! licence, `assets/DejaVuSans-LICENSE`), so they render the same on any machine.
 #![warn(missing_docs)]
@@ -37,6 +46,7 @@ mod progress;
 mod reference;
 mod report;
 mod run;
+mod stability;
 mod sweep;
 
 pub use energy::{EnergyBasis, EnergyUnit};
@@ -44,4 +54,8 @@ pub use error::ReportError;
 pub use options::{default_dts, AccuracyOptions, Progress, ProgressUpdate};
 pub use reference::{ReferenceCheck, REFERENCE_REFINEMENT, REFERENCE_TOLERANCE};
 pub use report::{dt_label, integrator_label, AccuracyReport, Row, Status};
+pub use stability::{
+    load_stress_scenes, stability, stability_dts, EnergyScale, Engine, SceneSummary,
+    StabilityOptions, StabilityReport, StabilityRow, StabilityStatus, StressScene,
+};
 pub use sweep::{accuracy, UNRESOLVED_FACTOR};

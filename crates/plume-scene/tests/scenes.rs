@@ -48,8 +48,12 @@ fn every_shipped_scene_loads_and_builds() {
             "{name} opens with a comment saying what it is"
         );
     }
-    // No scene in the folder is left out of this list.
-    let on_disk = std::fs::read_dir(repo().join("scenes")).unwrap().count();
+    // No scene in the folder is left out of this list (subfolders such as stress/
+    // have their own tests).
+    let on_disk = std::fs::read_dir(repo().join("scenes"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().is_file())
+        .count();
     assert_eq!(on_disk, SHIPPED.len());
 }
 

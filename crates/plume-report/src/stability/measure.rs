@@ -1,0 +1,315 @@
+//! One stability run: a fresh world (plume or rapier) stepped over the horizon, its
+//! state checked and its energy recorded after every step, within a wall-time budget.
+
+use super::{EnergyScale, Engine, SceneSummary, StabilityOptions, StabilityRow};
+use super::{StabilityStatus, StressScene};
+use crate::energy::EnergyMeter;
+use crate::error::ReportError;
+use plume_core::{ArticulationId, Limits, StepError, World};
+use plume_rapier::{RapierId, RapierWorld};
+use std::time::{Duration, Instant};
+
+/// A run is judged against its budget only once it has spent this fraction of it, so
+/// that the projection rests on more than the first step's timer noise — unless that
+/// first step alone already took this long.
+const PROJECT_AFTER: f64 = 1.0 / 20.0;
+
+/// Everything the runs of one scene share.
+pub(crate) struct Plan<'a> {
+    pub scene: &'a StressScene,
+    pub dts: Vec<f64>,
+    horizon: f64,
+    options: &'a StabilityOptions,
+    meter: EnergyMeter,
+    scale: EnergyScale,
+    dissipative: bool,
+    /// Per dof, the name of its link (for rapier's errors).
+    joint_names: Vec<String>,
+    links: usize,
+}
+
+impl<'a> Plan<'a> {
+    pub fn new(scene: &'a StressScene, options: &'a StabilityOptions) -> Result<Self, ReportError> {
+        let mut world = World::new(scene.gravity);
+        let id = world.add_articulation(&scene.spec)?;
+        Ok(Self {
+            scene,
+            dts: options.dts_for(scene),
+            horizon: scene.horizon.min(options.max_horizon),
+            options,
+            meter: EnergyMeter::new(world.model(id), scene.gravity),
+            scale: EnergyScale::of(&scene.spec, scene.gravity)?,
+            dissipative: scene
+                .spec
+                .links
+                .iter()
+                .any(|l| l.damping.is_some_and(|c| c > 0.0)),
+            joint_names: world.joint_names(id),
+            links: scene.spec.links.len(),
+        })
+    }
+
+    pub fn summary(&self) -> SceneSummary {
+        SceneSummary {
+            name: self.scene.name.clone(),
+            links: self.links,
+            dof: self.joint_names.len(),
+            horizon: self.horizon,
+            dts: self.dts.clone(),
+            energy_scale: self.scale,
+            dissipative: self.dissipative,
+        }
+    }
+
+    fn steps(&self, dt: f64) -> u64 {
+        ((self.horizon / dt).round() as u64).max(1)
+    }
+
+    fn row(&self, engine: Engine, dt: f64, status: StabilityStatus) -> StabilityRow {
+        StabilityRow {
+            scene: self.scene.name.clone(),
+            engine,
+            dt,
+            horizon: self.horizon,
+            status,
+            steps: 0,
+            energy_gain: None,
+            energy_loss: None,
+            max_qd: None,
+            wall_s: 0.0,
+        }
+    }
+
+    /// The row of a run not started because a run at a larger dt was too slow.
+    pub fn not_started(&self, engine: Engine, dt: f64, seconds_per_step: f64) -> StabilityRow {
+        let status = StabilityStatus::Skipped {
+            seconds_per_step,
+            estimated_s: seconds_per_step * self.steps(dt) as f64,
+            time: 0.0,
+        };
+        self.row(engine, dt, status)
+    }
+
+    /// Run `engine` at `dt` over the horizon.
+    pub fn run(&self, engine: Engine, dt: f64) -> Result<StabilityRow, ReportError> {
+        let limits = Limits {
+            max_qd: self.options.max_qd,
+            max_qdd: f64::INFINITY,
+        };
+        match engine {
+            Engine::Plume(integrator) => {
+                let mut world = World::new(self.scene.gravity);
+                let id = world.add_articulation(&self.scene.spec)?;
+                world.set_integrator(integrator);
+                world.set_limits(limits);
+                // Build the chain buffers before the clock starts. A failure here
+                // (q̈ not finite at the initial state) shows again at the first step.
+                let _ = world.forward();
+                Ok(self.drive(engine, dt, &mut Plume { world, id }))
+            }
+            Engine::Rapier => {
+                let (world, id) = RapierWorld::from_spec(&self.scene.spec, self.scene.gravity, dt)?;
+                let mut sim = Rapier {
+                    world,
+                    id,
+                    names: &self.joint_names,
+                    max_qd: limits.max_qd,
+                };
+                Ok(self.drive(engine, dt, &mut sim))
+            }
+        }
+    }
+
+    /// Step `sim` to the horizon (or a failure, or the budget), watching every step.
+    fn drive(&self, engine: Engine, dt: f64, sim: &mut impl Sim) -> StabilityRow {
+        let steps = self.steps(dt);
+        let budget = self.options.budget_s;
+        let (q0, qd0) = sim.state();
+        let mut watch = EnergyWatch::new(self.meter.energy(&q0, &qd0), self.dissipative);
+        let mut max_qd = 0.0f64;
+        let mut stepping = Duration::ZERO;
+        let mut status = None;
+        let mut done = 0;
+        let start = Instant::now();
+        while done < steps {
+            let time = sim.time();
+            let t = Instant::now();
+            let result = sim.step(dt);
+            stepping += t.elapsed();
+            if let Err(error) = result {
+                status = Some(StabilityStatus::Diverged { time, error });
+                break;
+            }
+            done += 1;
+            let (q, qd) = sim.state();
+            watch.observe(self.meter.energy(&q, &qd));
+            max_qd = qd.iter().fold(max_qd, |m, v| m.max(v.abs()));
+            let spent = start.elapsed().as_secs_f64();
+            let projected = spent / done as f64 * steps as f64;
+            if done < steps && spent > PROJECT_AFTER * budget && projected > budget {
+                status = Some(StabilityStatus::Skipped {
+                    seconds_per_step: stepping.as_secs_f64() / done as f64,
+                    estimated_s: projected,
+                    time: sim.time(),
+                });
+                break;
+            }
+        }
+        let gain = watch.gain / self.scale.joules;
+        let status = status.unwrap_or(if gain <= self.options.drift_tolerance {
+            StabilityStatus::Stable
+        } else {
+            StabilityStatus::Drifting
+        });
+        let loss = (!self.dissipative).then_some(watch.loss / self.scale.joules);
+        StabilityRow {
+            steps: done,
+            energy_gain: (done > 0).then_some(gain),
+            energy_loss: loss.filter(|_| done > 0),
+            max_qd: (done > 0).then_some(max_qd),
+            wall_s: stepping.as_secs_f64(),
+            ..self.row(engine, dt, status)
+        }
+    }
+}
+
+/// The energy gain and loss of a run so far (see [`StabilityRow::energy_gain`]).
+struct EnergyWatch {
+    e0: f64,
+    dissipative: bool,
+    /// The lowest energy so far.
+    low: f64,
+    /// The gain so far, J.
+    gain: f64,
+    /// The loss so far (conservative scenes), J.
+    loss: f64,
+}
+
+impl EnergyWatch {
+    fn new(e0: f64, dissipative: bool) -> Self {
+        Self {
+            e0,
+            dissipative,
+            low: e0,
+            gain: 0.0,
+            loss: 0.0,
+        }
+    }
+
+    fn observe(&mut self, e: f64) {
+        if !e.is_finite() {
+            // A finite state whose energy overflows: as much gained as can be.
+            self.gain = f64::INFINITY;
+            return;
+        }
+        self.low = self.low.min(e);
+        let gain = if self.dissipative {
+            e - self.low
+        } else {
+            e - self.e0
+        };
+        self.gain = self.gain.max(gain);
+        self.loss = self.loss.max(self.e0 - e);
+    }
+}
+
+/// What [`Plan::drive`] needs of an engine.
+trait Sim {
+    /// Simulated time, s.
+    fn time(&self) -> f64;
+    /// Take one step of `dt` (rapier: its own h, which is `dt`).
+    fn step(&mut self, dt: f64) -> Result<(), StepError>;
+    /// `(q, q̇)` in plume's dof order.
+    fn state(&self) -> (Vec<f64>, Vec<f64>);
+}
+
+struct Plume {
+    world: World,
+    id: ArticulationId,
+}
+
+impl Sim for Plume {
+    fn time(&self) -> f64 {
+        self.world.time()
+    }
+
+    fn step(&mut self, dt: f64) -> Result<(), StepError> {
+        self.world.step(dt)
+    }
+
+    fn state(&self) -> (Vec<f64>, Vec<f64>) {
+        (self.world.q(self.id), self.world.qd(self.id))
+    }
+}
+
+/// rapier, with plume's per-step checks (finite q̈, q̇, q; |q̇| bound) applied to its
+/// state after each step, reported as the [`StepError`] plume would return.
+struct Rapier<'a> {
+    world: RapierWorld,
+    id: RapierId,
+    names: &'a [String],
+    max_qd: f64,
+}
+
+impl Sim for Rapier<'_> {
+    fn time(&self) -> f64 {
+        self.world.time()
+    }
+
+    fn step(&mut self, _dt: f64) -> Result<(), StepError> {
+        let (step, time) = (self.world.steps(), self.world.time());
+        self.world.step();
+        let w = &self.world;
+        let (qdd, qd, q) = (w.qdd(self.id), w.qd(self.id), w.q(self.id));
+        for (quantity, values) in [("qdd", &qdd), ("qd", &qd), ("q", &q)] {
+            let link = |k: usize| self.names.get(k).cloned().unwrap_or_default();
+            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+                return Err(StepError::NonFinite {
+                    step,
+                    time,
+                    link: link(k),
+                    quantity,
+                    value: values[k],
+                });
+            }
+            if quantity == "qd" {
+                if let Some(k) = values.iter().position(|v| v.abs() > self.max_qd) {
+                    return Err(StepError::LimitExceeded {
+                        step,
+                        time,
+                        link: link(k),
+                        quantity,
+                        value: values[k],
+                        limit: self.max_qd,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn state(&self) -> (Vec<f64>, Vec<f64>) {
+        (self.world.q(self.id), self.world.qd(self.id))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_watch_counts_gain_and_loss() {
+        let mut w = EnergyWatch::new(10.0, true);
+        for e in [9.0, 5.0, 6.0, 2.0, 2.5] {
+            w.observe(e);
+        }
+        // Dissipative: falling is physics; the worst rise is 5 → 6.
+        assert_eq!(w.gain, 1.0);
+        let mut w = EnergyWatch::new(10.0, false);
+        for e in [9.0, 12.5, 7.0, 10.0] {
+            w.observe(e);
+        }
+        // Conservative: measured from E₀ both ways.
+        assert_eq!((w.gain, w.loss), (2.5, 3.0));
+    }
+}

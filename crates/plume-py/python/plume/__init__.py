@@ -1,0 +1,22 @@
+"""plume: forward dynamics of articulated rigid bodies (Featherstone's ABA) from Python.
+
+    >>> import plume
+    >>> world = plume.load("scenes/double_pendulum_45.toml")
+    >>> world.step(60)                      # one second at dt = 1/60 s
+    >>> world.q, world.qd                   # float64 arrays in joint order
+    >>> kinetic, potential = world.energy()
+
+- ``plume.load(path)`` / ``World.from_toml(text)``: a scene (TOML or URDF) as a World.
+- ``World``: ``step(n)``, ``forward()``, ``reset()``; state ``q``, ``qd``, ``qdd``,
+  ``tau``; ``energy()``, ``link_poses()``, ``inverse_dynamics()``, ``mass_matrix()``;
+  ``record(path)`` writes the MCAP trace ``plume run`` writes.
+- ``Batch(scene, count)``: many copies stepped together, state as (count, dof) arrays.
+- ``DivergenceError`` (a RuntimeError): a step whose result is not finite.
+
+State arrays are copies (plume's state lives in its ECS): read ``world.q`` once per step,
+not once per element.
+"""
+
+from ._plume import Batch, DivergenceError, Recording, World, __version__, load
+
+__all__ = ["Batch", "DivergenceError", "Recording", "World", "__version__", "load"]

@@ -1,0 +1,214 @@
+"""Type stubs for the extension module plume._plume (re-exported by plume)."""
+
+import os
+import pathlib
+from types import TracebackType
+from typing import Union, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+__all__ = ["Batch", "DivergenceError", "Recording", "World", "__version__", "load"]
+
+_Path = Union[str, "os.PathLike[str]"]
+_F64 = NDArray[np.float64]
+
+class DivergenceError(RuntimeError):
+    """A step whose result is not finite, exceeds a limit, or whose solver failed.
+
+    The world keeps the state it had before the failed step.
+    """
+
+    step: int
+    """Index of the failed step (0 = the world's first step)."""
+    time: float
+    """Simulated time at the start of the failed step, s."""
+    link: str | None
+    """Name of the first offending link (None for a solver failure)."""
+    quantity: str | None
+    """Which quantity: 'q', 'qd' or 'qdd' (None for a solver failure)."""
+
+def load(path: _Path) -> World:
+    """Load a scene file (TOML, or URDF if the name ends in .urdf) into a World.
+
+    Raises ValueError for an invalid scene (``file:line: field.path: reason``, as
+    ``plume check`` prints it), FileNotFoundError / OSError if it cannot be read.
+    """
+
+@final
+class World:
+    """A simulated articulation: the scene's links, joints and state.
+
+    State arrays are float64, in joint order (``joint_names``), copied on every read;
+    assign any array-like of shape (dof,) to ``q``, ``qd`` or ``tau``.
+    """
+
+    @staticmethod
+    def from_toml(text: str, file: str = "<string>") -> World:
+        """A world from a TOML scene given as text; ValueError if it is invalid."""
+    @staticmethod
+    def from_urdf(text: str, file: str = "<string>") -> World:
+        """A world from a URDF robot given as text; ValueError if it is invalid."""
+    def step(self, n: int = 1) -> None:
+        """Advance n steps of dt; DivergenceError (state kept) if a step fails."""
+    def forward(self) -> None:
+        """Compute q̈ at the current state (into qdd) without advancing time."""
+    def reset(self) -> None:
+        """Return to the scene's initial state at t = 0 (keeps dt, integrator, limits)."""
+    @property
+    def q(self) -> _F64:
+        """Joint positions (rad or m), shape (dof,)."""
+    @q.setter
+    def q(self, value: ArrayLike) -> None: ...
+    @property
+    def qd(self) -> _F64:
+        """Joint velocities (rad/s or m/s), shape (dof,)."""
+    @qd.setter
+    def qd(self, value: ArrayLike) -> None: ...
+    @property
+    def qdd(self) -> _F64:
+        """Joint accelerations from the last step or forward(), shape (dof,)."""
+    @property
+    def tau(self) -> _F64:
+        """Applied joint forces (N·m or N), shape (dof,)."""
+    @tau.setter
+    def tau(self, value: ArrayLike) -> None: ...
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the moving joints, in dof order."""
+    @property
+    def link_names(self) -> list[str]:
+        """Names of every link, parent before child (the order of link_poses())."""
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom."""
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+    @property
+    def dt(self) -> float:
+        """Time step of step(), s."""
+    @dt.setter
+    def dt(self, value: float) -> None: ...
+    @property
+    def integrator(self) -> str:
+        """'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5' or 'implicit-midpoint'."""
+    @integrator.setter
+    def integrator(self, value: str) -> None: ...
+    @property
+    def max_qd(self) -> float:
+        """Largest allowed |q̇| after a step (inf: none)."""
+    @max_qd.setter
+    def max_qd(self, value: float) -> None: ...
+    @property
+    def max_qdd(self) -> float:
+        """Largest allowed |q̈| (inf: none)."""
+    @max_qdd.setter
+    def max_qdd(self, value: float) -> None: ...
+    @property
+    def gravity(self) -> _F64:
+        """Gravity in the world frame (m/s²), shape (3,)."""
+    @property
+    def scene_file(self) -> str:
+        """The scene file's name as given ('<string>' for text)."""
+    @property
+    def scene_text(self) -> str:
+        """The scene's text, exactly as loaded."""
+    def energy(self) -> tuple[float, float]:
+        """(kinetic, potential) energy in J at the current state."""
+    def link_poses(self) -> _F64:
+        """World pose of every link frame, shape (links, 4, 4) homogeneous transforms."""
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> _F64:
+        """RNEA: τ producing qdd at (q, qd) under gravity (no springs/damping), shape (dof,)."""
+    def mass_matrix(self, q: ArrayLike | None = None) -> _F64:
+        """CRBA mass matrix M(q) (armature included), shape (dof, dof); q defaults to the current q."""
+    def record(self, path: _Path) -> Recording:
+        """Record to an MCAP trace at path (the file `plume run` writes); a context manager."""
+
+@final
+class Recording:
+    """An open MCAP recording of a World; closes on leaving a with block or on close()."""
+
+    @property
+    def path(self) -> pathlib.Path:
+        """The trace file."""
+    @property
+    def closed(self) -> bool:
+        """Whether the trace is finished."""
+    @property
+    def frames(self) -> int:
+        """Frames (time instants) written so far."""
+    def close(self) -> None:
+        """Finish the trace with outcome 'completed' (closing twice does nothing)."""
+    def __enter__(self) -> Recording: ...
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc_value: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> bool: ...
+
+@final
+class Batch:
+    """count copies of one scene stepped together; state arrays are (count, dof)."""
+
+    def __new__(cls, scene: _Path | World, count: int) -> Batch:
+        """scene: a scene file path or a World (its scene at the initial state)."""
+    @staticmethod
+    def from_toml(text: str, count: int, file: str = "<string>") -> Batch:
+        """A batch from a TOML scene given as text."""
+    def step(self, n: int = 1) -> None:
+        """Advance every copy n steps of dt without the GIL; DivergenceError if one fails."""
+    def forward(self) -> None:
+        """Compute q̈ of every copy without advancing time."""
+    def reset(self) -> None:
+        """Every copy back to the scene's initial state at t = 0."""
+    @property
+    def q(self) -> _F64:
+        """Joint positions, shape (count, dof); assign (count, dof) or (dof,) for all."""
+    @q.setter
+    def q(self, value: ArrayLike) -> None: ...
+    @property
+    def qd(self) -> _F64:
+        """Joint velocities, shape (count, dof)."""
+    @qd.setter
+    def qd(self, value: ArrayLike) -> None: ...
+    @property
+    def qdd(self) -> _F64:
+        """Joint accelerations, shape (count, dof)."""
+    @property
+    def tau(self) -> _F64:
+        """Applied joint forces, shape (count, dof)."""
+    @tau.setter
+    def tau(self, value: ArrayLike) -> None: ...
+    def energy(self) -> _F64:
+        """(kinetic, potential) of every copy in J, shape (count, 2)."""
+    @property
+    def count(self) -> int:
+        """Number of copies."""
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom of each copy."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the moving joints (the columns of q)."""
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+    @property
+    def dt(self) -> float:
+        """Time step, s."""
+    @dt.setter
+    def dt(self, value: float) -> None: ...
+    @property
+    def integrator(self) -> str:
+        """The integrator's name."""
+    @integrator.setter
+    def integrator(self, value: str) -> None: ...
+    @property
+    def max_qdd(self) -> float:
+        """Largest allowed |q̈| (inf: none)."""
+    @max_qdd.setter
+    def max_qdd(self, value: float) -> None: ...
+    def __len__(self) -> int: ...

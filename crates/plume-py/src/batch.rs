@@ -1,0 +1,267 @@
+//! `plume.Batch`: many copies of one scene, stepped together.
+//!
+//! All copies live in one plume-core world, which groups articulations of the same
+//! topology into one link-major chain group — so a batch step is one pass over every
+//! copy, not `count` separate worlds. The copies share gravity, integrator and dt, and
+//! each has its own state. `Batch.step` releases the GIL for the whole run.
+
+use crate::arrays;
+use crate::errors::{catch, guarded, state_error, Failure};
+use crate::scene;
+use crate::stepping;
+use crate::world::World;
+use numpy::PyArray2;
+use plume_core::{ArticulationId, Limits, StateError, World as Sim};
+use plume_scene::Scene;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// `count` copies of one scene, stepped together: q, qd, qdd and tau are
+/// (count, dof) float64 arrays (copies: assign to change the state).
+///
+/// `scene` is a scene file path (TOML or URDF) or a World (its scene, at the scene's
+/// initial state).
+#[pyclass(module = "plume", name = "Batch")]
+pub struct Batch {
+    sim: Sim,
+    ids: Vec<ArticulationId>,
+    scene: Scene,
+    dt: f64,
+    dof: usize,
+    joint_names: Vec<String>,
+}
+
+impl Batch {
+    fn build(scene: Scene, count: i64) -> PyResult<Self> {
+        let count = usize::try_from(count)
+            .ok()
+            .filter(|&c| c > 0)
+            .ok_or_else(|| PyValueError::new_err(format!("count: must be ≥ 1 (got {count})")))?;
+        let (sim, ids) = scene::build(&scene, count)?;
+        let joint_names = scene::joint_names(&scene);
+        Ok(Self {
+            sim,
+            ids,
+            dt: scene.dt,
+            dof: joint_names.len(),
+            joint_names,
+            scene,
+        })
+    }
+
+    fn read(
+        &self,
+        py: Python<'_>,
+        f: fn(&Sim, ArticulationId) -> Vec<f64>,
+    ) -> PyResult<Py<PyArray2<f64>>> {
+        let mut data = Vec::with_capacity(self.ids.len() * self.dof);
+        for &id in &self.ids {
+            data.extend(f(&self.sim, id));
+        }
+        Ok(arrays::matrix(py, self.ids.len(), self.dof, data)?.unbind())
+    }
+
+    fn write(
+        &mut self,
+        value: &Bound<'_, PyAny>,
+        quantity: &'static str,
+        set: fn(&mut Sim, ArticulationId, &[f64]) -> Result<(), StateError>,
+    ) -> PyResult<()> {
+        let rows = arrays::read_rows(value, quantity, self.ids.len(), self.dof)?;
+        let (sim, ids) = (&mut self.sim, &self.ids);
+        guarded(|| {
+            ids.iter()
+                .zip(&rows)
+                .try_for_each(|(&id, row)| set(sim, id, row))
+        })?
+        .map_err(state_error)
+    }
+}
+
+#[pymethods]
+impl Batch {
+    #[new]
+    fn new(scene: &Bound<'_, PyAny>, count: i64) -> PyResult<Self> {
+        let scene = if let Ok(world) = scene.cast::<World>() {
+            world.borrow().scene.clone()
+        } else if let Ok(path) = scene.extract::<PathBuf>() {
+            scene::load(&path)?
+        } else {
+            return Err(PyTypeError::new_err(
+                "scene: expected a scene file path (str or os.PathLike) or a plume.World",
+            ));
+        };
+        Self::build(scene, count)
+    }
+
+    /// A batch from a TOML scene given as text; `file` names it in error messages.
+    #[staticmethod]
+    #[pyo3(signature = (text, count, file = "<string>"))]
+    fn from_toml(text: &str, count: i64, file: &str) -> PyResult<Self> {
+        Self::build(scene::from_toml(text, file)?, count)
+    }
+
+    /// Advance every copy `n` steps of `dt`, without the GIL.
+    ///
+    /// Raises DivergenceError naming the step and link if any copy's step fails; every
+    /// copy then keeps the state it had before that step. Ctrl-C stops a long run
+    /// (KeyboardInterrupt) with the steps taken so far kept.
+    #[pyo3(signature = (n = 1))]
+    fn step(&mut self, py: Python<'_>, n: i64) -> PyResult<()> {
+        let n = stepping::count(n)?;
+        let (sim, dt) = (&mut self.sim, self.dt);
+        stepping::run(py, n, true, || {
+            catch(|| sim.step(dt))?.map_err(Failure::Step)
+        })
+    }
+
+    /// Compute q̈ of every copy at its current state without advancing time.
+    fn forward(&mut self, py: Python<'_>) -> PyResult<()> {
+        catch(|| self.sim.forward())
+            .and_then(|r| r.map_err(Failure::Step))
+            .map_err(|e| e.into_pyerr(py))
+    }
+
+    /// Return every copy to the scene's initial state at time 0, keeping `dt`, the
+    /// integrator and the limits.
+    fn reset(&mut self) -> PyResult<()> {
+        let (mut sim, ids) = scene::build(&self.scene, self.ids.len())?;
+        sim.set_integrator(self.sim.integrator());
+        sim.set_limits(self.sim.limits());
+        sim.set_implicit_joints(self.sim.implicit_joints());
+        self.sim = sim;
+        self.ids = ids;
+        Ok(())
+    }
+
+    /// Joint positions, shape (count, dof). Assign a (count, dof) array, or a (dof,)
+    /// array to give every copy the same values.
+    #[getter]
+    fn q(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, Sim::q)
+    }
+
+    #[setter]
+    fn set_q(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.write(value, "q", Sim::set_q)
+    }
+
+    /// Joint velocities, shape (count, dof); assign like `q`.
+    #[getter]
+    fn qd(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, Sim::qd)
+    }
+
+    #[setter]
+    fn set_qd(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.write(value, "qd", Sim::set_qd)
+    }
+
+    /// Joint accelerations from the last step or `forward()`, shape (count, dof).
+    #[getter]
+    fn qdd(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, Sim::qdd)
+    }
+
+    /// Applied joint forces, shape (count, dof); assign like `q`.
+    #[getter]
+    fn tau(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, Sim::tau)
+    }
+
+    #[setter]
+    fn set_tau(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.write(value, "tau", Sim::set_tau)
+    }
+
+    /// (kinetic, potential) energy of every copy in J, shape (count, 2).
+    fn energy(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        let mut data = Vec::with_capacity(2 * self.ids.len());
+        guarded(|| {
+            for &id in &self.ids {
+                let e = self.sim.energy(id);
+                data.extend([e.kinetic, e.potential]);
+            }
+        })?;
+        Ok(arrays::matrix(py, self.ids.len(), 2, data)?.unbind())
+    }
+
+    /// Number of copies.
+    #[getter]
+    fn count(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Degrees of freedom of each copy.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Names of the moving joints in dof order (the columns of `q`).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// Simulated time in s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// Time step in s (the scene's, unless set).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    #[setter]
+    fn set_dt(&mut self, dt: f64) -> PyResult<()> {
+        self.dt = scene::check_dt(dt)?;
+        Ok(())
+    }
+
+    /// The integrator's name (see `World.integrator`).
+    #[getter]
+    fn integrator(&self) -> &'static str {
+        self.sim.integrator().name()
+    }
+
+    #[setter]
+    fn set_integrator(&mut self, name: &str) -> PyResult<()> {
+        self.sim.set_integrator(scene::integrator(name)?);
+        Ok(())
+    }
+
+    /// Largest allowed |q̈| (inf: no limit); beyond it a step raises DivergenceError.
+    #[getter]
+    fn max_qdd(&self) -> f64 {
+        self.sim.limits().max_qdd
+    }
+
+    #[setter]
+    fn set_max_qdd(&mut self, value: f64) -> PyResult<()> {
+        let limits = Limits {
+            max_qdd: scene::check_limit("max_qdd", value)?,
+            ..self.sim.limits()
+        };
+        self.sim.set_limits(limits);
+        Ok(())
+    }
+
+    fn __len__(&self) -> usize {
+        self.ids.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<plume.Batch {:?}: count={}, dof={}, t={} s>",
+            self.scene.file,
+            self.ids.len(),
+            self.dof,
+            self.sim.time()
+        )
+    }
+}

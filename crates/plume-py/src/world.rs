@@ -1,0 +1,389 @@
+//! `plume.World`: one articulation, stepped from Python.
+//!
+//! The class owns a plume-core world holding the scene's articulation, the scene itself
+//! (for `reset()` and for traces) and the time step. State goes in and out as float64
+//! numpy arrays in joint (dof) order, copied on read (see [`crate::arrays`]).
+
+use crate::arrays;
+use crate::errors::{catch, guarded, state_error, step_error, trace_error, Failure};
+use crate::record::{Recording, Trace};
+use crate::scene;
+use crate::stepping;
+use numpy::{PyArray1, PyArray2, PyArray3};
+use plume_core::{reference, ArticulationId, Limits, World as Sim};
+use plume_scene::Scene;
+use plume_trace::TraceWriter;
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// Up to this many steps, `step(n)` keeps the GIL (releasing it costs more than a step).
+const INLINE_STEPS: u64 = 16;
+
+/// A simulated articulation: the scene's links, joints and state.
+///
+/// Create one with `plume.load(path)` or `World.from_toml(text)`. State arrays (`q`,
+/// `qd`, `qdd`, `tau`) are float64 numpy arrays in joint order (`joint_names`), copied
+/// on every read; assign any array-like of the right shape to `q`, `qd` or `tau`.
+///
+/// One thread at a time: while `step(n)` runs without the GIL, another thread touching
+/// the same World gets RuntimeError ("Already mutably borrowed"), never a torn state.
+#[pyclass(module = "plume", name = "World")]
+pub struct World {
+    pub(crate) sim: Sim,
+    pub(crate) id: ArticulationId,
+    pub(crate) scene: Scene,
+    pub(crate) dt: f64,
+    pub(crate) trace: Option<Trace>,
+    /// Tokens handed to recordings, so that a stale `Recording` never closes a newer one.
+    pub(crate) traces_started: u64,
+    joint_names: Vec<String>,
+    link_names: Vec<String>,
+}
+
+impl World {
+    /// A world holding `scene`'s articulation at its initial state.
+    pub fn new(scene: Scene) -> PyResult<Self> {
+        let (sim, ids) = scene::build(&scene, 1)?;
+        Ok(Self {
+            sim,
+            id: ids[0],
+            dt: scene.dt,
+            joint_names: scene::joint_names(&scene),
+            link_names: scene::link_names(&scene),
+            scene,
+            trace: None,
+            traces_started: 0,
+        })
+    }
+
+    fn set_state(
+        &mut self,
+        value: &Bound<'_, PyAny>,
+        quantity: &'static str,
+        set: fn(&mut Sim, ArticulationId, &[f64]) -> Result<(), plume_core::StateError>,
+    ) -> PyResult<()> {
+        let v = arrays::read(value, quantity, &[self.joint_names.len()])?;
+        guarded(|| set(&mut self.sim, self.id, &v))?.map_err(state_error)
+    }
+
+    /// Write the current state to the trace, if one is recording.
+    fn write_frame(&mut self) -> PyResult<()> {
+        if let Some(t) = &mut self.trace {
+            guarded(|| t.writer.write_frame(&self.sim, self.id))?.map_err(trace_error)?;
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl World {
+    /// A world from a TOML scene given as text. `file` names the text in error messages.
+    /// Raises ValueError (with line and field path) for an invalid scene.
+    #[staticmethod]
+    #[pyo3(signature = (text, file = "<string>"))]
+    fn from_toml(text: &str, file: &str) -> PyResult<Self> {
+        Self::new(scene::from_toml(text, file)?)
+    }
+
+    /// A world from a URDF robot given as text (see `plume.load` for the settings a
+    /// URDF scene gets). Raises ValueError for an invalid robot.
+    #[staticmethod]
+    #[pyo3(signature = (text, file = "<string>"))]
+    fn from_urdf(text: &str, file: &str) -> PyResult<Self> {
+        Self::new(scene::from_urdf(text, file)?)
+    }
+
+    /// Advance `n` steps of `dt` with the world's integrator.
+    ///
+    /// Raises DivergenceError (a RuntimeError naming the step and link) if a step's
+    /// result is not finite or exceeds a limit; the world then keeps the state it had
+    /// before that step, and earlier steps of this call stay taken. Long runs release
+    /// the GIL and can be stopped with Ctrl-C (KeyboardInterrupt, steps kept). While a
+    /// recording is open, every step is written to the trace.
+    #[pyo3(signature = (n = 1))]
+    fn step(&mut self, py: Python<'_>, n: i64) -> PyResult<()> {
+        let n = stepping::count(n)?;
+        let (sim, id, dt) = (&mut self.sim, self.id, self.dt);
+        match &mut self.trace {
+            None => stepping::run(py, n, n > INLINE_STEPS, || {
+                catch(|| sim.step(dt))?.map_err(Failure::Step)
+            }),
+            Some(t) => stepping::run(py, n, n > INLINE_STEPS, || {
+                catch(|| sim.step(dt))?.map_err(Failure::Step)?;
+                catch(|| t.writer.write_frame(sim, id))?.map_err(Failure::Trace)?;
+                Ok(())
+            }),
+        }
+    }
+
+    /// Compute q̈ at the current state (into `qdd`) without advancing time.
+    ///
+    /// Raises DivergenceError if q̈ is not finite or exceeds `max_qdd`.
+    fn forward(&mut self, py: Python<'_>) -> PyResult<()> {
+        catch(|| self.sim.forward())
+            .and_then(|r| r.map_err(Failure::Step))
+            .map_err(|e| e.into_pyerr(py))
+    }
+
+    /// Return to the scene's initial state at time 0, keeping `dt`, the integrator and
+    /// the limits. Not allowed while a recording is open (its time would run backwards).
+    fn reset(&mut self) -> PyResult<()> {
+        if let Some(t) = &self.trace {
+            return Err(PyRuntimeError::new_err(format!(
+                "cannot reset while recording to {} (close the recording first)",
+                t.writer.path().display()
+            )));
+        }
+        let (mut sim, ids) = scene::build(&self.scene, 1)?;
+        sim.set_integrator(self.sim.integrator());
+        sim.set_limits(self.sim.limits());
+        sim.set_implicit_joints(self.sim.implicit_joints());
+        self.sim = sim;
+        self.id = ids[0];
+        Ok(())
+    }
+
+    /// Joint positions (rad or m), shape (dof,). A copy: assign to change the state.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.sim.q(self.id))
+    }
+
+    #[setter]
+    fn set_q(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_state(value, "q", Sim::set_q)
+    }
+
+    /// Joint velocities (rad/s or m/s), shape (dof,). A copy: assign to change the state.
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.sim.qd(self.id))
+    }
+
+    #[setter]
+    fn set_qd(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_state(value, "qd", Sim::set_qd)
+    }
+
+    /// Joint accelerations from the last `step()` (q̈ at the start of that step) or
+    /// `forward()`, shape (dof,). Read-only.
+    #[getter]
+    fn qdd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.sim.qdd(self.id))
+    }
+
+    /// Applied joint forces (N·m or N), shape (dof,), held constant over each step.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.sim.tau(self.id))
+    }
+
+    #[setter]
+    fn set_tau(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_state(value, "tau", Sim::set_tau)
+    }
+
+    /// Names of the moving joints in dof order (a TOML link's name, a URDF joint's).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// Names of every link, parent before child: the order of `link_poses()`.
+    #[getter]
+    fn link_names(&self) -> Vec<String> {
+        self.link_names.clone()
+    }
+
+    /// Number of degrees of freedom (moving joints).
+    #[getter]
+    fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// Simulated time in s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// Time step of `step()` in s (the scene's, unless set).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    #[setter]
+    fn set_dt(&mut self, dt: f64) -> PyResult<()> {
+        self.dt = scene::check_dt(dt)?;
+        Ok(())
+    }
+
+    /// The integrator's name: 'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5'
+    /// (tolerance 1e-8) or 'implicit-midpoint'.
+    #[getter]
+    fn integrator(&self) -> &'static str {
+        self.sim.integrator().name()
+    }
+
+    #[setter]
+    fn set_integrator(&mut self, name: &str) -> PyResult<()> {
+        self.sim.set_integrator(scene::integrator(name)?);
+        Ok(())
+    }
+
+    /// Largest allowed |q̇| after a step (inf: no limit); beyond it the step raises
+    /// DivergenceError.
+    #[getter]
+    fn max_qd(&self) -> f64 {
+        self.sim.limits().max_qd
+    }
+
+    #[setter]
+    fn set_max_qd(&mut self, value: f64) -> PyResult<()> {
+        let limits = Limits {
+            max_qd: scene::check_limit("max_qd", value)?,
+            ..self.sim.limits()
+        };
+        self.sim.set_limits(limits);
+        Ok(())
+    }
+
+    /// Largest allowed |q̈| (inf: no limit); beyond it a step raises DivergenceError.
+    #[getter]
+    fn max_qdd(&self) -> f64 {
+        self.sim.limits().max_qdd
+    }
+
+    #[setter]
+    fn set_max_qdd(&mut self, value: f64) -> PyResult<()> {
+        let limits = Limits {
+            max_qdd: scene::check_limit("max_qdd", value)?,
+            ..self.sim.limits()
+        };
+        self.sim.set_limits(limits);
+        Ok(())
+    }
+
+    /// Gravity in the world frame (m/s²), shape (3,).
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.sim.gravity().to_array().to_vec())
+    }
+
+    /// The scene file's name as given (`<string>` for text).
+    #[getter]
+    fn scene_file(&self) -> &str {
+        &self.scene.file
+    }
+
+    /// The scene's text, exactly as loaded.
+    #[getter]
+    fn scene_text(&self) -> &str {
+        &self.scene.source
+    }
+
+    /// (kinetic, potential) energy in J at the current state; potential is −Σ mᵢ g·cᵢ
+    /// with cᵢ each link's world centre of mass.
+    fn energy(&self) -> PyResult<(f64, f64)> {
+        let e = guarded(|| self.sim.energy(self.id))?;
+        Ok((e.kinetic, e.potential))
+    }
+
+    /// World pose of every link frame (order of `link_names`) as homogeneous
+    /// transforms, shape (links, 4, 4): rotation in [:3, :3], position in [:3, 3].
+    fn link_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let poses = guarded(|| self.sim.link_poses(self.id))?;
+        let mut data = Vec::with_capacity(poses.len() * 16);
+        for p in &poses {
+            for r in 0..3 {
+                data.extend_from_slice(&p.rotation.row(r).to_array());
+                data.push(p.translation[r]);
+            }
+            data.extend_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+        }
+        arrays::stack(py, poses.len(), 4, 4, data)
+    }
+
+    /// Inverse dynamics (RNEA): the joint forces τ that produce accelerations `qdd` at
+    /// `(q, qd)` under the world's gravity, shape (dof,). Includes armature·q̈; excludes
+    /// joint springs and damping (passive forces), like Pinocchio's `rnea`.
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let shape = [self.dof()];
+        let q = arrays::read(q, "q", &shape)?;
+        let qd = arrays::read(qd, "qd", &shape)?;
+        let qdd = arrays::read(qdd, "qdd", &shape)?;
+        let gravity = self.sim.gravity();
+        let tau = guarded(|| reference::rnea(&self.sim.model(self.id), gravity, &q, &qd, &qdd))?;
+        Ok(arrays::vector(py, tau))
+    }
+
+    /// The joint-space mass matrix M(q) (CRBA, armature on the diagonal), shape
+    /// (dof, dof), at `q` (default: the current q).
+    #[pyo3(signature = (q = None))]
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.dof();
+        let q = match q {
+            Some(q) => arrays::read(q, "q", &[n])?,
+            None => self.sim.q(self.id),
+        };
+        let m = guarded(|| reference::crba(&self.sim.model(self.id), &q))?;
+        arrays::matrix(py, n, n, m.concat())
+    }
+
+    /// Record the run to an MCAP trace at `path`, the same file `plume run` writes:
+    /// the current state now, then every step, then the outcome when the recording
+    /// closes. Use as a context manager:
+    ///
+    ///     with world.record("run.mcap"):
+    ///         world.step(600)
+    ///
+    /// Raises RuntimeError if a recording is already open, OSError if the file cannot
+    /// be written, DivergenceError if q̈ at the current state is not finite.
+    fn record(slf: Bound<'_, Self>, path: PathBuf) -> PyResult<Recording> {
+        let py = slf.py();
+        let token = {
+            let mut w = slf.borrow_mut();
+            if let Some(t) = &w.trace {
+                return Err(PyRuntimeError::new_err(format!(
+                    "already recording to {}",
+                    t.writer.path().display()
+                )));
+            }
+            w.traces_started += 1;
+            let token = w.traces_started;
+            let writer = guarded(|| TraceWriter::create(&path, &w.scene))?.map_err(trace_error)?;
+            w.trace = Some(Trace { token, writer });
+            // As the CLI does: q̈ at the current state, for the first message; if that
+            // fails, the trace holds the state and the outcome, and the error is raised.
+            if let Err(e) = catch(|| w.sim.forward()).map_err(|e| e.into_pyerr(py))? {
+                crate::record::close(&mut w, token, "diverged", &e.to_string())?;
+                return Err(step_error(py, e));
+            }
+            w.write_frame()?;
+            token
+        };
+        Ok(Recording::new(slf.unbind(), token, path))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<plume.World {:?}: dof={}, t={} s, integrator={}>",
+            self.scene.file,
+            self.dof(),
+            self.sim.time(),
+            self.integrator()
+        )
+    }
+}

@@ -11,6 +11,7 @@
 //! every link frame so that its joint axis is +z, which makes `S` a unit column, the
 //! joint rotation a 12-multiply product and `D = Sᵀ·Iᴬ·S` a single entry.
 
+use crate::spatial::trig::sin_cos;
 use crate::spatial::{Motion, Transform};
 use glam::{DMat3, DVec3};
 
@@ -165,7 +166,7 @@ impl Joint {
 /// `X_up = rot(Rz(q)ᵀ)·xlt(r_tree)`, built without a matrix product.
 #[inline]
 pub fn x_up_rz(x_tree: &Transform, q: f64) -> Transform {
-    let (s, c) = q.sin_cos();
+    let (s, c) = sin_cos(q);
     Transform {
         e: DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z),
         r: x_tree.r,
@@ -183,7 +184,7 @@ pub fn x_up_rz(x_tree: &Transform, q: f64) -> Transform {
 pub fn x_up_z(kind: JointKind, x_tree: &Transform, q: f64) -> Transform {
     match kind {
         JointKind::Revolute => {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             let turn = |v: DVec3| DVec3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z);
             let e = &x_tree.e;
             Transform {

@@ -5,38 +5,41 @@ use crate::chain::{Layout, LinkScratch};
 use crate::spatial::Motion;
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
-/// `a = a' + S·q̈`. The world rows hold `a_base`.
-pub(crate) fn run(layout: &Layout, a_base: Motion, scratch: &mut [LinkScratch], qdd: &mut [f64]) {
+/// `a = a' + S·q̈`, for member `lane`. The world row holds `a_base`.
+#[inline(always)]
+pub(crate) fn run(
+    layout: &Layout,
+    lane: usize,
+    a_base: Motion,
+    scratch: &mut [LinkScratch],
+    qdd: &mut [f64],
+) {
     let lanes = layout.lanes;
-    for s in &mut scratch[..lanes] {
-        s.a = a_base;
-    }
+    scratch[0].a = a_base;
     for i in 0..layout.n {
         let kind = layout.kind[i];
-        let parent = layout.parent_block[i] * lanes;
-        for lane in 0..lanes {
-            let k = (i + 1) * lanes + lane;
-            let a_parent = scratch[parent + lane].a;
-            let s = &mut scratch[k];
-            let mut a = if kind == LinkKind::RevoluteAligned {
-                s.x_up.apply_motion_rz(a_parent)
-            } else {
-                s.x_up.apply_motion(a_parent)
-            } + s.c;
-            match kind {
-                LinkKind::RevoluteAligned | LinkKind::Revolute => {
-                    let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
-                    a.ang.z += qdd_k;
-                    qdd[k] = qdd_k;
-                }
-                LinkKind::Prismatic => {
-                    let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
-                    a.lin.z += qdd_k;
-                    qdd[k] = qdd_k;
-                }
-                LinkKind::Fixed => {}
+        let parent = layout.parent_block[i];
+        let k = (i + 1) * lanes + lane;
+        let a_parent = scratch[parent].a;
+        let s = &mut scratch[i + 1];
+        let mut a = if kind == LinkKind::RevoluteAligned {
+            s.x_up.apply_motion_rz(a_parent)
+        } else {
+            s.x_up.apply_motion(a_parent)
+        } + s.c;
+        match kind {
+            LinkKind::RevoluteAligned | LinkKind::Revolute => {
+                let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
+                a.ang.z += qdd_k;
+                qdd[k] = qdd_k;
             }
-            s.a = a;
+            LinkKind::Prismatic => {
+                let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
+                a.lin.z += qdd_k;
+                qdd[k] = qdd_k;
+            }
+            LinkKind::Fixed => {}
         }
+        s.a = a;
     }
 }

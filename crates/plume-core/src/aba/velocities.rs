@@ -7,9 +7,12 @@ use crate::spatial::Motion;
 use glam::DVec3;
 
 /// For each link, parent first: `X_up = X_J(q)·X_tree`, `v = X_up·v_λ + S q̇`,
-/// `c = v ×m S q̇`, `Iᴬ = I`, `pᴬ = v ×* I·v`. World rows keep `v = 0`.
+/// `c = v ×m S q̇`, `Iᴬ = I`, `pᴬ = v ×* I·v`, for member `lane`. The world row
+/// keeps `v = 0`.
+#[inline(always)]
 pub(crate) fn run(
     layout: &Layout,
+    lane: usize,
     consts: &[LinkConst],
     q: &[f64],
     qd: &[f64],
@@ -18,46 +21,44 @@ pub(crate) fn run(
     let lanes = layout.lanes;
     for i in 0..layout.n {
         let kind = layout.kind[i];
-        let parent = layout.parent_block[i] * lanes;
-        for lane in 0..lanes {
-            let k = (i + 1) * lanes + lane;
-            let aligned = kind == LinkKind::RevoluteAligned;
-            let x_up = if aligned {
-                x_up_rz(&consts[k].x_tree, q[k])
-            } else {
-                x_up_z(kind.joint(), &consts[k].x_tree, q[k])
-            };
-            // A root's parent is the world, at rest: nothing to carry over.
-            let mut v = if parent == 0 {
-                Motion::ZERO
-            } else if aligned {
-                x_up.apply_motion_rz(scratch[parent + lane].v)
-            } else {
-                x_up.apply_motion(scratch[parent + lane].v)
-            };
-            let qd = qd[k];
-            // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)
-            let cross_z = |w: DVec3| DVec3::new(w.y * qd, -w.x * qd, 0.0);
-            let c = match kind {
-                LinkKind::RevoluteAligned | LinkKind::Revolute => {
-                    let c = Motion::new(cross_z(v.ang), cross_z(v.lin));
-                    v.ang.z += qd;
-                    c
-                }
-                LinkKind::Prismatic => {
-                    let c = Motion::new(DVec3::ZERO, cross_z(v.ang));
-                    v.lin.z += qd;
-                    c
-                }
-                LinkKind::Fixed => Motion::ZERO,
-            };
-            let link = &consts[k];
-            let s = &mut scratch[k];
-            s.x_up = x_up;
-            s.v = v;
-            s.c = c;
-            s.ia = link.ia;
-            s.pa = v.cross_force(link.inertia.mul_motion(v));
-        }
+        let parent = layout.parent_block[i];
+        let k = (i + 1) * lanes + lane;
+        let aligned = kind == LinkKind::RevoluteAligned;
+        let x_up = if aligned {
+            x_up_rz(&consts[k].x_tree, q[k])
+        } else {
+            x_up_z(kind.joint(), &consts[k].x_tree, q[k])
+        };
+        // A root's parent is the world, at rest: nothing to carry over.
+        let mut v = if parent == 0 {
+            Motion::ZERO
+        } else if aligned {
+            x_up.apply_motion_rz(scratch[parent].v)
+        } else {
+            x_up.apply_motion(scratch[parent].v)
+        };
+        let qd = qd[k];
+        // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)
+        let cross_z = |w: DVec3| DVec3::new(w.y * qd, -w.x * qd, 0.0);
+        let c = match kind {
+            LinkKind::RevoluteAligned | LinkKind::Revolute => {
+                let c = Motion::new(cross_z(v.ang), cross_z(v.lin));
+                v.ang.z += qd;
+                c
+            }
+            LinkKind::Prismatic => {
+                let c = Motion::new(DVec3::ZERO, cross_z(v.ang));
+                v.lin.z += qd;
+                c
+            }
+            LinkKind::Fixed => Motion::ZERO,
+        };
+        let link = &consts[k];
+        let s = &mut scratch[i + 1];
+        s.x_up = x_up;
+        s.v = v;
+        s.c = c;
+        s.ia = link.inertia.into();
+        s.pa = v.cross_force(link.inertia.mul_motion(v));
     }
 }

@@ -5,7 +5,7 @@ use super::{
 };
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
-use crate::spatial::{ArticulatedInertia, RigidInertia, Transform};
+use crate::spatial::{RigidInertia, Transform};
 use crate::ArticulationId;
 use glam::{DMat3, DQuat, DVec3};
 use std::collections::HashMap;
@@ -101,11 +101,7 @@ fn link_consts(model: &ArticulationModel) -> Vec<LinkConst> {
                 r_a.transpose() * b.com,
                 r_a.transpose() * b.inertia * r_a,
             );
-            LinkConst {
-                x_tree,
-                inertia,
-                ia: inertia.into(),
-            }
+            LinkConst { x_tree, inertia }
         })
         .collect()
 }
@@ -122,7 +118,6 @@ fn build_group(
     let world = LinkConst {
         x_tree: Transform::IDENTITY,
         inertia: RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO),
-        ia: ArticulatedInertia::ZERO,
     };
     let mut consts = vec![world; rows];
     let mut entity = vec![first.links[0].entity; rows];
@@ -160,6 +155,6 @@ fn build_group(
             qd: vec![0.0; rows],
             qdd: vec![0.0; rows],
         },
-        scratch: vec![LinkScratch::default(); rows],
+        scratch: vec![LinkScratch::default(); n + 1],
     }
 }

@@ -92,13 +92,15 @@ impl Layout {
 pub(crate) struct LinkConst {
     /// Transform from the parent frame to this link's frame at `q = 0`.
     pub x_tree: Transform,
-    /// The link's rigid-body inertia about its frame origin.
+    /// The link's rigid-body inertia about its frame origin (the starting value of
+    /// `Iᴬ` every step).
     pub inertia: RigidInertia,
-    /// The same inertia in block form, the starting value of `Iᴬ` every step.
-    pub ia: ArticulatedInertia,
 }
 
-/// Per-step quantities of one link row (Featherstone's names).
+/// Per-step quantities of one link of the member being computed (Featherstone's
+/// names). A group holds `n + 1` of these, row 0 for the world: the passes run member
+/// by member, so the scratch of one member stays in cache across all three passes
+/// while the group's constants and state stream by.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct LinkScratch {
     /// `X_up`: parent frame → link frame at the current q.
@@ -146,6 +148,7 @@ pub(crate) struct ChainGroup {
     pub consts: Vec<LinkConst>,
     pub inputs: JointInputs,
     pub state: ChainState,
+    /// Row `i + 1` for link `i` of the member in hand, row 0 for the world.
     pub scratch: Vec<LinkScratch>,
 }
 

@@ -112,6 +112,29 @@ impl ArticulatedInertia {
         }
     }
 
+    /// `Iᴬ − U·Uᵀ/D` for a +z revolute joint with `D = Sᵀ·Iᴬ·S` exactly (no armature
+    /// or implicit joint terms), `U = Iᴬ·S` the angular-z column: the projected
+    /// inertia `Iᵃ`, kept with its known zeros.
+    ///
+    /// `Iᵃ·S = U − U·(D/D) = 0`, so the angular-z row and column of `Iᵃ` vanish: A keeps
+    /// only its x–y block and B only its x and y rows. Dropping them is exact (computing
+    /// them would give rounding noise around zero) and leaves 15 entries of 21, which
+    /// [`ProjectedRevolute::congruence_to_parent`] carries to the parent for less.
+    #[inline(always)]
+    pub fn project_revolute_z(&self, u: Force, d_inv: f64) -> ProjectedRevolute {
+        let (a, b) = (&self.a, &self.b);
+        let ua = u.ang * d_inv;
+        // Row i of B is (b.x_axis[i], b.y_axis[i], b.z_axis[i]).
+        ProjectedRevolute {
+            xx: a.xx - ua.x * u.ang.x,
+            xy: a.xy - ua.x * u.ang.y,
+            yy: a.yy - ua.y * u.ang.y,
+            b0: DVec3::new(b.x_axis.x, b.y_axis.x, b.z_axis.x) - u.lin * ua.x,
+            b1: DVec3::new(b.x_axis.y, b.y_axis.y, b.z_axis.y) - u.lin * ua.y,
+            c: self.c.sub_outer(u.lin, d_inv),
+        }
+    }
+
     /// `Xᵀ · I · X`: this inertia, given in frame B, expressed in frame A for the
     /// transform `x` from A to B. Rotate first (`Eᵀ·block·E`), then shift the origin by
     /// `r`: `A' = A − N − Nᵀ − [r]× C [r]×`, `B' = B + [r]× C`, `C' = C` with
@@ -132,27 +155,16 @@ impl ArticulatedInertia {
     #[inline(always)]
     pub fn congruence_rz_to_parent(&self, x: &Transform) -> Self {
         let (c, s) = (x.e.x_axis.x, x.e.y_axis.x);
-        let rot_sym = |m: &Sym3| {
-            let (cc, ss, cs) = (c * c, s * s, c * s);
-            Sym3 {
-                xx: cc * m.xx - 2.0 * cs * m.xy + ss * m.yy,
-                yy: ss * m.xx + 2.0 * cs * m.xy + cc * m.yy,
-                zz: m.zz,
-                xy: cs * (m.xx - m.yy) + (cc - ss) * m.xy,
-                xz: c * m.xz - s * m.yz,
-                yz: s * m.xz + c * m.yz,
-            }
-        };
         let rz = |v: DVec3| DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
         let (t0, t1, t2) = (rz(self.b.x_axis), rz(self.b.y_axis), rz(self.b.z_axis));
         let b1 = DMat3::from_cols(t0 * c - t1 * s, t0 * s + t1 * c, t2);
-        Self::shifted(rot_sym(&self.a), b1, rot_sym(&self.c), x.r)
+        Self::shifted(self.a.rotate_rz(c, s), b1, self.c.rotate_rz(c, s), x.r)
     }
 
     /// The origin shift of the congruence, for blocks already rotated into the
     /// parent's axes.
     #[inline(always)]
-    fn shifted(a1: Sym3, b1: DMat3, c1: Sym3, r: DVec3) -> Self {
+    pub(crate) fn shifted(a1: Sym3, b1: DMat3, c1: Sym3, r: DVec3) -> Self {
         // M = [r]× C₁, column by column.
         let m = DMat3::from_cols(
             r.cross(c1.col_x()),
@@ -185,10 +197,202 @@ impl ArticulatedInertia {
     }
 }
 
+/// The projected inertia `Iᵃ = Iᴬ − U·Uᵀ/D` of a +z revolute joint (see
+/// [`ArticulatedInertia::project_revolute_z`]): `[[A, B], [Bᵀ, C]]` with A's only
+/// non-zero entries in its x–y block and B's only non-zero rows x and y.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProjectedRevolute {
+    /// A's entry (0, 0).
+    pub xx: f64,
+    /// A's entries (0, 1) and (1, 0).
+    pub xy: f64,
+    /// A's entry (1, 1).
+    pub yy: f64,
+    /// Row 0 of B.
+    pub b0: DVec3,
+    /// Row 1 of B.
+    pub b1: DVec3,
+    /// The linear block C (full).
+    pub c: Sym3,
+}
+
+impl ProjectedRevolute {
+    /// As a general articulated inertia (the zeros written out).
+    pub fn to_inertia(&self) -> ArticulatedInertia {
+        let row = |i: usize| match i {
+            0 => self.b0,
+            1 => self.b1,
+            _ => DVec3::ZERO,
+        };
+        ArticulatedInertia {
+            a: Sym3 {
+                xx: self.xx,
+                xy: self.xy,
+                yy: self.yy,
+                ..Sym3::ZERO
+            },
+            b: DMat3::from_cols(
+                DVec3::new(row(0).x, row(1).x, 0.0),
+                DVec3::new(row(0).y, row(1).y, 0.0),
+                DVec3::new(row(0).z, row(1).z, 0.0),
+            ),
+            c: self.c,
+        }
+    }
+
+    /// `Iᵃ·m` for a motion whose z components are zero (the velocity product
+    /// `c = v ×m S q̇` of a +z revolute joint).
+    #[inline(always)]
+    pub fn mul_motion_xy(&self, m: Motion) -> Force {
+        let (w, v) = (m.ang, m.lin);
+        let c = &self.c;
+        Force {
+            ang: DVec3::new(
+                self.xx * w.x + self.xy * w.y + self.b0.x * v.x + self.b0.y * v.y,
+                self.xy * w.x + self.yy * w.y + self.b1.x * v.x + self.b1.y * v.y,
+                0.0,
+            ),
+            lin: self.b0 * w.x
+                + self.b1 * w.y
+                + DVec3::new(
+                    c.xx * v.x + c.xy * v.y,
+                    c.xy * v.x + c.yy * v.y,
+                    c.xz * v.x + c.yz * v.y,
+                ),
+        }
+    }
+
+    /// `Xᵀ · Iᵃ · X` (as [`ArticulatedInertia::congruence_to_parent`]), using the
+    /// zeros: with `rᵢ` row i of E, `Eᵀ·A·E = Σ Aᵢⱼ rᵢ rⱼᵀ` over i, j ∈ {x, y} and
+    /// `Eᵀ·B·E = Σ rᵢ (Eᵀ bᵢ)ᵀ` over the two non-zero rows `bᵢ` of B.
+    #[inline(always)]
+    pub fn congruence_to_parent(&self, x: &Transform) -> ArticulatedInertia {
+        let e = &x.e;
+        let (a1, b1) = self.rotate_ab(e);
+        ArticulatedInertia::shifted(a1, b1, self.c.rotate_t(e), x.r)
+    }
+
+    /// [`Self::congruence_to_parent`] for `E = Rz(q)ᵀ` (see
+    /// [`ArticulatedInertia::congruence_rz_to_parent`]): the rotated A keeps its
+    /// x–y block and B its x and y rows.
+    #[inline(always)]
+    pub fn congruence_rz_to_parent(&self, x: &Transform) -> ArticulatedInertia {
+        let (c, s) = (x.e.x_axis.x, x.e.y_axis.x);
+        // E written out with its zeros, so they fold away.
+        let e = DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z);
+        let (a1, b1) = self.rotate_ab(&e);
+        ArticulatedInertia::shifted(a1, b1, self.c.rotate_rz(c, s), x.r)
+    }
+
+    /// `Eᵀ·A·E` and `Eᵀ·B·E` from the non-zero parts of A and B.
+    #[inline(always)]
+    fn rotate_ab(&self, e: &DMat3) -> (Sym3, DMat3) {
+        let r0 = DVec3::new(e.x_axis.x, e.y_axis.x, e.z_axis.x);
+        let r1 = DVec3::new(e.x_axis.y, e.y_axis.y, e.z_axis.y);
+        let w0 = r0 * self.xx + r1 * self.xy;
+        let w1 = r0 * self.xy + r1 * self.yy;
+        let a1 = Sym3 {
+            xx: r0.x * w0.x + r1.x * w1.x,
+            yy: r0.y * w0.y + r1.y * w1.y,
+            zz: r0.z * w0.z + r1.z * w1.z,
+            xy: r0.x * w0.y + r1.x * w1.y,
+            xz: r0.x * w0.z + r1.x * w1.z,
+            yz: r0.y * w0.z + r1.y * w1.z,
+        };
+        let p0 = DVec3::new(
+            e.x_axis.dot(self.b0),
+            e.y_axis.dot(self.b0),
+            e.z_axis.dot(self.b0),
+        );
+        let p1 = DVec3::new(
+            e.x_axis.dot(self.b1),
+            e.y_axis.dot(self.b1),
+            e.z_axis.dot(self.b1),
+        );
+        let b1 = DMat3::from_cols(
+            r0 * p0.x + r1 * p1.x,
+            r0 * p0.y + r1 * p1.y,
+            r0 * p0.z + r1 * p1.z,
+        );
+        (a1, b1)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::reference::dense;
+
+    #[test]
+    fn projected_revolute_matches_the_general_downdate_and_congruence() {
+        let body = RigidInertia::from_com(
+            1.7,
+            DVec3::new(-0.2, 0.4, 0.3),
+            DMat3::from_cols(
+                DVec3::new(0.5, 0.02, -0.01),
+                DVec3::new(0.02, 0.35, 0.04),
+                DVec3::new(-0.01, 0.04, 0.25),
+            ),
+        );
+        // A non-rigid articulated inertia: a rigid one plus a downdate from a child.
+        let ia = ArticulatedInertia::from(body).sub_rank_one(
+            Force::new(DVec3::new(0.1, -0.2, 0.15), DVec3::new(0.3, 0.1, -0.2)),
+            0.9,
+        );
+        let u = Force::new(
+            ia.a.col_z(),
+            DVec3::new(ia.b.x_axis.z, ia.b.y_axis.z, ia.b.z_axis.z),
+        );
+        let d_inv = 1.0 / ia.a.zz;
+        let general = ia.sub_rank_one(u, d_inv);
+        let projected = ia.project_revolute_z(u, d_inv);
+        let (g, p) = (general.to_dense(), projected.to_inertia().to_dense());
+        for r in 0..6 {
+            for c in 0..6 {
+                // The general downdate leaves rounding noise where the projection has
+                // exact zeros: O(1) entries, a few ulp.
+                assert!((g[r][c] - p[r][c]).abs() < 1e-15, "downdate ({r},{c})");
+            }
+        }
+        let x = Transform {
+            e: DMat3::from_rotation_z(-0.7) * DMat3::from_rotation_y(0.9),
+            r: DVec3::new(0.3, -0.6, 0.45),
+        };
+        let want = dense::congruence(&dense::motion_transform(&x), &g);
+        let got = projected.congruence_to_parent(&x).to_dense();
+        let rz = Transform {
+            e: DMat3::from_rotation_z(1.3).transpose(),
+            r: x.r,
+        };
+        let want_rz = dense::congruence(&dense::motion_transform(&rz), &g);
+        let got_rz = projected.congruence_rz_to_parent(&rz).to_dense();
+        for r in 0..6 {
+            for c in 0..6 {
+                assert!((got_rz[r][c] - want_rz[r][c]).abs() < 1e-14, "rz ({r},{c})");
+            }
+        }
+        let m = Motion::new(DVec3::new(0.3, -1.1, 0.0), DVec3::new(-0.4, 0.8, 0.0));
+        let (fg, fp) = (general.mul_motion(m), projected.mul_motion_xy(m));
+        assert!(
+            (fg.ang - fp.ang).abs().max_element() < 1e-15,
+            "{fg:?} vs {fp:?}"
+        );
+        assert!(
+            (fg.lin - fp.lin).abs().max_element() < 1e-15,
+            "{fg:?} vs {fp:?}"
+        );
+        for r in 0..6 {
+            for c in 0..6 {
+                // As for the general congruence: a few ulp of O(1) entries.
+                assert!(
+                    (got[r][c] - want[r][c]).abs() < 1e-14,
+                    "({r},{c}): {} vs {}",
+                    got[r][c],
+                    want[r][c]
+                );
+            }
+        }
+    }
 
     #[test]
     fn congruence_matches_dense_algebra() {

@@ -16,9 +16,10 @@
 mod inertia;
 mod sym3;
 mod transform;
+pub(crate) mod trig;
 mod vector;
 
-pub use inertia::{ArticulatedInertia, RigidInertia};
+pub use inertia::{ArticulatedInertia, ProjectedRevolute, RigidInertia};
 pub use sym3::Sym3;
 pub use transform::Transform;
 pub use vector::{Force, Motion};

@@ -110,6 +110,21 @@ impl Sym3 {
         }
     }
 
+    /// `Rz·S·Rzᵀ` for `Rz` the rotation about z with cosine `c` and sine `s`: only the
+    /// x and y rows and columns mix.
+    #[inline(always)]
+    pub fn rotate_rz(&self, c: f64, s: f64) -> Self {
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        Self {
+            xx: cc * self.xx - 2.0 * cs * self.xy + ss * self.yy,
+            yy: ss * self.xx + 2.0 * cs * self.xy + cc * self.yy,
+            zz: self.zz,
+            xy: cs * (self.xx - self.yy) + (cc - ss) * self.xy,
+            xz: c * self.xz - s * self.yz,
+            yz: s * self.xz + c * self.yz,
+        }
+    }
+
     /// `self − s·a·aᵀ` (a symmetric rank-one downdate).
     #[inline]
     pub fn sub_outer(&self, a: DVec3, s: f64) -> Self {

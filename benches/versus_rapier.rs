@@ -1,6 +1,7 @@
 //! plume against rapier3d-f64, in the same criterion groups, on the same scenes, at the
-//! same h (1/60 s) and the same precision (f64): the thesis double pendulum, chains of
-//! n = 1, 2, 4, …, 128 links, and 1024 double pendulums in one world.
+//! same h and the same precision (f64): the thesis double pendulum and 1024 double
+//! pendulums in one world (h = 1/60 s), chains of n = 1, 2, 4, …, 128 links (h = 1 ms,
+//! see `common::CHAIN_H`).
 //!
 //! rapier is configured by `plume_rapier::RapierWorld`: one substep per step
 //! (`num_solver_iterations = 1`, so it integrates with h like plume rather than with
@@ -13,7 +14,7 @@
 
 mod common;
 
-use common::{chain, thesis_pendulum, time_steps, world_of, DT};
+use common::{chain, thesis_pendulum, time_steps, world_of, CHAIN_H, DT};
 use criterion::measurement::WallTime;
 use criterion::{
     criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, SamplingMode,
@@ -31,9 +32,10 @@ fn config() -> Criterion {
         .sample_size(10)
 }
 
-/// A rapier world holding `count` copies of `spec`, stepped once (as `world_of` does).
-fn rapier_world_of(spec: &ArticulationSpec, count: usize) -> RapierWorld {
-    let mut world = RapierWorld::new(DVec3::new(0.0, -9.81, 0.0), DT).expect("valid h");
+/// A rapier world holding `count` copies of `spec`, stepped once by `h` (as `world_of`
+/// does).
+fn rapier_world_of(spec: &ArticulationSpec, count: usize, h: f64) -> RapierWorld {
+    let mut world = RapierWorld::new(DVec3::new(0.0, -9.81, 0.0), h).expect("valid h");
     for _ in 0..count {
         world
             .add_articulation(spec)
@@ -67,14 +69,20 @@ fn rapier_time_steps(world: &mut RapierWorld, iters: u64) -> Duration {
 
 /// plume then rapier on `count` copies of `spec`, as `plume/<param>` and
 /// `rapier_f64/<param>` in `g`.
-fn pair(g: &mut BenchmarkGroup<'_, WallTime>, param: &str, spec: &ArticulationSpec, count: usize) {
+fn pair(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    param: &str,
+    spec: &ArticulationSpec,
+    count: usize,
+    h: f64,
+) {
     g.throughput(Throughput::Elements((spec.links.len() * count) as u64));
-    let mut plume = world_of(spec, count);
+    let mut plume = world_of(spec, count, h);
     g.bench_function(BenchmarkId::new("plume", param), |b| {
-        b.iter_custom(|iters| time_steps(&mut plume, iters))
+        b.iter_custom(|iters| time_steps(&mut plume, h, iters))
     });
     drop(plume);
-    let mut rapier = rapier_world_of(spec, count);
+    let mut rapier = rapier_world_of(spec, count, h);
     g.bench_function(BenchmarkId::new("rapier_f64", param), |b| {
         b.iter_custom(|iters| rapier_time_steps(&mut rapier, iters))
     });
@@ -83,7 +91,7 @@ fn pair(g: &mut BenchmarkGroup<'_, WallTime>, param: &str, spec: &ArticulationSp
 fn double_pendulum(c: &mut Criterion) {
     let mut g = c.benchmark_group("vs_rapier_double_pendulum");
     g.sampling_mode(SamplingMode::Flat);
-    pair(&mut g, "1", &thesis_pendulum(2), 1);
+    pair(&mut g, "1", &thesis_pendulum(2), 1, DT);
     g.finish();
 }
 
@@ -91,7 +99,7 @@ fn chains(c: &mut Criterion) {
     let mut g = c.benchmark_group("vs_rapier_chain");
     g.sampling_mode(SamplingMode::Flat);
     for n in (0..=7).map(|p| 1usize << p) {
-        pair(&mut g, &n.to_string(), &chain(n, false), 1);
+        pair(&mut g, &n.to_string(), &chain(n, false), 1, CHAIN_H);
     }
     g.finish();
 }
@@ -99,7 +107,7 @@ fn chains(c: &mut Criterion) {
 fn many_double_pendulums(c: &mut Criterion) {
     let mut g = c.benchmark_group("vs_rapier_double_pendulums");
     g.sampling_mode(SamplingMode::Flat);
-    pair(&mut g, "1024", &thesis_pendulum(2), 1024);
+    pair(&mut g, "1024", &thesis_pendulum(2), 1024, DT);
     g.finish();
 }
 

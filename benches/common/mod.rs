@@ -6,7 +6,15 @@ use glam::{DMat3, DVec3};
 use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
 use std::time::Duration;
 
+/// The step of the pendulum scenes: the thesis's 60 Hz.
 pub const DT: f64 = 1.0 / 60.0;
+
+/// The step of the chain scenes. Their links are light and long: at 1/60 s
+/// semi-implicit Euler blows a 128-link chain up within 3 s, and from then on a step
+/// computes with NaN and angles of 1e200 (the C library's slow path for sin), which
+/// says nothing about the cost of a step. At 1 ms every chain up to 1024 links stays
+/// bounded over the 1000 steps between restores; [`time_steps`] panics otherwise.
+pub const CHAIN_H: f64 = 1e-3;
 
 /// Short runs: the machine has 2 cores and benchmarks must stay quick.
 pub fn criterion() -> Criterion {
@@ -83,11 +91,14 @@ pub fn chain(n: usize, damping: bool) -> ArticulationSpec {
     spec
 }
 
-/// Time `iters` steps of `world`, restoring its initial state every 1000 steps
+/// Time `iters` steps of `h` of `world`, restoring its initial state every 1000 steps
 /// (outside the timed region), so that long benchmark runs measure steps of the
 /// scene as written rather than of a state that semi-implicit Euler has driven far
 /// away (the thesis double pendulum at dt = 1/60 blows up after ~400 s).
-pub fn time_steps(world: &mut World, iters: u64) -> Duration {
+///
+/// # Panics
+/// If a timed step fails: the benchmark would be timing a diverged state.
+pub fn time_steps(world: &mut World, h: f64, iters: u64) -> Duration {
     let ids: Vec<_> = world.articulation_ids().collect();
     let initial: Vec<_> = ids.iter().map(|&id| (world.q(id), world.qd(id))).collect();
     let mut total = Duration::ZERO;
@@ -95,12 +106,16 @@ pub fn time_steps(world: &mut World, iters: u64) -> Duration {
     while left > 0 {
         let block = left.min(1000);
         let start = std::time::Instant::now();
+        let mut failed = None;
         for _ in 0..block {
-            // A step that fails (non-finite state) does the same work and leaves the
-            // state as it was; the restore below starts the scene over.
-            let _ = std::hint::black_box(&mut *world).step(DT);
+            if let Err(e) = std::hint::black_box(&mut *world).step(h) {
+                failed = Some(e);
+            }
         }
         total += start.elapsed();
+        if let Some(e) = failed {
+            panic!("a timed step failed, so this would time a diverged state: {e}");
+        }
         left -= block;
         for (&id, (q, qd)) in ids.iter().zip(&initial) {
             world.set_q(id, q).unwrap();
@@ -110,14 +125,14 @@ pub fn time_steps(world: &mut World, iters: u64) -> Duration {
     total
 }
 
-/// A world holding `count` copies of `spec`.
-pub fn world_of(spec: &ArticulationSpec, count: usize) -> World {
+/// A world holding `count` copies of `spec`, stepped once by `h`.
+pub fn world_of(spec: &ArticulationSpec, count: usize, h: f64) -> World {
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
     for _ in 0..count {
         world
             .add_articulation(spec)
             .expect("benchmark scenes are valid");
     }
-    world.step(DT).expect("first step");
+    world.step(h).expect("first step");
     world
 }

@@ -20,19 +20,19 @@ pub fn check(path: &Path) -> u8 {
             return EXIT_BAD_INPUT;
         }
     };
-    let (world, id) = match scene.build() {
+    let (mut world, id) = match scene.build() {
         Ok(w) => w,
         Err(e) => {
             eprintln!("error: {}: {e}", scene.file);
             return EXIT_BAD_INPUT;
         }
     };
-    print!("{}", report(&scene, &world, id));
+    print!("{}", report(&scene, &mut world, id));
     0
 }
 
 /// The whole `check` report.
-fn report(scene: &Scene, world: &World, id: ArticulationId) -> String {
+fn report(scene: &Scene, world: &mut World, id: ArticulationId) -> String {
     let g = scene.gravity;
     let mut out = format!("{}: valid {} scene\n", scene.file, scene.format.name());
     out += &format!(
@@ -121,7 +121,7 @@ fn describe(l: &LinkSpec) -> String {
 }
 
 /// One line per component type: on how many of the articulation's links it is stored.
-fn components(world: &World, id: ArticulationId) -> String {
+fn components(world: &mut World, id: ArticulationId) -> String {
     let rows = [
         ("LinkName", holders::<LinkName>(world, id)),
         ("Body", holders::<Body>(world, id)),
@@ -151,10 +151,10 @@ fn components(world: &World, id: ArticulationId) -> String {
 }
 
 /// The names of the articulation's links that carry a `T`.
-fn holders<T: Component>(world: &World, id: ArticulationId) -> Vec<String> {
+fn holders<T: Component>(world: &mut World, id: ArticulationId) -> Vec<String> {
+    let links = world.links(id).to_vec();
     let reg = world.registry();
-    world
-        .links(id)
+    links
         .iter()
         .filter(|&&e| reg.has::<T>(e))
         .map(|&e| {

@@ -20,7 +20,7 @@
 //! - [`reference`]: RNEA, CRBA, energy and forward kinematics, simple and dense: the
 //!   oracles the fast path is tested against.
 //! - [`World`]: ties them together — gather state from the ECS, integrate, check,
-//!   scatter back.
+//!   scatter back (when the ECS is next looked at).
 //!
 //! Everything is f64, SI units, and in link coordinates unless a name says otherwise.
 #![warn(missing_docs)]

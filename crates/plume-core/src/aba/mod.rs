@@ -110,6 +110,7 @@ fn passes<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool
         inputs,
         state,
         scratch,
+        saved: _,
     } = g;
     // Member by member: its n + 1 scratch rows stay in cache through all three passes.
     for lane in 0..layout.lanes {

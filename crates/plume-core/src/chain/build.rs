@@ -156,5 +156,10 @@ fn build_group(
             qdd: vec![0.0; rows],
         },
         scratch: vec![LinkScratch::default(); n + 1],
+        saved: ChainState {
+            q: vec![0.0; rows],
+            qd: vec![0.0; rows],
+            qdd: vec![0.0; rows],
+        },
     }
 }

@@ -150,9 +150,25 @@ pub(crate) struct ChainGroup {
     pub state: ChainState,
     /// Row `i + 1` for link `i` of the member in hand, row 0 for the world.
     pub scratch: Vec<LinkScratch>,
+    /// The state before the step in progress, to put back if it fails.
+    pub saved: ChainState,
 }
 
 impl ChainGroup {
+    /// Remember the current state (no allocation: the buffers have their size).
+    pub fn save_state(&mut self) {
+        self.saved.q.copy_from_slice(&self.state.q);
+        self.saved.qd.copy_from_slice(&self.state.qd);
+        self.saved.qdd.copy_from_slice(&self.state.qdd);
+    }
+
+    /// Go back to the state of the last [`Self::save_state`].
+    pub fn restore_state(&mut self) {
+        self.state.q.copy_from_slice(&self.saved.q);
+        self.state.qd.copy_from_slice(&self.saved.qd);
+        self.state.qdd.copy_from_slice(&self.saved.qdd);
+    }
+
     /// The first row whose `values` entry is not finite, if any: one pass of adds
     /// (NaN and ∞ propagate), then a search only on failure.
     pub fn first_non_finite(values: &[f64]) -> Option<usize> {

@@ -4,16 +4,18 @@
 //! Data flows one way each step:
 //! 1. if the ECS structure changed since the last build, rebuild the chain groups
 //!    (and write each link's [`ChainSlot`]);
-//! 2. *gather*: stream the state components (q, q̇ and the optional joint inputs)
-//!    chunk by chunk out of the ECS into the chain groups;
+//! 2. *gather*: if the ECS was written since, stream the state components (q, q̇ and
+//!    the optional joint inputs) chunk by chunk out of the ECS into the chain groups;
 //! 3. *integrate*: the integrator calls forward dynamics ([`crate::aba`]) on each group;
-//! 4. *check*: any non-finite q̈, q̇ or q aborts the step with an error, and the ECS —
-//!    the state of record — is left as it was;
-//! 5. *scatter*: stream q, q̇, q̈ back into the ECS.
+//! 4. *check*: any non-finite q̈, q̇ or q aborts the step with an error and puts the
+//!    state from before the step back;
+//! 5. *scatter*: stream q, q̇, q̈ back into the ECS — deferred until something reads
+//!    or writes the ECS ([`World::sync`]), so that a run of steps copies once. Reads
+//!    through `World` ([`World::q`] and the like) see the newest state either way.
 
 use crate::aba::forward_dynamics;
 use crate::articulation::ArticulationSpec;
-use crate::chain::{build_groups, ChainGroup, Features};
+use crate::chain::{build_groups, ChainGroup, ChainState, Features};
 use crate::components::*;
 use crate::ecs::{Entity, Registry};
 use crate::error::{BuildError, StateError, StepError};
@@ -24,7 +26,7 @@ use crate::reference::{self, Energy};
 use crate::spatial::Motion;
 use glam::DVec3;
 pub use systems::Limits;
-use systems::Systems;
+use systems::{Quantity, Systems};
 
 mod systems;
 
@@ -68,6 +70,10 @@ pub struct World {
     systems: Systems,
     /// The ECS was written since the groups last gathered from it.
     ecs_written: bool,
+    /// The groups hold a newer q, q̇, q̈ than the ECS (a step or [`World::forward`]
+    /// succeeded since the last write-back). The copy back waits until something
+    /// reads or writes the ECS ([`World::sync`]), so a run of steps pays for it once.
+    ecs_stale: bool,
     built_version: Option<u64>,
     chain_builds: u64,
     steps: u64,
@@ -89,6 +95,7 @@ impl World {
             features: Features::default(),
             systems: Systems::default(),
             ecs_written: true,
+            ecs_stale: false,
             built_version: None,
             chain_builds: 0,
             steps: 0,
@@ -158,7 +165,8 @@ impl World {
     }
 
     /// Read-only access to the ECS, for queries over the link components.
-    pub fn registry(&self) -> &Registry {
+    pub fn registry(&mut self) -> &Registry {
+        self.sync();
         &self.registry
     }
 
@@ -169,6 +177,7 @@ impl World {
         spec: &ArticulationSpec,
     ) -> Result<ArticulationId, BuildError> {
         let checked = spec.validate()?;
+        self.sync();
         let id = ArticulationId(self.articulations.len() as u32);
         let mut entities: Vec<Entity> = Vec::with_capacity(spec.links.len());
         for (link, (parent, joint)) in spec.links.iter().zip(checked) {
@@ -216,6 +225,7 @@ impl World {
     /// Every component write goes through here or [`World::set_optional`], so the
     /// world knows when the groups' copy of the state is stale.
     fn insert<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
+        self.sync();
         self.ecs_written = true;
         self.registry
             .insert(e, value)
@@ -282,19 +292,52 @@ impl World {
             .collect()
     }
 
+    /// A state array of an articulation in dof order: from the groups while they are
+    /// ahead of the ECS, from the ECS otherwise.
+    fn read_state<T: crate::ecs::Component>(
+        &self,
+        id: ArticulationId,
+        from_groups: impl Fn(&ChainState) -> &[f64],
+        from_ecs: impl Fn(&T) -> f64,
+    ) -> Vec<f64> {
+        if !self.ecs_stale {
+            return self.read::<T>(id, from_ecs);
+        }
+        self.moving_links(id)
+            .map(|e| {
+                let slot = self
+                    .registry
+                    .get::<ChainSlot>(e)
+                    .expect("a link has a slot");
+                from_groups(&self.groups[slot.group as usize].state)[slot.slot as usize]
+            })
+            .collect()
+    }
+
     /// Joint positions q in dof order.
     pub fn q(&self, id: ArticulationId) -> Vec<f64> {
-        self.read::<JointPosition>(id, |c| c.0)
+        self.read_state::<JointPosition>(id, |s| &s.q, |c| c.0)
     }
 
     /// Joint velocities q̇ in dof order.
     pub fn qd(&self, id: ArticulationId) -> Vec<f64> {
-        self.read::<JointVelocity>(id, |c| c.0)
+        self.read_state::<JointVelocity>(id, |s| &s.qd, |c| c.0)
     }
 
     /// Joint accelerations q̈ from the last step or [`World::forward`], in dof order.
     pub fn qdd(&self, id: ArticulationId) -> Vec<f64> {
-        self.read::<JointAcceleration>(id, |c| c.0)
+        self.read_state::<JointAcceleration>(id, |s| &s.qdd, |c| c.0)
+    }
+
+    /// Write the groups' q, q̇, q̈ back into the ECS components if they are ahead of
+    /// it. Every `World` method that reads or writes the ECS does this first
+    /// ([`World::registry`] included), so calling it is never needed for correctness;
+    /// it only moves the copy's cost to a moment of the caller's choosing.
+    pub fn sync(&mut self) {
+        if self.ecs_stale {
+            self.systems.scatter_state(&mut self.registry, &self.groups);
+            self.ecs_stale = false;
+        }
     }
 
     /// Applied joint forces τ in dof order (0 where a joint has no force component).
@@ -371,6 +414,7 @@ impl World {
         match value {
             Some(v) => self.insert(link, v),
             None => {
+                self.sync();
                 self.ecs_written = true;
                 self.registry.remove::<T>(link).expect("checked alive");
             }
@@ -437,18 +481,29 @@ impl World {
         self.prepare();
         let a_base = self.base_acceleration();
         for g in &mut self.groups {
+            g.save_state();
             forward_dynamics(g, a_base);
         }
-        systems::check(
+        if let Err(e) = systems::check(
             &self.registry,
             &self.groups,
-            &["qdd"],
+            &[Quantity::Qdd],
             &self.limits,
             self.steps,
             self.time,
-        )?;
-        self.systems.scatter_qdd(&mut self.registry, &self.groups);
+        ) {
+            self.restore_state();
+            return Err(e);
+        }
+        self.ecs_stale = true;
         Ok(())
+    }
+
+    /// Put every group back to the state saved before a failed step.
+    fn restore_state(&mut self) {
+        for g in &mut self.groups {
+            g.restore_state();
+        }
     }
 
     /// Advance every articulation by `dt` seconds with the world's integrator.
@@ -464,9 +519,12 @@ impl World {
         let integrator = self.integrator;
         self.scratch
             .resize_with(self.groups.len(), Default::default);
+        for g in &mut self.groups {
+            g.save_state();
+        }
         for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
             if let Err(e) = integrator.step(g, scratch, a_base, dt, self.implicit_joints) {
-                self.ecs_written = true; // the groups' state is mid-step: re-gather
+                self.restore_state(); // the groups' state is mid-step
                 return Err(match e {
                     IntegrateError::NotConverged {
                         iterations,
@@ -488,15 +546,15 @@ impl World {
         if let Err(e) = systems::check(
             &self.registry,
             &self.groups,
-            &["qdd", "qd", "q"],
+            &[Quantity::Qdd, Quantity::Qd, Quantity::Q],
             &self.limits,
             self.steps,
             self.time,
         ) {
-            self.ecs_written = true; // the groups' state is the failed step's: re-gather
+            self.restore_state(); // the groups' state is the failed step's
             return Err(e);
         }
-        self.systems.scatter_state(&mut self.registry, &self.groups);
+        self.ecs_stale = true;
         self.steps += 1;
         self.time += dt;
         Ok(())
@@ -511,9 +569,10 @@ impl World {
         if self.built_version != Some(self.registry.structure_version()) {
             self.rebuild();
         }
-        // After a successful step the groups hold exactly what was scattered, so the
-        // copy back is needed only when the ECS has been written since.
+        // The groups hold the newest state unless the ECS has been written since they
+        // gathered (and a write first syncs, so the ECS is then not behind).
         if self.ecs_written {
+            debug_assert!(!self.ecs_stale, "writes sync first");
             self.systems
                 .gather(&self.registry, &mut self.groups, self.features);
             self.ecs_written = false;

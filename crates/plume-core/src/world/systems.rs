@@ -2,8 +2,8 @@
 //!
 //! Each is a cached query ([`QueryState`]) streamed chunk by chunk: *gather* copies q,
 //! q̇ and the optional joint inputs into the groups' rows (found through each link's
-//! [`ChainSlot`]); *scatter* copies q, q̇, q̈ back. An optional input whose component no
-//! link carries is not even queried.
+//! [`ChainSlot`]); *scatter* copies q, q̇, q̈ back (when the world syncs). An optional
+//! input whose component no link carries is not even queried.
 
 use crate::chain::{ChainGroup, Features};
 use crate::components::*;
@@ -28,7 +28,6 @@ pub(super) struct Systems {
         &'static mut JointVelocity,
         &'static mut JointAcceleration,
     )>,
-    write_qdd: QueryState<(&'static ChainSlot, &'static mut JointAcceleration)>,
 }
 
 /// Copy one input component into its row of every group.
@@ -88,15 +87,6 @@ impl Systems {
                 }
             });
     }
-
-    /// Groups → ECS: q̈ only.
-    pub fn scatter_qdd(&mut self, reg: &mut Registry, groups: &[ChainGroup]) {
-        self.write_qdd.for_each_mut(reg, |_, (slots, qdd)| {
-            for (s, qdd) in slots.iter().zip(qdd) {
-                qdd.0 = groups[s.group as usize].state.qdd[s.slot as usize];
-            }
-        });
-    }
 }
 
 /// Bounds a step's result must respect, beyond being finite.
@@ -118,12 +108,30 @@ impl Default for Limits {
     }
 }
 
-/// The first non-finite value among the named state arrays (`qdd`, `qd`, `q`), or
-/// the first beyond its limit, as an error naming its link.
+/// A state array that [`check`] inspects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Quantity {
+    Qdd,
+    Qd,
+    Q,
+}
+
+impl Quantity {
+    fn name(self) -> &'static str {
+        match self {
+            Quantity::Qdd => "qdd",
+            Quantity::Qd => "qd",
+            Quantity::Q => "q",
+        }
+    }
+}
+
+/// The first non-finite value among the given state arrays, or the first beyond its
+/// limit, as an error naming its link.
 pub(super) fn check(
     reg: &Registry,
     groups: &[ChainGroup],
-    quantities: &[&'static str],
+    quantities: &[Quantity],
     limits: &Limits,
     step: u64,
     time: f64,
@@ -136,10 +144,11 @@ pub(super) fn check(
     for g in groups {
         for &quantity in quantities {
             let (values, limit) = match quantity {
-                "qdd" => (&g.state.qdd, limits.max_qdd),
-                "qd" => (&g.state.qd, limits.max_qd),
-                _ => (&g.state.q, f64::INFINITY),
+                Quantity::Qdd => (&g.state.qdd, limits.max_qdd),
+                Quantity::Qd => (&g.state.qd, limits.max_qd),
+                Quantity::Q => (&g.state.q, f64::INFINITY),
             };
+            let quantity = quantity.name();
             if let Some(k) = ChainGroup::first_non_finite(values) {
                 let link = name(g, k);
                 return Err(StepError::NonFinite {

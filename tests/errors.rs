@@ -234,11 +234,12 @@ fn bad_dt_and_bad_state_are_errors() {
 
 /// The write-back of q, q̇, q̈ into the ECS waits until something looks (see
 /// `World::sync`): a failure after a run of unsynced steps must still leave the state
-/// of the last good step, both through `World` and in the components.
+/// of the last good step, both through `World` and in the components, and what an
+/// integrator carries between steps (dopri5's step size) must be put back too.
 #[test]
 fn a_failed_step_after_unsynced_steps_keeps_the_last_good_state() {
     use plume::components::{JointAcceleration, JointPosition, JointVelocity};
-    use plume::Limits;
+    use plume::{Integrator, Limits};
     let spec = ArticulationSpec::new()
         .link(LinkSpec::new("upper", body(), Joint::revolute(DVec3::Z)).q(0.3))
         .link(
@@ -250,38 +251,52 @@ fn a_failed_step_after_unsynced_steps_keeps_the_last_good_state() {
             .parent("upper")
             .q(0.2),
         );
-    let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
-    let id = world.add_articulation(&spec).unwrap();
-    for _ in 0..50 {
-        world.step(0.01).unwrap();
+    // Long enough that dopri5 takes several substeps and adapts its step size.
+    const DT: f64 = 0.05;
+    for integrator in Integrator::ALL {
+        let new_world = || {
+            let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
+            world.set_integrator(integrator);
+            let id = world.add_articulation(&spec).unwrap();
+            (world, id)
+        };
+        let (mut world, id) = new_world();
+        for _ in 0..20 {
+            world.step(DT).unwrap();
+        }
+        let (q, qd, qdd) = (world.q(id), world.qd(id), world.qdd(id));
+        assert!(
+            qd.iter().all(|v| v.abs() > 1e-3),
+            "{integrator:?} moving: {qd:?}"
+        );
+        // The pendulum swings faster than this within a step: the next step must fail.
+        world.set_limits(Limits {
+            max_qd: qd.iter().fold(0.0, |m: f64, v| m.max(v.abs())) * 0.5,
+            ..Limits::default()
+        });
+        let err = world.step(DT).unwrap_err();
+        assert!(matches!(err, StepError::LimitExceeded { .. }), "{err}");
+        assert_eq!(
+            (world.q(id), world.qd(id), world.qdd(id)),
+            (q.clone(), qd.clone(), qdd.clone()),
+            "{integrator:?}"
+        );
+        let links = world.links(id).to_vec();
+        let reg = world.registry();
+        let from_ecs =
+            |f: &dyn Fn(plume::ecs::Entity) -> f64| links.iter().map(|&e| f(e)).collect();
+        let ecs_q: Vec<f64> = from_ecs(&|e| reg.get::<JointPosition>(e).unwrap().0);
+        let ecs_qd: Vec<f64> = from_ecs(&|e| reg.get::<JointVelocity>(e).unwrap().0);
+        let ecs_qdd: Vec<f64> = from_ecs(&|e| reg.get::<JointAcceleration>(e).unwrap().0);
+        assert_eq!((ecs_q, ecs_qd, ecs_qdd), (q, qd, qdd), "{integrator:?}");
+        // Lifting the limit, the world goes on exactly as a twin that never failed.
+        world.set_limits(Limits::default());
+        let (mut twin, tid) = new_world();
+        for _ in 0..21 {
+            twin.step(DT).unwrap();
+        }
+        world.step(DT).unwrap();
+        assert_eq!(world.q(id), twin.q(tid), "{integrator:?}");
+        assert_eq!(world.qd(id), twin.qd(tid), "{integrator:?}");
     }
-    let (q, qd, qdd) = (world.q(id), world.qd(id), world.qdd(id));
-    assert!(qd.iter().all(|v| v.abs() > 1e-3), "moving: {qd:?}");
-    // The pendulum swings faster than this within a step: the next step must fail.
-    world.set_limits(Limits {
-        max_qd: qd.iter().fold(0.0, |m: f64, v| m.max(v.abs())) * 0.5,
-        ..Limits::default()
-    });
-    let err = world.step(0.01).unwrap_err();
-    assert!(matches!(err, StepError::LimitExceeded { .. }), "{err}");
-    assert_eq!(
-        (world.q(id), world.qd(id), world.qdd(id)),
-        (q.clone(), qd.clone(), qdd.clone())
-    );
-    let links = world.links(id).to_vec();
-    let reg = world.registry();
-    let from_ecs = |f: &dyn Fn(plume::ecs::Entity) -> f64| links.iter().map(|&e| f(e)).collect();
-    let ecs_q: Vec<f64> = from_ecs(&|e| reg.get::<JointPosition>(e).unwrap().0);
-    let ecs_qd: Vec<f64> = from_ecs(&|e| reg.get::<JointVelocity>(e).unwrap().0);
-    let ecs_qdd: Vec<f64> = from_ecs(&|e| reg.get::<JointAcceleration>(e).unwrap().0);
-    assert_eq!((ecs_q, ecs_qd, ecs_qdd), (q, qd, qdd));
-    // Lifting the limit, the world goes on from there exactly as an unlimited twin.
-    world.set_limits(Limits::default());
-    let mut twin = World::new(DVec3::new(0.0, -9.81, 0.0));
-    let tid = twin.add_articulation(&spec).unwrap();
-    for _ in 0..51 {
-        twin.step(0.01).unwrap();
-    }
-    world.step(0.01).unwrap();
-    assert_eq!(world.q(id), twin.q(tid));
 }

@@ -65,11 +65,10 @@ pub(crate) fn forward_dynamics_implicit(g: &mut ChainGroup, a_base: Motion, h: f
 /// The passes for one feature set, on the fastest instruction set this CPU offers.
 ///
 /// The same source is compiled twice: for the baseline target and, on x86-64, with
-/// AVX2 and FMA enabled (fused multiply-adds and 256-bit registers cut the inward
-/// pass's instruction count by about a sixth). Which one runs is decided at run
-/// time, so a binary built for the baseline still uses them where they exist.
-/// Results from the two agree to rounding (FMA rounds `a·b + c` once instead of
-/// twice); the tests pass on either.
+/// AVX2 and FMA enabled (three-operand VEX instructions and 256-bit registers cut the
+/// passes' instruction count by about a seventh). Which one runs is decided at run
+/// time, so a binary built for the baseline still uses them where they exist. Rust
+/// never fuses `a·b + c` on its own, so both give the same results bit for bit.
 fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,

@@ -169,13 +169,53 @@ impl ChainGroup {
         self.state.qdd.copy_from_slice(&self.saved.qdd);
     }
 
-    /// The first row whose `values` entry is not finite, if any: one pass of adds
-    /// (NaN and ∞ propagate), then a search only on failure.
+    /// The first row whose `values` entry is not finite, if any.
+    ///
+    /// One pass that adds up `v·0` (NaN exactly where `v` is ±∞ or NaN, so no false
+    /// alarm from finite values that would overflow a plain sum) into four independent
+    /// sums, which the compiler keeps in vector registers: a single running sum would
+    /// be a chain of dependent adds, ~4 cycles each, a noticeable part of a step of
+    /// 1024 double pendulums. The search runs only on failure.
     pub fn first_non_finite(values: &[f64]) -> Option<usize> {
-        let sum: f64 = values.iter().sum();
-        if sum.is_finite() {
+        let chunks = values.chunks_exact(4);
+        let mut sum = chunks.remainder().iter().fold(0.0, |s, v| s + v * 0.0);
+        if values.len() >= 4 {
+            let mut acc = [0.0f64; 4];
+            for chunk in chunks {
+                for (a, v) in acc.iter_mut().zip(chunk) {
+                    *a += v * 0.0;
+                }
+            }
+            sum += (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        }
+        if sum == 0.0 {
             return None;
         }
         values.iter().position(|v| !v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ChainGroup;
+
+    #[test]
+    fn first_non_finite_finds_each_kind_anywhere_and_ignores_huge_finite_values() {
+        // Sums of these would overflow to ∞; v·0 does not.
+        let mut values = vec![f64::MAX; 21];
+        assert_eq!(ChainGroup::first_non_finite(&values), None);
+        assert_eq!(ChainGroup::first_non_finite(&[]), None);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            // In the chunked part and in the remainder.
+            for at in [0, 7, 8, 15, 16, 20] {
+                values[at] = bad;
+                assert_eq!(
+                    ChainGroup::first_non_finite(&values),
+                    Some(at),
+                    "{bad} at {at}"
+                );
+                values[at] = -1.0;
+            }
+        }
     }
 }

@@ -138,12 +138,24 @@ pub(crate) struct Scratch {
     pub kqd: Vec<Vec<f64>>,
     /// Adaptive step size carried between world steps (0 = not yet chosen).
     pub h: f64,
+    /// `h` before the world step in progress, to put back if the step fails.
+    h_saved: f64,
     /// Dense per-lane Newton matrices (implicit midpoint).
     pub jac: Vec<f64>,
     pub pivots: Vec<usize>,
 }
 
 impl Scratch {
+    /// Remember what carries over between world steps (the adaptive step size).
+    pub fn save(&mut self) {
+        self.h_saved = self.h;
+    }
+
+    /// Go back to the last [`Self::save`], after a failed world step.
+    pub fn restore(&mut self) {
+        self.h = self.h_saved;
+    }
+
     fn fit(&mut self, rows: usize, integrator: Integrator) {
         let stages = match integrator {
             Integrator::Rk4 => 4,

@@ -499,10 +499,14 @@ impl World {
         Ok(())
     }
 
-    /// Put every group back to the state saved before a failed step.
+    /// Put every group, and what its integrator carries between steps, back to
+    /// where they were before a failed step.
     fn restore_state(&mut self) {
         for g in &mut self.groups {
             g.restore_state();
+        }
+        for scratch in &mut self.scratch {
+            scratch.restore();
         }
     }
 
@@ -519,8 +523,9 @@ impl World {
         let integrator = self.integrator;
         self.scratch
             .resize_with(self.groups.len(), Default::default);
-        for g in &mut self.groups {
+        for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
             g.save_state();
+            scratch.save();
         }
         for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
             if let Err(e) = integrator.step(g, scratch, a_base, dt, self.implicit_joints) {

@@ -2,12 +2,13 @@
 
 use crate::chain::LinkKind;
 use crate::chain::{Layout, LinkScratch};
+use crate::spatial::fma::MulAdd;
 use crate::spatial::Motion;
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
 /// `a = a' + S·q̈`, for member `lane`. The world row holds `a_base`.
 #[inline(always)]
-pub(crate) fn run(
+pub(crate) fn run<M: MulAdd>(
     layout: &Layout,
     lane: usize,
     a_base: Motion,
@@ -25,7 +26,7 @@ pub(crate) fn run(
         let mut a = if kind == LinkKind::RevoluteAligned {
             s.x_up.apply_motion_rz(a_parent)
         } else {
-            s.x_up.apply_motion(a_parent)
+            s.x_up.apply_motion_m::<M>(a_parent)
         } + s.c;
         match kind {
             LinkKind::RevoluteAligned | LinkKind::Revolute => {

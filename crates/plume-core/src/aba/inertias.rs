@@ -2,6 +2,7 @@
 
 use crate::chain::LinkKind;
 use crate::chain::{JointInputs, Layout, LinkScratch};
+use crate::spatial::fma::MulAdd;
 use crate::spatial::Force;
 use glam::DVec3;
 
@@ -11,7 +12,13 @@ use glam::DVec3;
 /// adds to `D`. With `h > 0` springs and dampers are implicit over a step `h`
 /// (see [`super::forward_dynamics_implicit`]).
 #[inline(always)]
-pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+pub(crate) fn run<
+    M: MulAdd,
+    const TAU: bool,
+    const DAMP: bool,
+    const SPRING: bool,
+    const ARM: bool,
+>(
     layout: &Layout,
     lane: usize,
     inputs: &JointInputs,
@@ -72,14 +79,14 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
         let exact_d = !ARM && !DAMP && !SPRING;
         let x_up = s.x_up;
         let (to_parent, pa) = match kind {
-            LinkKind::Fixed => (s.ia.congruence_to_parent(&x_up), s.pa),
+            LinkKind::Fixed => (s.ia.congruence_to_parent_m::<M>(&x_up), s.pa),
             LinkKind::RevoluteAligned | LinkKind::Revolute if exact_d => {
-                let ia = s.ia.project_revolute_z(ia_s, d_inv);
-                let pa = s.pa + ia.mul_motion_xy(s.c) + ia_s * (u * d_inv);
+                let ia = s.ia.project_revolute_z::<M>(ia_s, d_inv);
+                let pa = s.pa + ia.mul_motion_xy::<M>(s.c) + ia_s * (u * d_inv);
                 let to_parent = if kind == LinkKind::RevoluteAligned {
-                    ia.congruence_rz_to_parent(&x_up)
+                    ia.congruence_rz_to_parent::<M>(&x_up)
                 } else {
-                    ia.congruence_to_parent(&x_up)
+                    ia.congruence_to_parent::<M>(&x_up)
                 };
                 (to_parent, pa)
             }
@@ -89,12 +96,12 @@ pub(crate) fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const A
                 let to_parent = if kind == LinkKind::RevoluteAligned {
                     ia.congruence_rz_to_parent(&x_up)
                 } else {
-                    ia.congruence_to_parent(&x_up)
+                    ia.congruence_to_parent_m::<M>(&x_up)
                 };
                 (to_parent, pa)
             }
         };
-        let pa_parent = x_up.apply_transpose_force(pa);
+        let pa_parent = x_up.apply_transpose_force_m::<M>(pa);
         let p = &mut scratch[parent];
         p.ia.add_assign(&to_parent);
         p.pa += pa_parent;

@@ -25,6 +25,7 @@ pub(crate) mod inertias;
 pub(crate) mod velocities;
 
 use crate::chain::ChainGroup;
+use crate::spatial::fma::{Fused, MulAdd, Separate};
 use crate::spatial::Motion;
 
 /// q̈ for the group's current `state.q`, `state.qd` into `state.qdd`, with
@@ -81,7 +82,7 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
         unsafe { passes_avx2_fma::<TAU, DAMP, SPRING, ARM>(g, a_base, h) };
         return;
     }
-    passes::<TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Separate, TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
 /// [`passes`] compiled with AVX2 and FMA (see [`run`]).
@@ -92,13 +93,13 @@ fn passes_avx2_fma<const TAU: bool, const DAMP: bool, const SPRING: bool, const 
     a_base: Motion,
     h: f64,
 ) {
-    passes::<TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Fused, TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
 /// The three passes. Always inlined, so that each caller's instruction set applies
 /// to all of it.
 #[inline(always)]
-fn passes<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+fn passes<M: MulAdd, const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
@@ -113,10 +114,10 @@ fn passes<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool
     } = g;
     // Member by member: its n + 1 scratch rows stay in cache through all three passes.
     for lane in 0..layout.lanes {
-        velocities::run(layout, lane, consts, &state.q, &state.qd, scratch);
-        inertias::run::<TAU, DAMP, SPRING, ARM>(
+        velocities::run::<M>(layout, lane, consts, &state.q, &state.qd, scratch);
+        inertias::run::<M, TAU, DAMP, SPRING, ARM>(
             layout, lane, inputs, &state.q, &state.qd, h, scratch,
         );
-        accelerations::run(layout, lane, a_base, scratch, &mut state.qdd);
+        accelerations::run::<M>(layout, lane, a_base, scratch, &mut state.qdd);
     }
 }

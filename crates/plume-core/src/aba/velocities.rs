@@ -3,6 +3,7 @@
 use crate::chain::LinkKind;
 use crate::chain::{Layout, LinkConst, LinkScratch};
 use crate::joint::{x_up_rz, x_up_z};
+use crate::spatial::fma::MulAdd;
 use crate::spatial::Motion;
 use glam::DVec3;
 
@@ -10,7 +11,7 @@ use glam::DVec3;
 /// `c = v ×m S q̇`, `Iᴬ = I`, `pᴬ = v ×* I·v`, for member `lane`. The world row
 /// keeps `v = 0`.
 #[inline(always)]
-pub(crate) fn run(
+pub(crate) fn run<M: MulAdd>(
     layout: &Layout,
     lane: usize,
     consts: &[LinkConst],
@@ -35,7 +36,7 @@ pub(crate) fn run(
         } else if aligned {
             x_up.apply_motion_rz(scratch[parent].v)
         } else {
-            x_up.apply_motion(scratch[parent].v)
+            x_up.apply_motion_m::<M>(scratch[parent].v)
         };
         let qd = qd[k];
         // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)

@@ -1,5 +1,6 @@
 //! Rigid-body and articulated-body inertias.
 
+use super::fma::{axpy, cross, dot, MulAdd, Separate};
 use super::{skew, Force, Motion, Sym3, Transform};
 use glam::{DMat3, DVec3};
 
@@ -121,17 +122,26 @@ impl ArticulatedInertia {
     /// them would give rounding noise around zero) and leaves 15 entries of 21, which
     /// [`ProjectedRevolute::congruence_to_parent`] carries to the parent for less.
     #[inline(always)]
-    pub fn project_revolute_z(&self, u: Force, d_inv: f64) -> ProjectedRevolute {
+    pub(crate) fn project_revolute_z<M: MulAdd>(&self, u: Force, d_inv: f64) -> ProjectedRevolute {
         let (a, b) = (&self.a, &self.b);
         let ua = u.ang * d_inv;
+        let ul = u.lin * d_inv;
+        let c = &self.c;
         // Row i of B is (b.x_axis[i], b.y_axis[i], b.z_axis[i]).
         ProjectedRevolute {
-            xx: a.xx - ua.x * u.ang.x,
-            xy: a.xy - ua.x * u.ang.y,
-            yy: a.yy - ua.y * u.ang.y,
-            b0: DVec3::new(b.x_axis.x, b.y_axis.x, b.z_axis.x) - u.lin * ua.x,
-            b1: DVec3::new(b.x_axis.y, b.y_axis.y, b.z_axis.y) - u.lin * ua.y,
-            c: self.c.sub_outer(u.lin, d_inv),
+            xx: M::mul_add(-ua.x, u.ang.x, a.xx),
+            xy: M::mul_add(-ua.x, u.ang.y, a.xy),
+            yy: M::mul_add(-ua.y, u.ang.y, a.yy),
+            b0: axpy::<M>(u.lin, -ua.x, DVec3::new(b.x_axis.x, b.y_axis.x, b.z_axis.x)),
+            b1: axpy::<M>(u.lin, -ua.y, DVec3::new(b.x_axis.y, b.y_axis.y, b.z_axis.y)),
+            c: Sym3 {
+                xx: M::mul_add(-ul.x, u.lin.x, c.xx),
+                yy: M::mul_add(-ul.y, u.lin.y, c.yy),
+                zz: M::mul_add(-ul.z, u.lin.z, c.zz),
+                xy: M::mul_add(-ul.x, u.lin.y, c.xy),
+                xz: M::mul_add(-ul.x, u.lin.z, c.xz),
+                yz: M::mul_add(-ul.y, u.lin.z, c.yz),
+            },
         }
     }
 
@@ -141,11 +151,17 @@ impl ArticulatedInertia {
     /// `N = B [r]×`. Products with `[r]×` are written as cross products.
     #[inline(always)]
     pub fn congruence_to_parent(&self, x: &Transform) -> Self {
+        self.congruence_to_parent_m::<Separate>(x)
+    }
+
+    /// [`Self::congruence_to_parent`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn congruence_to_parent_m<M: MulAdd>(&self, x: &Transform) -> Self {
         let e = &x.e;
-        let a1 = self.a.rotate_t(e);
+        let a1 = self.a.rotate_t_m::<M>(e);
         let b1 = e.transpose() * (self.b * *e);
-        let c1 = self.c.rotate_t(e);
-        Self::shifted(a1, b1, c1, x.r)
+        let c1 = self.c.rotate_t_m::<M>(e);
+        Self::shifted::<M>(a1, b1, c1, x.r)
     }
 
     /// [`Self::congruence_to_parent`] for a transform whose rotation is `E = Rz(q)ᵀ`
@@ -158,40 +174,39 @@ impl ArticulatedInertia {
         let rz = |v: DVec3| DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
         let (t0, t1, t2) = (rz(self.b.x_axis), rz(self.b.y_axis), rz(self.b.z_axis));
         let b1 = DMat3::from_cols(t0 * c - t1 * s, t0 * s + t1 * c, t2);
-        Self::shifted(self.a.rotate_rz(c, s), b1, self.c.rotate_rz(c, s), x.r)
+        Self::shifted::<Separate>(self.a.rotate_rz(c, s), b1, self.c.rotate_rz(c, s), x.r)
     }
 
     /// The origin shift of the congruence, for blocks already rotated into the
     /// parent's axes.
     #[inline(always)]
-    pub(crate) fn shifted(a1: Sym3, b1: DMat3, c1: Sym3, r: DVec3) -> Self {
+    pub(crate) fn shifted<M: MulAdd>(a1: Sym3, b1: DMat3, c1: Sym3, r: DVec3) -> Self {
         // M = [r]× C₁, column by column.
-        let m = DMat3::from_cols(
-            r.cross(c1.col_x()),
-            r.cross(c1.col_y()),
-            r.cross(c1.col_z()),
+        let (m0, m1, m2) = (
+            cross::<M>(r, c1.col_x()),
+            cross::<M>(r, c1.col_y()),
+            cross::<M>(r, c1.col_z()),
         );
         // N = B₁ [r]×: column j is B₁ (r × ê_j).
         let (b0, b1c, b2) = (b1.x_axis, b1.y_axis, b1.z_axis);
-        let n0 = b1c * r.z - b2 * r.y;
-        let n1 = b2 * r.x - b0 * r.z;
-        let n2 = b0 * r.y - b1c * r.x;
+        let n0 = axpy::<M>(b1c, r.z, -(b2 * r.y));
+        let n1 = axpy::<M>(b2, r.x, -(b0 * r.z));
+        let n2 = axpy::<M>(b0, r.y, -(b1c * r.x));
         // P = M [r]× (symmetric): the entries of the upper triangle.
-        let (m0, m1, m2) = (m.x_axis, m.y_axis, m.z_axis);
-        let p0 = m1 * r.z - m2 * r.y;
-        let p1 = m2 * r.x - m0 * r.z;
-        let p2z = m0.z * r.y - m1.z * r.x;
+        let p0 = axpy::<M>(m1, r.z, -(m2 * r.y));
+        let p1 = axpy::<M>(m2, r.x, -(m0 * r.z));
+        let p2z = M::mul_add(m0.z, r.y, -(m1.z * r.x));
         let a = Sym3 {
-            xx: a1.xx - 2.0 * n0.x - p0.x,
-            yy: a1.yy - 2.0 * n1.y - p1.y,
-            zz: a1.zz - 2.0 * n2.z - p2z,
+            xx: M::mul_add(-2.0, n0.x, a1.xx) - p0.x,
+            yy: M::mul_add(-2.0, n1.y, a1.yy) - p1.y,
+            zz: M::mul_add(-2.0, n2.z, a1.zz) - p2z,
             xy: a1.xy - n1.x - n0.y - p1.x,
             xz: a1.xz - n2.x - n0.z - p0.z,
             yz: a1.yz - n2.y - n1.z - p1.z,
         };
         Self {
             a,
-            b: b1 + m,
+            b: DMat3::from_cols(b0 + m0, b1c + m1, b2 + m2),
             c: c1,
         }
     }
@@ -201,7 +216,7 @@ impl ArticulatedInertia {
 /// [`ArticulatedInertia::project_revolute_z`]): `[[A, B], [Bᵀ, C]]` with A's only
 /// non-zero entries in its x–y block and B's only non-zero rows x and y.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ProjectedRevolute {
+pub(crate) struct ProjectedRevolute {
     /// A's entry (0, 0).
     pub xx: f64,
     /// A's entries (0, 1) and (1, 0).
@@ -217,8 +232,9 @@ pub struct ProjectedRevolute {
 }
 
 impl ProjectedRevolute {
-    /// As a general articulated inertia (the zeros written out).
-    pub fn to_inertia(&self) -> ArticulatedInertia {
+    /// As a general articulated inertia (the zeros written out), for tests.
+    #[cfg(test)]
+    pub fn expanded(&self) -> ArticulatedInertia {
         let row = |i: usize| match i {
             0 => self.b0,
             1 => self.b1,
@@ -243,22 +259,37 @@ impl ProjectedRevolute {
     /// `Iᵃ·m` for a motion whose z components are zero (the velocity product
     /// `c = v ×m S q̇` of a +z revolute joint).
     #[inline(always)]
-    pub fn mul_motion_xy(&self, m: Motion) -> Force {
+    pub fn mul_motion_xy<M: MulAdd>(&self, m: Motion) -> Force {
         let (w, v) = (m.ang, m.lin);
         let c = &self.c;
+        let f = M::mul_add;
         Force {
             ang: DVec3::new(
-                self.xx * w.x + self.xy * w.y + self.b0.x * v.x + self.b0.y * v.y,
-                self.xy * w.x + self.yy * w.y + self.b1.x * v.x + self.b1.y * v.y,
+                f(
+                    self.b0.y,
+                    v.y,
+                    f(self.b0.x, v.x, f(self.xy, w.y, self.xx * w.x)),
+                ),
+                f(
+                    self.b1.y,
+                    v.y,
+                    f(self.b1.x, v.x, f(self.yy, w.y, self.xy * w.x)),
+                ),
                 0.0,
             ),
-            lin: self.b0 * w.x
-                + self.b1 * w.y
-                + DVec3::new(
-                    c.xx * v.x + c.xy * v.y,
-                    c.xy * v.x + c.yy * v.y,
-                    c.xz * v.x + c.yz * v.y,
+            lin: axpy::<M>(
+                self.b1,
+                w.y,
+                axpy::<M>(
+                    self.b0,
+                    w.x,
+                    DVec3::new(
+                        f(c.xy, v.y, c.xx * v.x),
+                        f(c.yy, v.y, c.xy * v.x),
+                        f(c.yz, v.y, c.xz * v.x),
+                    ),
                 ),
+            ),
         }
     }
 
@@ -266,53 +297,54 @@ impl ProjectedRevolute {
     /// zeros: with `rᵢ` row i of E, `Eᵀ·A·E = Σ Aᵢⱼ rᵢ rⱼᵀ` over i, j ∈ {x, y} and
     /// `Eᵀ·B·E = Σ rᵢ (Eᵀ bᵢ)ᵀ` over the two non-zero rows `bᵢ` of B.
     #[inline(always)]
-    pub fn congruence_to_parent(&self, x: &Transform) -> ArticulatedInertia {
+    pub fn congruence_to_parent<M: MulAdd>(&self, x: &Transform) -> ArticulatedInertia {
         let e = &x.e;
-        let (a1, b1) = self.rotate_ab(e);
-        ArticulatedInertia::shifted(a1, b1, self.c.rotate_t(e), x.r)
+        let (a1, b1) = self.rotate_ab::<M>(e);
+        ArticulatedInertia::shifted::<M>(a1, b1, self.c.rotate_t_m::<M>(e), x.r)
     }
 
     /// [`Self::congruence_to_parent`] for `E = Rz(q)ᵀ` (see
     /// [`ArticulatedInertia::congruence_rz_to_parent`]): the rotated A keeps its
     /// x–y block and B its x and y rows.
     #[inline(always)]
-    pub fn congruence_rz_to_parent(&self, x: &Transform) -> ArticulatedInertia {
+    pub fn congruence_rz_to_parent<M: MulAdd>(&self, x: &Transform) -> ArticulatedInertia {
         let (c, s) = (x.e.x_axis.x, x.e.y_axis.x);
         // E written out with its zeros, so they fold away.
         let e = DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z);
-        let (a1, b1) = self.rotate_ab(&e);
-        ArticulatedInertia::shifted(a1, b1, self.c.rotate_rz(c, s), x.r)
+        let (a1, b1) = self.rotate_ab::<M>(&e);
+        ArticulatedInertia::shifted::<M>(a1, b1, self.c.rotate_rz(c, s), x.r)
     }
 
     /// `Eᵀ·A·E` and `Eᵀ·B·E` from the non-zero parts of A and B.
     #[inline(always)]
-    fn rotate_ab(&self, e: &DMat3) -> (Sym3, DMat3) {
+    fn rotate_ab<M: MulAdd>(&self, e: &DMat3) -> (Sym3, DMat3) {
         let r0 = DVec3::new(e.x_axis.x, e.y_axis.x, e.z_axis.x);
         let r1 = DVec3::new(e.x_axis.y, e.y_axis.y, e.z_axis.y);
-        let w0 = r0 * self.xx + r1 * self.xy;
-        let w1 = r0 * self.xy + r1 * self.yy;
+        let w0 = axpy::<M>(r1, self.xy, r0 * self.xx);
+        let w1 = axpy::<M>(r1, self.yy, r0 * self.xy);
+        let f = M::mul_add;
         let a1 = Sym3 {
-            xx: r0.x * w0.x + r1.x * w1.x,
-            yy: r0.y * w0.y + r1.y * w1.y,
-            zz: r0.z * w0.z + r1.z * w1.z,
-            xy: r0.x * w0.y + r1.x * w1.y,
-            xz: r0.x * w0.z + r1.x * w1.z,
-            yz: r0.y * w0.z + r1.y * w1.z,
+            xx: f(r1.x, w1.x, r0.x * w0.x),
+            yy: f(r1.y, w1.y, r0.y * w0.y),
+            zz: f(r1.z, w1.z, r0.z * w0.z),
+            xy: f(r1.x, w1.y, r0.x * w0.y),
+            xz: f(r1.x, w1.z, r0.x * w0.z),
+            yz: f(r1.y, w1.z, r0.y * w0.z),
         };
         let p0 = DVec3::new(
-            e.x_axis.dot(self.b0),
-            e.y_axis.dot(self.b0),
-            e.z_axis.dot(self.b0),
+            dot::<M>(e.x_axis, self.b0),
+            dot::<M>(e.y_axis, self.b0),
+            dot::<M>(e.z_axis, self.b0),
         );
         let p1 = DVec3::new(
-            e.x_axis.dot(self.b1),
-            e.y_axis.dot(self.b1),
-            e.z_axis.dot(self.b1),
+            dot::<M>(e.x_axis, self.b1),
+            dot::<M>(e.y_axis, self.b1),
+            dot::<M>(e.z_axis, self.b1),
         );
         let b1 = DMat3::from_cols(
-            r0 * p0.x + r1 * p1.x,
-            r0 * p0.y + r1 * p1.y,
-            r0 * p0.z + r1 * p1.z,
+            axpy::<M>(r1, p1.x, r0 * p0.x),
+            axpy::<M>(r1, p1.y, r0 * p0.y),
+            axpy::<M>(r1, p1.z, r0 * p0.z),
         );
         (a1, b1)
     }
@@ -325,6 +357,11 @@ mod tests {
 
     #[test]
     fn projected_revolute_matches_the_general_downdate_and_congruence() {
+        projected_revolute_case::<Separate>();
+        projected_revolute_case::<super::super::fma::Fused>();
+    }
+
+    fn projected_revolute_case<M: MulAdd>() {
         let body = RigidInertia::from_com(
             1.7,
             DVec3::new(-0.2, 0.4, 0.3),
@@ -345,8 +382,8 @@ mod tests {
         );
         let d_inv = 1.0 / ia.a.zz;
         let general = ia.sub_rank_one(u, d_inv);
-        let projected = ia.project_revolute_z(u, d_inv);
-        let (g, p) = (general.to_dense(), projected.to_inertia().to_dense());
+        let projected = ia.project_revolute_z::<M>(u, d_inv);
+        let (g, p) = (general.to_dense(), projected.expanded().to_dense());
         for r in 0..6 {
             for c in 0..6 {
                 // The general downdate leaves rounding noise where the projection has
@@ -359,20 +396,20 @@ mod tests {
             r: DVec3::new(0.3, -0.6, 0.45),
         };
         let want = dense::congruence(&dense::motion_transform(&x), &g);
-        let got = projected.congruence_to_parent(&x).to_dense();
+        let got = projected.congruence_to_parent::<M>(&x).to_dense();
         let rz = Transform {
             e: DMat3::from_rotation_z(1.3).transpose(),
             r: x.r,
         };
         let want_rz = dense::congruence(&dense::motion_transform(&rz), &g);
-        let got_rz = projected.congruence_rz_to_parent(&rz).to_dense();
+        let got_rz = projected.congruence_rz_to_parent::<M>(&rz).to_dense();
         for r in 0..6 {
             for c in 0..6 {
                 assert!((got_rz[r][c] - want_rz[r][c]).abs() < 1e-14, "rz ({r},{c})");
             }
         }
         let m = Motion::new(DVec3::new(0.3, -1.1, 0.0), DVec3::new(-0.4, 0.8, 0.0));
-        let (fg, fp) = (general.mul_motion(m), projected.mul_motion_xy(m));
+        let (fg, fp) = (general.mul_motion(m), projected.mul_motion_xy::<M>(m));
         assert!(
             (fg.ang - fp.ang).abs().max_element() < 1e-15,
             "{fg:?} vs {fp:?}"

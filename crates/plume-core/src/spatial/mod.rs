@@ -13,13 +13,14 @@
 //! - a [`RigidInertia`] and an [`ArticulatedInertia`] are 6×6 symmetric inertias about
 //!   a frame's origin, kept as 3×3 blocks `[[A, B], [Bᵀ, C]]`.
 
+pub(crate) mod fma;
 mod inertia;
 mod sym3;
 mod transform;
 pub(crate) mod trig;
 mod vector;
 
-pub use inertia::{ArticulatedInertia, ProjectedRevolute, RigidInertia};
+pub use inertia::{ArticulatedInertia, RigidInertia};
 pub use sym3::Sym3;
 pub use transform::Transform;
 pub use vector::{Force, Motion};

@@ -1,5 +1,6 @@
 //! Symmetric 3×3 matrices, stored as their six distinct entries.
 
+use super::fma::{dot, mat_vec, MulAdd, Separate};
 use glam::{DMat3, DVec3};
 use std::ops::{Add, AddAssign, Sub};
 
@@ -86,27 +87,35 @@ impl Sym3 {
     /// `S·v`.
     #[inline]
     pub fn mul_vec(&self, v: DVec3) -> DVec3 {
-        DVec3::new(
-            self.xx * v.x + self.xy * v.y + self.xz * v.z,
-            self.xy * v.x + self.yy * v.y + self.yz * v.z,
-            self.xz * v.x + self.yz * v.y + self.zz * v.z,
-        )
+        self.mul_vec_m::<Separate>(v)
+    }
+
+    /// [`Self::mul_vec`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn mul_vec_m<M: MulAdd>(&self, v: DVec3) -> DVec3 {
+        mat_vec::<M>(self.col_x(), self.col_y(), self.col_z(), v)
     }
 
     /// `Eᵀ·S·E`: `S` expressed in the frame whose coordinates `E` maps *from*.
     #[inline(always)]
     pub fn rotate_t(&self, e: &DMat3) -> Self {
+        self.rotate_t_m::<Separate>(e)
+    }
+
+    /// [`Self::rotate_t`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn rotate_t_m<M: MulAdd>(&self, e: &DMat3) -> Self {
         // T = S·E column by column, then only the upper triangle of Eᵀ·T.
-        let t0 = self.mul_vec(e.x_axis);
-        let t1 = self.mul_vec(e.y_axis);
-        let t2 = self.mul_vec(e.z_axis);
+        let t0 = self.mul_vec_m::<M>(e.x_axis);
+        let t1 = self.mul_vec_m::<M>(e.y_axis);
+        let t2 = self.mul_vec_m::<M>(e.z_axis);
         Self {
-            xx: e.x_axis.dot(t0),
-            yy: e.y_axis.dot(t1),
-            zz: e.z_axis.dot(t2),
-            xy: e.x_axis.dot(t1),
-            xz: e.x_axis.dot(t2),
-            yz: e.y_axis.dot(t2),
+            xx: dot::<M>(e.x_axis, t0),
+            yy: dot::<M>(e.y_axis, t1),
+            zz: dot::<M>(e.z_axis, t2),
+            xy: dot::<M>(e.x_axis, t1),
+            xz: dot::<M>(e.x_axis, t2),
+            yz: dot::<M>(e.y_axis, t2),
         }
     }
 
@@ -193,5 +202,9 @@ mod tests {
         let got = Sym3::from_mat(&m).rotate_t(&e).to_mat();
         // Same products summed in another order: a few ulp of O(1) entries.
         assert!(got.abs_diff_eq(want, 1e-14), "{got} vs {want}");
+        let fused = Sym3::from_mat(&m)
+            .rotate_t_m::<super::super::fma::Fused>(&e)
+            .to_mat();
+        assert!(fused.abs_diff_eq(want, 1e-14), "{fused} vs {want}");
     }
 }

@@ -1,5 +1,6 @@
 //! Plücker coordinate transforms.
 
+use super::fma::{cross, dot, mat_vec, MulAdd, Separate};
 use super::{Force, Motion};
 use glam::{DMat3, DVec3};
 
@@ -42,9 +43,17 @@ impl Transform {
     /// `X·m`: a motion in A coordinates expressed in B coordinates.
     #[inline]
     pub fn apply_motion(&self, m: Motion) -> Motion {
+        self.apply_motion_m::<Separate>(m)
+    }
+
+    /// [`Self::apply_motion`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn apply_motion_m<M: MulAdd>(&self, m: Motion) -> Motion {
+        let e = &self.e;
+        let rot = |v: DVec3| mat_vec::<M>(e.x_axis, e.y_axis, e.z_axis, v);
         Motion {
-            ang: self.e * m.ang,
-            lin: self.e * (m.lin - self.r.cross(m.ang)),
+            ang: rot(m.ang),
+            lin: rot(m.lin - cross::<M>(self.r, m.ang)),
         }
     }
 
@@ -63,11 +72,24 @@ impl Transform {
     /// `Xᵀ·f`: a force in B coordinates expressed in A coordinates.
     #[inline]
     pub fn apply_transpose_force(&self, f: Force) -> Force {
-        let et = self.e.transpose();
-        let n = et * f.ang;
-        let lin = et * f.lin;
+        self.apply_transpose_force_m::<Separate>(f)
+    }
+
+    /// [`Self::apply_transpose_force`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn apply_transpose_force_m<M: MulAdd>(&self, f: Force) -> Force {
+        let e = &self.e;
+        // Eᵀ·v: the dot products of E's columns with v.
+        let rot_t = |v: DVec3| {
+            DVec3::new(
+                dot::<M>(e.x_axis, v),
+                dot::<M>(e.y_axis, v),
+                dot::<M>(e.z_axis, v),
+            )
+        };
+        let lin = rot_t(f.lin);
         Force {
-            ang: n + self.r.cross(lin),
+            ang: rot_t(f.ang) + cross::<M>(self.r, lin),
             lin,
         }
     }

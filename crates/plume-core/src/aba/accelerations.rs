@@ -1,5 +1,6 @@
 //! Pass 3 (outward): link accelerations and joint accelerations q̈.
 
+use super::inertias::joint_column;
 use crate::chain::LinkKind;
 use crate::chain::{Layout, LinkScratch};
 use crate::spatial::fma::MulAdd;
@@ -30,12 +31,12 @@ pub(crate) fn run<M: MulAdd>(
         } + s.c;
         match kind {
             LinkKind::RevoluteAligned | LinkKind::Revolute => {
-                let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
+                let qdd_k = (s.u - a.dot(joint_column(kind, &s.ia))) * s.d_inv;
                 a.ang.z += qdd_k;
                 qdd[k] = qdd_k;
             }
             LinkKind::Prismatic => {
-                let qdd_k = (s.u - a.dot(s.ia_s)) * s.d_inv;
+                let qdd_k = (s.u - a.dot(joint_column(kind, &s.ia))) * s.d_inv;
                 a.lin.z += qdd_k;
                 qdd[k] = qdd_k;
             }

@@ -1,9 +1,9 @@
 //! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
 
 use crate::chain::LinkKind;
-use crate::chain::{JointInputs, Layout, LinkScratch};
+use crate::chain::{ChainState, JointInputs, Layout, LinkConst, LinkScratch};
 use crate::spatial::fma::MulAdd;
-use crate::spatial::Force;
+use crate::spatial::{ArticulatedInertia, Force};
 use glam::DVec3;
 
 /// For each link of member `lane`, children first: `U`, `D`, `u`, then hand the articulated inertia
@@ -21,13 +21,14 @@ pub(crate) fn run<
 >(
     layout: &Layout,
     lane: usize,
+    consts: &[LinkConst],
     inputs: &JointInputs,
-    q: &[f64],
-    qd: &[f64],
+    state: &ChainState,
     h: f64,
     scratch: &mut [LinkScratch],
 ) {
     let lanes = layout.lanes;
+    let (q, qd) = (&state.q, &state.qd);
     for i in (0..layout.n).rev() {
         let kind = layout.kind[i];
         let parent = layout.parent_block[i];
@@ -49,26 +50,15 @@ pub(crate) fn run<
             tau -= stiffness * (q[k] + h * qd[k] - inputs.rest[k]);
             d_implicit += h * h * stiffness;
         }
-        // U = Iᴬ·S is column 2 (revolute) or 5 (prismatic) of Iᴬ = [[A, B], [Bᵀ, C]].
-        let (ia_s, d, u) = match kind {
-            LinkKind::RevoluteAligned | LinkKind::Revolute => {
-                let b = &s.ia.b;
-                let ia_s = Force::new(
-                    s.ia.a.col_z(),
-                    DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z),
-                );
-                (ia_s, s.ia.a.zz, tau - s.pa.ang.z)
-            }
-            LinkKind::Prismatic => {
-                let ia_s = Force::new(s.ia.b.z_axis, s.ia.c.col_z());
-                (ia_s, s.ia.c.zz, tau - s.pa.lin.z)
-            }
-            LinkKind::Fixed => (Force::ZERO, 1.0, 0.0),
+        let ia_s = joint_column(kind, &s.ia);
+        let (d, u) = match kind {
+            LinkKind::RevoluteAligned | LinkKind::Revolute => (s.ia.a.zz, tau - s.pa.ang.z),
+            LinkKind::Prismatic => (s.ia.c.zz, tau - s.pa.lin.z),
+            LinkKind::Fixed => (1.0, 0.0),
         };
         let d = if ARM { d + inputs.armature[k] } else { d };
         let d = if DAMP || SPRING { d + d_implicit } else { d };
         let d_inv = 1.0 / d;
-        s.ia_s = ia_s;
         s.d_inv = d_inv;
         s.u = u;
         if parent == 0 {
@@ -103,7 +93,27 @@ pub(crate) fn run<
         };
         let pa_parent = x_up.apply_transpose_force_m::<M>(pa);
         let p = &mut scratch[parent];
-        p.ia.add_assign(&to_parent);
+        if layout.first_child[i] {
+            let mut ia = ArticulatedInertia::from(consts[parent * lanes + lane].inertia);
+            ia.add_assign(&to_parent);
+            p.ia = ia;
+        } else {
+            p.ia.add_assign(&to_parent);
+        }
         p.pa += pa_parent;
+    }
+}
+
+/// `U = Iᴬ·S`: column 2 (revolute) or 5 (prismatic) of `Iᴬ = [[A, B], [Bᵀ, C]]`, zero
+/// for a fixed joint.
+#[inline(always)]
+pub(crate) fn joint_column(kind: LinkKind, ia: &ArticulatedInertia) -> Force {
+    match kind {
+        LinkKind::RevoluteAligned | LinkKind::Revolute => {
+            let b = &ia.b;
+            Force::new(ia.a.col_z(), DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z))
+        }
+        LinkKind::Prismatic => Force::new(ia.b.z_axis, ia.c.col_z()),
+        LinkKind::Fixed => Force::ZERO,
     }
 }

@@ -115,9 +115,7 @@ fn passes<M: MulAdd, const TAU: bool, const DAMP: bool, const SPRING: bool, cons
     // Member by member: its n + 1 scratch rows stay in cache through all three passes.
     for lane in 0..layout.lanes {
         velocities::run::<M>(layout, lane, consts, &state.q, &state.qd, scratch);
-        inertias::run::<M, TAU, DAMP, SPRING, ARM>(
-            layout, lane, inputs, &state.q, &state.qd, h, scratch,
-        );
+        inertias::run::<M, TAU, DAMP, SPRING, ARM>(layout, lane, consts, inputs, state, h, scratch);
         accelerations::run::<M>(layout, lane, a_base, scratch, &mut state.qdd);
     }
 }

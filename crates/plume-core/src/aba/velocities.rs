@@ -8,7 +8,8 @@ use crate::spatial::Motion;
 use glam::DVec3;
 
 /// For each link, parent first: `X_up = X_J(q)·X_tree`, `v = X_up·v_λ + S q̇`,
-/// `c = v ×m S q̇`, `Iᴬ = I`, `pᴬ = v ×* I·v`, for member `lane`. The world row
+/// `c = v ×m S q̇`, `Iᴬ = I` (leaves only: a parent's is set by its first child in
+/// the inward pass), `pᴬ = v ×* I·v`, for member `lane`. The world row
 /// keeps `v = 0`.
 #[inline(always)]
 pub(crate) fn run<M: MulAdd>(
@@ -59,7 +60,9 @@ pub(crate) fn run<M: MulAdd>(
         s.x_up = x_up;
         s.v = v;
         s.c = c;
-        s.ia = link.inertia.into();
+        if !layout.has_children[i] {
+            s.ia = link.inertia.into();
+        }
         s.pa = v.cross_force(link.inertia.mul_motion(v));
     }
 }

@@ -129,16 +129,25 @@ fn build_group(
         }
     }
     let on = |f: bool| if f { vec![0.0; rows] } else { Vec::new() };
+    let parents: Vec<Option<usize>> = first.links.iter().map(|l| l.parent).collect();
+    let mut has_children = vec![false; n];
+    let mut first_child = vec![false; n];
+    // Walking children first (as the inward pass does), the first child seen of each
+    // parent is its first child.
+    for i in (0..n).rev() {
+        if let Some(p) = parents[i] {
+            first_child[i] = !has_children[p];
+            has_children[p] = true;
+        }
+    }
     ChainGroup {
         layout: Layout {
             n,
             lanes,
-            parent_block: first
-                .links
-                .iter()
-                .map(|l| l.parent.map_or(0, |p| p + 1))
-                .collect(),
+            parent_block: parents.iter().map(|p| p.map_or(0, |p| p + 1)).collect(),
             kind,
+            has_children,
+            first_child,
             features,
             entity,
         },

@@ -74,6 +74,13 @@ pub(crate) struct Layout {
     pub parent_block: Vec<usize>,
     /// Per link: how the passes treat it.
     pub kind: Vec<LinkKind>,
+    /// Per link: some link has it as parent. A leaf's articulated inertia is its rigid
+    /// inertia, set in the outward pass; any other link's is set by its first child.
+    pub has_children: Vec<bool>,
+    /// Per link: no later link shares its parent, so it is the first of its siblings
+    /// to reach the parent in the inward pass, and sets the parent's articulated
+    /// inertia (its rigid inertia plus this child's part) instead of adding to it.
+    pub first_child: Vec<bool>,
     /// Optional components present.
     pub features: Features,
     /// Link entity at row `k` (world rows hold the first member's root, unused).
@@ -113,9 +120,7 @@ pub(crate) struct LinkScratch {
     pub ia: ArticulatedInertia,
     /// Articulated bias force `pᴬ`.
     pub pa: Force,
-    /// `U = Iᴬ·S`.
-    pub ia_s: Force,
-    /// `1 / D` with `D = Sᵀ·U` (+ armature).
+    /// `1 / D` with `D = Sᵀ·U` (+ armature); `U = Iᴬ·S` is a column of `ia`.
     pub d_inv: f64,
     /// `u = τ − Sᵀ·pᴬ`.
     pub u: f64,

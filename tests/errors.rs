@@ -162,10 +162,9 @@ fn a_rejected_spec_leaves_the_world_unchanged() {
     assert!(world.registry().is_empty());
 }
 
-#[test]
-fn non_finite_step_names_link_and_step_and_keeps_state() {
-    let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
-    let spec = ArticulationSpec::new()
+/// Two links, the first about z at 0.3 rad, the second about x one metre below it.
+fn two_link_arm(lower_q: f64) -> ArticulationSpec {
+    ArticulationSpec::new()
         .link(LinkSpec::new("upper", body(), Joint::revolute(DVec3::Z)).q(0.3))
         .link(
             LinkSpec::new(
@@ -173,9 +172,15 @@ fn non_finite_step_names_link_and_step_and_keeps_state() {
                 body(),
                 Joint::revolute(DVec3::X).at(DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO),
             )
-            .parent("upper"),
-        );
-    let id = world.add_articulation(&spec).unwrap();
+            .parent("upper")
+            .q(lower_q),
+        )
+}
+
+#[test]
+fn non_finite_step_names_link_and_step_and_keeps_state() {
+    let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
+    let id = world.add_articulation(&two_link_arm(0.0)).unwrap();
     world.step(0.01).unwrap();
     // |q̇| = 1e300: the bias force v ×* I v overflows to ∞ and q̈ becomes NaN.
     world.set_qd(id, &[0.0, 1e300]).unwrap();
@@ -240,17 +245,7 @@ fn bad_dt_and_bad_state_are_errors() {
 fn a_failed_step_after_unsynced_steps_keeps_the_last_good_state() {
     use plume::components::{JointAcceleration, JointPosition, JointVelocity};
     use plume::{Integrator, Limits};
-    let spec = ArticulationSpec::new()
-        .link(LinkSpec::new("upper", body(), Joint::revolute(DVec3::Z)).q(0.3))
-        .link(
-            LinkSpec::new(
-                "lower",
-                body(),
-                Joint::revolute(DVec3::X).at(DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO),
-            )
-            .parent("upper")
-            .q(0.2),
-        );
+    let spec = two_link_arm(0.2);
     // Long enough that dopri5 takes several substeps and adapts its step size.
     const DT: f64 = 0.05;
     for integrator in Integrator::ALL {

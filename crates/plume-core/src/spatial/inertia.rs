@@ -355,6 +355,19 @@ mod tests {
     use super::*;
     use crate::reference::dense;
 
+    fn assert_close(got: &[[f64; 6]; 6], want: &[[f64; 6]; 6], tol: f64, what: &str) {
+        for r in 0..6 {
+            for c in 0..6 {
+                assert!(
+                    (got[r][c] - want[r][c]).abs() < tol,
+                    "{what} ({r},{c}): {} vs {}",
+                    got[r][c],
+                    want[r][c]
+                );
+            }
+        }
+    }
+
     #[test]
     fn projected_revolute_matches_the_general_downdate_and_congruence() {
         projected_revolute_case::<Separate>();
@@ -403,11 +416,7 @@ mod tests {
         };
         let want_rz = dense::congruence(&dense::motion_transform(&rz), &g);
         let got_rz = projected.congruence_rz_to_parent::<M>(&rz).to_dense();
-        for r in 0..6 {
-            for c in 0..6 {
-                assert!((got_rz[r][c] - want_rz[r][c]).abs() < 1e-14, "rz ({r},{c})");
-            }
-        }
+        assert_close(&got_rz, &want_rz, 1e-14, "rz");
         let m = Motion::new(DVec3::new(0.3, -1.1, 0.0), DVec3::new(-0.4, 0.8, 0.0));
         let (fg, fp) = (general.mul_motion(m), projected.mul_motion_xy::<M>(m));
         assert!(
@@ -418,17 +427,8 @@ mod tests {
             (fg.lin - fp.lin).abs().max_element() < 1e-15,
             "{fg:?} vs {fp:?}"
         );
-        for r in 0..6 {
-            for c in 0..6 {
-                // As for the general congruence: a few ulp of O(1) entries.
-                assert!(
-                    (got[r][c] - want[r][c]).abs() < 1e-14,
-                    "({r},{c}): {} vs {}",
-                    got[r][c],
-                    want[r][c]
-                );
-            }
-        }
+        // As for the general congruence: a few ulp of O(1) entries.
+        assert_close(&got, &want, 1e-14, "projected");
     }
 
     #[test]
@@ -458,21 +458,8 @@ mod tests {
         };
         let want_rz = dense::congruence(&dense::motion_transform(&rz), &ia.to_dense());
         let got_rz = ia.congruence_rz_to_parent(&rz).to_dense();
-        for r in 0..6 {
-            for c in 0..6 {
-                assert!((got_rz[r][c] - want_rz[r][c]).abs() < 1e-14, "rz ({r},{c})");
-            }
-        }
-        for r in 0..6 {
-            for c in 0..6 {
-                // O(1) entries through ~10 products: 1e-14 is a few ulp.
-                assert!(
-                    (got[r][c] - want[r][c]).abs() < 1e-14,
-                    "({r},{c}): {} vs {}",
-                    got[r][c],
-                    want[r][c]
-                );
-            }
-        }
+        assert_close(&got_rz, &want_rz, 1e-14, "rz");
+        // O(1) entries through ~10 products: 1e-14 is a few ulp.
+        assert_close(&got, &want, 1e-14, "general");
     }
 }

@@ -182,6 +182,9 @@ impl ChainGroup {
     /// be a chain of dependent adds, ~4 cycles each, a noticeable part of a step of
     /// 1024 double pendulums. The search runs only on failure.
     pub fn first_non_finite(values: &[f64]) -> Option<usize> {
+        if values.len() < 8 {
+            return values.iter().position(|v| !v.is_finite());
+        }
         let chunks = values.chunks_exact(4);
         let mut sum = chunks.remainder().iter().fold(0.0, |s, v| s + v * 0.0);
         if values.len() >= 4 {

@@ -108,6 +108,18 @@ impl Default for Limits {
     }
 }
 
+/// Whether every named state array of `g` is finite, in one sweep.
+fn all_finite(g: &ChainGroup, quantities: &[Quantity]) -> bool {
+    quantities.iter().all(|q| {
+        let values = match q {
+            Quantity::Qdd => &g.state.qdd,
+            Quantity::Qd => &g.state.qd,
+            Quantity::Q => &g.state.q,
+        };
+        ChainGroup::first_non_finite(values).is_none()
+    })
+}
+
 /// A state array that [`check`] inspects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Quantity {
@@ -141,6 +153,12 @@ pub(super) fn check(
         reg.get::<LinkName>(e)
             .map_or(String::new(), |n| n.0.clone())
     };
+    // The common case first: every value finite and no limit set (v·0 is NaN exactly
+    // for a non-finite v). Only a failure, or a limit, looks further.
+    let unlimited = !(limits.max_qd.is_finite() || limits.max_qdd.is_finite());
+    if unlimited && groups.iter().all(|g| all_finite(g, quantities)) {
+        return Ok(());
+    }
     for g in groups {
         for &quantity in quantities {
             let (values, limit) = match quantity {

@@ -164,7 +164,9 @@ impl World {
         self.chain_builds
     }
 
-    /// Read-only access to the ECS, for queries over the link components.
+    /// Read-only access to the ECS, for queries over the link components. Takes
+    /// `&mut self` because it first writes the newest q, q̇, q̈ into their components
+    /// ([`World::sync`]), so what it shows is current.
     pub fn registry(&mut self) -> &Registry {
         self.sync();
         &self.registry

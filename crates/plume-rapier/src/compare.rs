@@ -8,7 +8,9 @@
 
 use crate::{RapierError, RapierId, RapierWorld};
 use glam::DVec3;
-use plume_core::{ArticulationModel, ArticulationSpec, Energy, Integrator, Placement, World};
+use plume_core::{
+    ArticulationModel, ArticulationSpec, Energy, Integrator, JointKind, Placement, World,
+};
 use std::fmt;
 use std::time::{Duration, Instant};
 
@@ -73,8 +75,11 @@ pub struct Run {
 pub struct DiffRow {
     /// The time, s.
     pub t: f64,
-    /// max over joints and over steps in [0, t] of |q_plume − q_rapier| (rad or m).
+    /// max over joints and over steps in [0, t] of |q_plume − q_rapier| (rad or m:
+    /// see `joint`).
     pub max_dq: f64,
+    /// The joint (dof index) where that maximum occurred; `None` without joints.
+    pub joint: Option<usize>,
 }
 
 /// The result of [`compare()`]: both runs and the table.
@@ -92,6 +97,8 @@ pub struct Comparison {
     pub link_names: Vec<String>,
     /// Names of the moving joints' links, dof order (the order of [`Sample::q`]).
     pub joint_names: Vec<String>,
+    /// Unit of each joint coordinate, dof order: "rad" (revolute) or "m" (prismatic).
+    pub joint_units: Vec<&'static str>,
     /// The energy unit m·g·L in J (see [`energy_unit`]), or `None` when the scene has
     /// none (no gravity, or every centre of mass on its joint): drift is then in J.
     pub energy_unit: Option<f64>,
@@ -222,20 +229,21 @@ pub fn compare_with(
 
     let common = plume.samples.len().min(rapier.samples.len());
     let end = (common - 1) as f64 * dt;
-    let mut running = 0.0f64;
+    // The running maximum over steps and joints, and the joint that set it.
+    let mut running: (f64, Option<usize>) = (0.0, None);
     let mut max_dq = Vec::with_capacity(common);
     for (a, b) in plume.samples.iter().zip(&rapier.samples) {
-        let d =
-            a.q.iter()
-                .zip(&b.q)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
-        running = running.max(d);
+        for (j, (x, y)) in a.q.iter().zip(&b.q).enumerate() {
+            let d = (x - y).abs();
+            if running.1.is_none() || d > running.0 {
+                running = (d, Some(j));
+            }
+        }
         max_dq.push(running);
     }
-    let at = |t: f64| DiffRow {
-        t,
-        max_dq: max_dq[((t / dt).round() as usize).min(common - 1)],
+    let at = |t: f64| {
+        let (max_dq, joint) = max_dq[((t / dt).round() as usize).min(common - 1)];
+        DiffRow { t, max_dq, joint }
     };
     let mut rows: Vec<DiffRow> = [1.0, 10.0]
         .into_iter()
@@ -252,6 +260,15 @@ pub fn compare_with(
         substeps: rw.substeps(),
         link_names: model.links.iter().map(|l| l.name.clone()).collect(),
         joint_names: pw.joint_names(pid),
+        joint_units: spec
+            .links
+            .iter()
+            .filter(|l| l.joint.kind.dof() == 1)
+            .map(|l| match l.joint.kind {
+                JointKind::Prismatic => "m",
+                _ => "rad",
+            })
+            .collect(),
         energy_unit: energy_unit(&model, gravity),
         plume,
         rapier,
@@ -353,7 +370,17 @@ impl fmt::Display for Comparison {
             "joint-coordinate difference, max |q_plume − q_rapier| over [0, t]:"
         )?;
         for r in &self.rows {
-            writeln!(f, "  t = {:<8} {:.3e} (rad or m)", seconds(r.t), r.max_dq)?;
+            match r.joint {
+                Some(j) => writeln!(
+                    f,
+                    "  t = {:<8} {:.3e} {:<3} ({})",
+                    seconds(r.t),
+                    r.max_dq,
+                    self.joint_units[j],
+                    self.joint_names[j]
+                )?,
+                None => writeln!(f, "  t = {:<8} {:.3e}", seconds(r.t), r.max_dq)?,
+            }
         }
         match self.energy_unit {
             Some(u) => writeln!(f, "energy drift, max |E − E₀| in m·g·L = {u:.4} J:")?,

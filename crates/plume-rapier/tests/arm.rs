@@ -90,6 +90,18 @@ fn arm_trajectories_differ_by_o_h_mostly_on_the_unlimited_finger() {
         (max_abs_diff(p, r), (p[finger] - r[finger]).abs(), p[finger])
     };
     let (coarse, coarse_finger, finger_at) = gap_at_1s(1.0 / 240.0);
+    // The table names the joint and its unit.
+    let c = compare_with(
+        &scene.spec,
+        scene.gravity,
+        1.0 / 240.0,
+        2.0,
+        &CompareOptions::default(),
+    )
+    .unwrap();
+    assert_eq!((c.rows[0].t, c.rows[0].joint), (1.0, Some(finger)));
+    assert_eq!(c.joint_units[finger], "m");
+    assert!(c.to_string().contains("m   (finger)"), "{c}");
     let (fine, _, _) = gap_at_1s(1.0 / 960.0);
     // The largest difference is the finger's, and the finger is far outside its
     // URDF range of [0, 0.04] m: limits are not simulated.

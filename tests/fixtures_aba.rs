@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{fixture_dir, read_json, rel_err, Scene};
+use common::{rel_err, Scene};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -30,22 +30,7 @@ struct FixtureEnergy {
 }
 
 fn fixtures() -> Vec<(String, AbaFixture)> {
-    let mut paths: Vec<_> = std::fs::read_dir(fixture_dir().join("aba"))
-        .expect("tests/fixtures/aba exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    paths.sort();
-    assert_eq!(paths.len(), 83, "every fixture file is present");
-    paths
-        .into_iter()
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                read_json(&p),
-            )
-        })
-        .collect()
+    common::read_aba_fixtures()
 }
 
 #[test]

@@ -1,101 +1,12 @@
 //! Shared test helpers: the fixture scene reader and one seeded random-tree generator.
 #![allow(dead_code)] // each test binary uses a different subset of these helpers
 
+mod fixtures;
+#[allow(unused_imports)] // as for dead_code: not every test binary reads fixtures
+pub use fixtures::*;
+
 use glam::DVec3;
-use plume::{ArticulationSpec, Body, Joint, LinkSpec, World};
-use serde::Deserialize;
-use std::path::{Path, PathBuf};
-
-/// A scene in the fixture JSON format (see `tests/fixtures/README.md`).
-#[derive(Deserialize)]
-pub struct Scene {
-    pub name: String,
-    pub gravity: [f64; 3],
-    pub dt: f64,
-    pub links: Vec<SceneLink>,
-}
-
-#[derive(Deserialize)]
-pub struct SceneLink {
-    pub name: String,
-    pub parent: i64,
-    pub joint: SceneJoint,
-    pub mass: f64,
-    pub com: [f64; 3],
-    pub inertia: [f64; 6],
-    pub q0: f64,
-    pub qd0: f64,
-    pub tau: f64,
-    pub damping: f64,
-}
-
-#[derive(Deserialize)]
-pub struct SceneJoint {
-    #[serde(rename = "type")]
-    pub kind: String,
-    pub axis: [f64; 3],
-    pub origin_xyz: [f64; 3],
-    pub origin_rpy: [f64; 3],
-}
-
-impl Scene {
-    /// The articulation, with q0, qd0 as initial state and tau as constant forces.
-    pub fn spec(&self) -> ArticulationSpec {
-        let mut spec = ArticulationSpec::new();
-        for l in &self.links {
-            let axis = DVec3::from(l.joint.axis);
-            let joint = match l.joint.kind.as_str() {
-                "revolute" => Joint::revolute(axis),
-                "prismatic" => Joint::prismatic(axis),
-                "fixed" => Joint::fixed(),
-                other => panic!("fixture joint type {other}"),
-            }
-            .at(l.joint.origin_xyz.into(), l.joint.origin_rpy.into());
-            let body = Body::from_entries(l.mass, l.com.into(), l.inertia);
-            let mut link = LinkSpec::new(&l.name, body, joint).q(l.q0).qd(l.qd0);
-            if l.parent >= 0 {
-                link = link.parent(&self.links[l.parent as usize].name);
-            }
-            if l.tau != 0.0 {
-                link = link.tau(l.tau);
-            }
-            if l.damping != 0.0 {
-                link = link.damping(l.damping);
-            }
-            spec = spec.link(link);
-        }
-        spec
-    }
-
-    /// A world holding this scene's one articulation.
-    pub fn world(&self) -> (World, plume::ArticulationId) {
-        let mut world = World::new(self.gravity.into());
-        let id = world
-            .add_articulation(&self.spec())
-            .expect("fixture scenes are valid");
-        (world, id)
-    }
-}
-
-pub fn fixture_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
-}
-
-pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> T {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-/// max |a − b| / max |b|: the relative error measure the fixtures use.
-pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let diff = a
-        .iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    diff / scale.max(f64::MIN_POSITIVE)
-}
+use plume::{ArticulationSpec, Body, Joint, LinkSpec};
 
 /// SplitMix64: a tiny seeded generator, so every random test is reproducible.
 pub struct Rng(u64);

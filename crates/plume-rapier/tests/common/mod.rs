@@ -7,72 +7,17 @@
 use glam::{DMat3, DVec3};
 use plume_core::{ArticulationSpec, Body, Joint, LinkSpec, World};
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+
+#[path = "../../../../tests/common/fixtures.rs"]
+mod fixtures;
+#[allow(unused_imports)] // as for dead_code: not every test binary reads fixtures
+pub use fixtures::*;
 
 pub const G: DVec3 = DVec3::new(0.0, -9.81, 0.0);
 pub const DT: f64 = 1.0 / 60.0;
 /// The thesis pendulums' starting angles.
 pub const DEG45: f64 = std::f64::consts::FRAC_PI_4;
 pub const DEG135: f64 = 3.0 * std::f64::consts::FRAC_PI_4;
-
-/// A scene in the fixture JSON format.
-#[derive(Deserialize)]
-pub struct Scene {
-    pub gravity: [f64; 3],
-    pub links: Vec<SceneLink>,
-}
-
-#[derive(Deserialize)]
-pub struct SceneLink {
-    pub name: String,
-    pub parent: i64,
-    pub joint: SceneJoint,
-    pub mass: f64,
-    pub com: [f64; 3],
-    pub inertia: [f64; 6],
-    pub q0: f64,
-    pub qd0: f64,
-    pub tau: f64,
-    pub damping: f64,
-}
-
-#[derive(Deserialize)]
-pub struct SceneJoint {
-    #[serde(rename = "type")]
-    pub kind: String,
-    pub axis: [f64; 3],
-    pub origin_xyz: [f64; 3],
-    pub origin_rpy: [f64; 3],
-}
-
-impl Scene {
-    pub fn spec(&self) -> ArticulationSpec {
-        let mut spec = ArticulationSpec::new();
-        for l in &self.links {
-            let axis = DVec3::from(l.joint.axis);
-            let joint = match l.joint.kind.as_str() {
-                "revolute" => Joint::revolute(axis),
-                "prismatic" => Joint::prismatic(axis),
-                "fixed" => Joint::fixed(),
-                other => panic!("fixture joint type {other}"),
-            }
-            .at(l.joint.origin_xyz.into(), l.joint.origin_rpy.into());
-            let body = Body::from_entries(l.mass, l.com.into(), l.inertia);
-            let mut link = LinkSpec::new(&l.name, body, joint).q(l.q0).qd(l.qd0);
-            if l.parent >= 0 {
-                link = link.parent(&self.links[l.parent as usize].name);
-            }
-            if l.tau != 0.0 {
-                link = link.tau(l.tau);
-            }
-            if l.damping != 0.0 {
-                link = link.damping(l.damping);
-            }
-            spec = spec.link(link);
-        }
-        spec
-    }
-}
 
 /// An ABA fixture: one state and the reference q̈ there.
 #[derive(Deserialize)]
@@ -86,37 +31,8 @@ pub struct AbaFixture {
     pub cond_m: f64,
 }
 
-pub fn fixture_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures")
-}
-
 pub fn aba_fixtures() -> Vec<(String, AbaFixture)> {
-    let mut paths: Vec<_> = std::fs::read_dir(fixture_dir().join("aba"))
-        .expect("tests/fixtures/aba exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    paths.sort();
-    assert_eq!(paths.len(), 83, "every fixture file is present");
-    paths
-        .into_iter()
-        .map(|p| {
-            let text = std::fs::read_to_string(&p).unwrap();
-            let name = p.file_name().unwrap().to_string_lossy().into_owned();
-            (name, serde_json::from_str(&text).unwrap())
-        })
-        .collect()
-}
-
-/// max |a − b| / max |b|: the relative error measure the fixtures use.
-pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let diff = a
-        .iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    diff / scale.max(f64::MIN_POSITIVE)
+    read_aba_fixtures()
 }
 
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {

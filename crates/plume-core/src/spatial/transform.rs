@@ -94,18 +94,6 @@ impl Transform {
         }
     }
 
-    /// [`Self::apply_transpose_force`] for `E = Rz(q)ᵀ` (see [`Self::apply_motion_rz`]).
-    #[inline]
-    pub fn apply_transpose_force_rz(&self, f: Force) -> Force {
-        let (c, s) = (self.e.x_axis.x, self.e.y_axis.x);
-        let rot_t = |v: DVec3| DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
-        let lin = rot_t(f.lin);
-        Force {
-            ang: rot_t(f.ang) + self.r.cross(lin),
-            lin,
-        }
-    }
-
     /// The composition `self · inner` (apply `inner` first): for `inner` A→B and
     /// `self` B→C, the transform A→C.
     #[inline]
@@ -128,18 +116,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn rz_forms_match_the_general_ones() {
+    fn rz_form_matches_the_general_one() {
         let x = Transform {
             e: DMat3::from_rotation_z(0.8).transpose(),
             r: DVec3::new(0.4, -1.2, 0.3),
         };
         let m = Motion::new(DVec3::new(0.3, -0.7, 1.1), DVec3::new(-2.0, 0.5, 0.9));
-        let f = Force::new(DVec3::new(-0.6, 1.4, 0.2), DVec3::new(0.8, -0.3, 2.5));
         let close = |a: DVec3, b: DVec3| (a - b).abs().max_element() < 1e-15;
         let (g, z) = (x.apply_motion(m), x.apply_motion_rz(m));
-        assert!(close(g.ang, z.ang) && close(g.lin, z.lin), "{g:?} vs {z:?}");
-        let (g, z) = (x.apply_transpose_force(f), x.apply_transpose_force_rz(f));
-        // O(1) values through a few products: a few ulp.
         assert!(close(g.ang, z.ang) && close(g.lin, z.lin), "{g:?} vs {z:?}");
     }
 }

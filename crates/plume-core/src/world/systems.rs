@@ -110,14 +110,9 @@ impl Default for Limits {
 
 /// Whether every named state array of `g` is finite, in one sweep.
 fn all_finite(g: &ChainGroup, quantities: &[Quantity]) -> bool {
-    quantities.iter().all(|q| {
-        let values = match q {
-            Quantity::Qdd => &g.state.qdd,
-            Quantity::Qd => &g.state.qd,
-            Quantity::Q => &g.state.q,
-        };
-        ChainGroup::first_non_finite(values).is_none()
-    })
+    quantities
+        .iter()
+        .all(|q| ChainGroup::first_non_finite(q.values(g)).is_none())
 }
 
 /// A state array that [`check`] inspects.
@@ -129,6 +124,14 @@ pub(super) enum Quantity {
 }
 
 impl Quantity {
+    fn values(self, g: &ChainGroup) -> &[f64] {
+        match self {
+            Quantity::Qdd => &g.state.qdd,
+            Quantity::Qd => &g.state.qd,
+            Quantity::Q => &g.state.q,
+        }
+    }
+
     fn name(self) -> &'static str {
         match self {
             Quantity::Qdd => "qdd",
@@ -161,10 +164,11 @@ pub(super) fn check(
     }
     for g in groups {
         for &quantity in quantities {
-            let (values, limit) = match quantity {
-                Quantity::Qdd => (&g.state.qdd, limits.max_qdd),
-                Quantity::Qd => (&g.state.qd, limits.max_qd),
-                Quantity::Q => (&g.state.q, f64::INFINITY),
+            let values = quantity.values(g);
+            let limit = match quantity {
+                Quantity::Qdd => limits.max_qdd,
+                Quantity::Qd => limits.max_qd,
+                Quantity::Q => f64::INFINITY,
             };
             let quantity = quantity.name();
             if let Some(k) = ChainGroup::first_non_finite(values) {

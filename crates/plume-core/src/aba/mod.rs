@@ -18,11 +18,16 @@
 //! The optional joint components (force, damping, spring, armature) are const
 //! generic switches, so a group without them compiles to passes without them.
 //!
+//! [`wide`] runs the same passes for four members of a group at once, one 256-bit
+//! lane each, where the group allows it (revolute joints, no damping, springs or
+//! armature, AVX2 + FMA); its results are bit for bit the scalar passes'.
+//!
 //! [`ChainGroup`]: crate::chain::ChainGroup
 
 pub(crate) mod accelerations;
 pub(crate) mod inertias;
 pub(crate) mod velocities;
+pub(crate) mod wide;
 
 use crate::chain::ChainGroup;
 use crate::spatial::fma::{Fused, MulAdd, Separate};
@@ -82,7 +87,7 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
         unsafe { passes_avx2_fma::<TAU, DAMP, SPRING, ARM>(g, a_base, h) };
         return;
     }
-    passes::<Separate, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Separate, TAU, DAMP, SPRING, ARM>(g, a_base, h, 0);
 }
 
 /// [`passes`] compiled with AVX2 and FMA (see [`run`]).
@@ -93,16 +98,22 @@ fn passes_avx2_fma<const TAU: bool, const DAMP: bool, const SPRING: bool, const 
     a_base: Motion,
     h: f64,
 ) {
-    passes::<Fused, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    // Four members at a time where the group has a four-lane copy, the rest one by one.
+    let from = match &mut g.wide {
+        Some(wide) => wide::passes::<TAU>(&g.layout, wide, &g.inputs, &mut g.state, a_base),
+        None => 0,
+    };
+    passes::<Fused, TAU, DAMP, SPRING, ARM>(g, a_base, h, from);
 }
 
-/// The three passes. Always inlined, so that each caller's instruction set applies
-/// to all of it.
+/// The three passes for members `from..` of the group. Always inlined, so that each
+/// caller's instruction set applies to all of it.
 #[inline(always)]
 fn passes<M: MulAdd, const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
+    from: usize,
 ) {
     let ChainGroup {
         layout,
@@ -111,9 +122,10 @@ fn passes<M: MulAdd, const TAU: bool, const DAMP: bool, const SPRING: bool, cons
         state,
         scratch,
         saved: _,
+        wide: _,
     } = g;
     // Member by member: its n + 1 scratch rows stay in cache through all three passes.
-    for lane in 0..layout.lanes {
+    for lane in from..layout.lanes {
         velocities::run::<M>(layout, lane, consts, &state.q, &state.qd, scratch);
         inertias::run::<M, TAU, DAMP, SPRING, ARM>(layout, lane, consts, inputs, state, h, scratch);
         accelerations::run::<M>(layout, lane, a_base, scratch, &mut state.qdd);

@@ -1,10 +1,12 @@
 //! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
 
 use super::{
-    ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, LinkScratch,
+    ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, LinkScratch, Wide,
+    WideConst, WideScratch,
 };
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
+use crate::spatial::lanes::{self, F4, M3, S3, V3};
 use crate::spatial::{RigidInertia, Transform};
 use crate::ArticulationId;
 use glam::{DMat3, DQuat, DVec3};
@@ -140,6 +142,7 @@ fn build_group(
             has_children[p] = true;
         }
     }
+    let wide = wide_copy(&kind, features, lanes, &consts);
     ChainGroup {
         layout: Layout {
             n,
@@ -170,5 +173,59 @@ fn build_group(
             qd: vec![0.0; rows],
             qdd: vec![0.0; rows],
         },
+        wide,
     }
+}
+
+/// The four-lane copy of a group's constants, if the four-lane passes apply: at least
+/// four members, revolute joints only, no damping, spring or armature (whose
+/// implicit terms the four-lane passes do not carry), on a CPU with AVX2 and FMA.
+fn wide_copy(
+    kind: &[LinkKind],
+    features: Features,
+    lanes: usize,
+    consts: &[LinkConst],
+) -> Option<Wide> {
+    let revolute = kind
+        .iter()
+        .all(|k| matches!(k, LinkKind::RevoluteAligned | LinkKind::Revolute));
+    let plain = !features.damping && !features.spring && !features.armature;
+    if lanes < 4 || !revolute || !plain || !lanes::accelerated() {
+        return None;
+    }
+    let blocks = lanes / 4;
+    let n = kind.len();
+    let mut wide = vec![WideConst::default(); (n + 1) * blocks];
+    for row in 1..=n {
+        for b in 0..blocks {
+            let at = |lane: usize| &consts[row * lanes + 4 * b + lane];
+            let f = |get: &dyn Fn(&LinkConst) -> f64| F4([0, 1, 2, 3].map(|l| get(at(l))));
+            let v = |get: &dyn Fn(&LinkConst) -> DVec3| {
+                V3::new(f(&|c| get(c).x), f(&|c| get(c).y), f(&|c| get(c).z))
+            };
+            wide[row * blocks + b] = WideConst {
+                e: M3 {
+                    x_axis: v(&|c| c.x_tree.e.x_axis),
+                    y_axis: v(&|c| c.x_tree.e.y_axis),
+                    z_axis: v(&|c| c.x_tree.e.z_axis),
+                },
+                r: v(&|c| c.x_tree.r),
+                mass: f(&|c| c.inertia.mass),
+                h: v(&|c| c.inertia.h),
+                i_o: S3 {
+                    xx: f(&|c| c.inertia.i_o.xx),
+                    yy: f(&|c| c.inertia.i_o.yy),
+                    zz: f(&|c| c.inertia.i_o.zz),
+                    xy: f(&|c| c.inertia.i_o.xy),
+                    xz: f(&|c| c.inertia.i_o.xz),
+                    yz: f(&|c| c.inertia.i_o.yz),
+                },
+            };
+        }
+    }
+    Some(Wide {
+        blocks,
+        consts: wide,
+        scratch: vec![WideScratch::default(); n + 1],
+    })
 }

@@ -9,6 +9,10 @@
 //! needs. Rows `0..lanes` stand for the fixed world (zero velocity, gravity as base
 //! acceleration), so no pass special-cases a root when reading its parent.
 //!
+//! Where the four-lane passes apply (`aba::wide`), the group also keeps a [`Wide`]
+//! copy of its constants, transposed so that one load fetches a quantity of four
+//! members.
+//!
 //! Each link frame is re-based at build time so that its joint axis is +z
 //! ([`crate::joint::x_up_z`]); inertias and transforms are stored in those frames.
 //!
@@ -20,6 +24,7 @@ pub(crate) use build::build_groups;
 
 use crate::ecs::Entity;
 use crate::joint::JointKind;
+use crate::spatial::lanes::{Ia, Sv, F4, M3, S3, V3};
 use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Transform};
 
 /// Which optional joint components a group carries. Each selects a specialised
@@ -128,6 +133,54 @@ pub(crate) struct LinkScratch {
     pub a: Motion,
 }
 
+/// Constants of one link of four members (lanes `4b..4b + 4`), lane-wise: the
+/// [`LinkConst`]s of those rows, transposed so that the four-lane passes load each
+/// quantity of the four members with one instruction.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct WideConst {
+    /// `E_tree` (read only for [`LinkKind::Revolute`]).
+    pub e: M3,
+    /// `r_tree`.
+    pub r: V3,
+    /// Mass.
+    pub mass: F4,
+    /// First mass moment.
+    pub h: V3,
+    /// Rotational inertia about the frame origin.
+    pub i_o: S3,
+}
+
+/// Per-step quantities of one link of four members (as [`LinkScratch`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct WideScratch {
+    /// `cos q`, `sin q`.
+    pub cos: F4,
+    pub sin: F4,
+    /// `X_up`'s rotation (only for [`LinkKind::Revolute`]; an aligned link's is
+    /// `Rz(q)ᵀ`, from `cos` and `sin`).
+    pub e: M3,
+    pub v: Sv,
+    pub c: Sv,
+    pub ia: Ia,
+    pub pa: Sv,
+    pub d_inv: F4,
+    pub u: F4,
+    pub a: Sv,
+}
+
+/// The four-lane copy of a group's constants and its scratch, for groups the
+/// four-lane passes handle (`aba::wide`): members `0..4·blocks` go four at a time,
+/// the rest one at a time.
+#[derive(Clone, Debug)]
+pub(crate) struct Wide {
+    /// Number of four-member blocks.
+    pub blocks: usize,
+    /// Row `(i + 1)·blocks + b`: link `i` of block `b`; rows `0..blocks` are the world.
+    pub consts: Vec<WideConst>,
+    /// Row `i + 1` for link `i` of the block in hand, row 0 for the world.
+    pub scratch: Vec<WideScratch>,
+}
+
 /// Joint state by row (world and fixed rows stay 0).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ChainState {
@@ -157,6 +210,8 @@ pub(crate) struct ChainGroup {
     pub scratch: Vec<LinkScratch>,
     /// The state before the step in progress, to put back if it fails.
     pub saved: ChainState,
+    /// The four-lane copy, where the four-lane passes apply.
+    pub wide: Option<Wide>,
 }
 
 impl ChainGroup {

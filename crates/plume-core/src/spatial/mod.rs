@@ -15,6 +15,7 @@
 
 pub(crate) mod fma;
 mod inertia;
+pub(crate) mod lanes;
 mod sym3;
 mod transform;
 pub(crate) mod trig;

@@ -11,6 +11,8 @@
 // same double as its shortest form).
 #![allow(clippy::excessive_precision)]
 
+use super::lanes::F4;
+
 /// Beyond this the three-part reduction below is no longer exact enough.
 const REDUCE_LIMIT: f64 = 1e5;
 
@@ -69,6 +71,44 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     (sign(quadrant & 2 != 0, s), sign(quadrant & 2 != 0, c))
 }
 
+/// [`sin_cos`] of four angles: the same operations lane by lane, so each lane's
+/// result is bit for bit the scalar one. If any lane needs the library (|x| ≥ 10⁵ or
+/// NaN), all four take the scalar route.
+#[inline(always)]
+pub(crate) fn sin_cos4(x: F4) -> (F4, F4) {
+    if x.0.iter().any(|v| v.abs() >= REDUCE_LIMIT || v.is_nan()) {
+        let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
+        for lane in 0..4 {
+            (s[lane], c[lane]) = sin_cos(x.0[lane]);
+        }
+        return (F4(s), F4(c));
+    }
+    let k = F4::splat;
+    let n = (x * k(std::f64::consts::FRAC_2_PI) + k(ROUND)) - k(ROUND);
+    let y = ((x - n * k(P1)) - n * k(P2)) - n * k(P3);
+    let z = y * y;
+    let sin = y + y
+        * z
+        * (k(S[0]) + z * (k(S[1]) + z * (k(S[2]) + z * (k(S[3]) + z * (k(S[4]) + z * k(S[5]))))));
+    let cos = k(1.0) - k(0.5) * z
+        + z * z
+            * (k(C[0])
+                + z * (k(C[1]) + z * (k(C[2]) + z * (k(C[3]) + z * (k(C[4]) + z * k(C[5]))))));
+    let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
+    for lane in 0..4 {
+        let quadrant = n.0[lane] as i64;
+        let (sl, cl) = if quadrant & 1 == 0 {
+            (sin.0[lane], cos.0[lane])
+        } else {
+            (cos.0[lane], -sin.0[lane])
+        };
+        let negate = quadrant & 2 != 0;
+        s[lane] = if negate { -sl } else { sl };
+        c[lane] = if negate { -cl } else { cl };
+    }
+    (F4(s), F4(c))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,6 +148,21 @@ mod tests {
         let (s, c) = worst(dense.chain(sparse).chain(quarter).chain(tiny));
         println!("worst: sin {s} ulp, cos {c} ulp");
         assert!(s <= 2.0 && c <= 2.0, "sin off by {s} ulp, cos by {c} ulp");
+    }
+
+    #[test]
+    fn four_lanes_give_the_scalar_bits() {
+        let angles = (-2000..2000).map(|i| i as f64 * 0.013_7 + 1e-9);
+        let odd = [1e5, -3.0, f64::NAN, 0.5, f64::INFINITY, 1e-300, -0.0, 7.0];
+        let xs: Vec<f64> = angles.chain(odd).collect();
+        for four in xs.chunks_exact(4) {
+            let (s, c) = sin_cos4(F4::load(four, 0));
+            for (lane, &x) in four.iter().enumerate() {
+                let (s0, c0) = sin_cos(x);
+                assert_eq!(s.0[lane].to_bits(), s0.to_bits(), "sin {x}");
+                assert_eq!(c.0[lane].to_bits(), c0.to_bits(), "cos {x}");
+            }
+        }
     }
 
     #[test]

@@ -512,6 +512,12 @@ impl World {
         }
     }
 
+    /// How many chain groups step four members at a time (tests only).
+    #[cfg(test)]
+    pub(crate) fn four_lane_groups(&self) -> usize {
+        self.groups.iter().filter(|g| g.wide.is_some()).count()
+    }
+
     /// Advance every articulation by `dt` seconds with the world's integrator.
     ///
     /// On error (a non-finite q̈, q̇ or q) nothing is written back: the world keeps the

@@ -98,10 +98,13 @@ fn passes_avx2_fma<const TAU: bool, const DAMP: bool, const SPRING: bool, const 
     a_base: Motion,
     h: f64,
 ) {
-    // Four members at a time where the group has a four-lane copy, the rest one by one.
+    // Four members at a time where the group has a four-lane copy (never with damping,
+    // springs or armature), the rest one by one.
     let from = match &mut g.wide {
-        Some(wide) => wide::passes::<TAU>(&g.layout, wide, &g.inputs, &mut g.state, a_base),
-        None => 0,
+        Some(wide) if !DAMP && !SPRING && !ARM => {
+            wide::passes::<TAU>(&g.layout, wide, &g.inputs, &mut g.state, a_base)
+        }
+        _ => 0,
     };
     passes::<Fused, TAU, DAMP, SPRING, ARM>(g, a_base, h, from);
 }

@@ -18,9 +18,13 @@ use crate::spatial::trig::sin_cos4;
 use crate::spatial::Motion;
 
 /// The three passes over every full block of four members; returns how many members
-/// they covered (the scalar passes take the rest). Always inlined into the AVX2 + FMA
-/// build.
-#[inline(always)]
+/// they covered (the scalar passes take the rest).
+///
+/// Compiled with AVX2 and FMA, and kept out of line: one instance per `TAU`, instead
+/// of a copy inlined into each of the scalar passes' sixteen feature sets, which
+/// made the crate slow to compile.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
 pub(crate) fn passes<const TAU: bool>(
     layout: &Layout,
     wide: &mut Wide,
@@ -48,6 +52,7 @@ pub(crate) fn passes<const TAU: bool>(
 }
 
 /// One block of four members.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct Block<'a> {
     layout: &'a Layout,
     consts: &'a [WideConst],
@@ -55,6 +60,7 @@ struct Block<'a> {
     blocks: usize,
 }
 
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl Block<'_> {
     /// Row of link `i`'s first lane in the per-row arrays (q, q̇, q̈, τ).
     #[inline(always)]
@@ -486,7 +492,7 @@ mod tests {
                 w.step(1e-3).unwrap();
             }
         }
-        // The group has the four-lane copy exactly where the CPU runs it.
+        // The group went through the four-lane passes exactly where the CPU runs them.
         assert_eq!(
             together.four_lane_groups(),
             usize::from(lanes::accelerated())

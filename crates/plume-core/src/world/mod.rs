@@ -512,10 +512,15 @@ impl World {
         }
     }
 
-    /// How many chain groups step four members at a time (tests only).
+    /// How many chain groups have stepped four members at a time: they have a
+    /// four-lane copy and its scratch holds computed values (tests only).
     #[cfg(test)]
     pub(crate) fn four_lane_groups(&self) -> usize {
-        self.groups.iter().filter(|g| g.wide.is_some()).count()
+        let ran = |w: &crate::chain::Wide| w.scratch.iter().any(|s| s.d_inv.0 != [0.0; 4]);
+        self.groups
+            .iter()
+            .filter(|g| g.wide.as_ref().is_some_and(ran))
+            .count()
     }
 
     /// Advance every articulation by `dt` seconds with the world's integrator.

@@ -180,15 +180,9 @@ impl Block<'_> {
                 ang: e.mul_t_vec_f(pa.ang) + link.r.cross_f(lin),
                 lin,
             };
-            let first_child = self.layout.first_child[i];
-            let parent_rigid = if first_child {
-                rigid(self.consts(parent))
-            } else {
-                Ia::default()
-            };
             let p = &mut scratch[parent];
-            if first_child {
-                p.ia = parent_rigid;
+            if self.layout.first_child[i] {
+                p.ia = rigid(self.consts(parent));
             }
             p.ia.add_assign(&to_parent);
             p.pa = p.pa + pa_parent;

@@ -11,6 +11,8 @@
 //! every link frame so that its joint axis is +z, which makes `S` a unit column, the
 //! joint rotation a 12-multiply product and `D = Sᵀ·Iᴬ·S` a single entry.
 
+use crate::spatial::fma::{MulAdd, Separate};
+use crate::spatial::transform::turn_z;
 use crate::spatial::trig::sin_cos;
 use crate::spatial::{Motion, Transform};
 use glam::{DMat3, DVec3};
@@ -167,6 +169,12 @@ impl Joint {
 #[inline]
 pub fn x_up_rz(x_tree: &Transform, q: f64) -> Transform {
     let (s, c) = sin_cos(q);
+    x_up_rz_sc(x_tree, s, c)
+}
+
+/// [`x_up_rz`] from `(sin q, cos q)` already computed.
+#[inline(always)]
+pub(crate) fn x_up_rz_sc(x_tree: &Transform, s: f64, c: f64) -> Transform {
     Transform {
         e: DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z),
         r: x_tree.r,
@@ -182,10 +190,26 @@ pub fn x_up_rz(x_tree: &Transform, q: f64) -> Transform {
 /// `q·(E_treeᵀ ẑ)`, the axis seen from the parent.
 #[inline]
 pub fn x_up_z(kind: JointKind, x_tree: &Transform, q: f64) -> Transform {
+    let sc = if kind == JointKind::Revolute {
+        sin_cos(q)
+    } else {
+        (0.0, 1.0)
+    };
+    x_up_z_sc::<Separate>(kind, x_tree, q, sc)
+}
+
+/// [`x_up_z`] with `(sin q, cos q)` already computed (read for revolute joints only).
+#[inline(always)]
+pub(crate) fn x_up_z_sc<M: MulAdd>(
+    kind: JointKind,
+    x_tree: &Transform,
+    q: f64,
+    sc: (f64, f64),
+) -> Transform {
     match kind {
         JointKind::Revolute => {
-            let (s, c) = sin_cos(q);
-            let turn = |v: DVec3| DVec3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z);
+            let (s, c) = sc;
+            let turn = |v: DVec3| turn_z::<M>(c, s, v);
             let e = &x_tree.e;
             Transform {
                 e: DMat3::from_cols(turn(e.x_axis), turn(e.y_axis), turn(e.z_axis)),

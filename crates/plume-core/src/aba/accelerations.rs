@@ -25,7 +25,7 @@ pub(crate) fn run<M: MulAdd>(
         let a_parent = scratch[parent].a;
         let s = &mut scratch[i + 1];
         let mut a = if kind == LinkKind::RevoluteAligned {
-            s.x_up.apply_motion_rz(a_parent)
+            s.x_up.apply_motion_rz_m::<M>(a_parent)
         } else {
             s.x_up.apply_motion_m::<M>(a_parent)
         } + s.c;

@@ -72,7 +72,7 @@ pub(crate) fn run<
             LinkKind::Fixed => (s.ia.congruence_to_parent_m::<M>(&x_up), s.pa),
             LinkKind::RevoluteAligned | LinkKind::Revolute if exact_d => {
                 let ia = s.ia.project_revolute_z::<M>(ia_s, d_inv);
-                let pa = s.pa + ia.mul_motion_xy::<M>(s.c) + ia_s * (u * d_inv);
+                let pa = (s.pa + ia.mul_motion_xy::<M>(s.c)).axpy_m::<M>(ia_s, u * d_inv);
                 let to_parent = if kind == LinkKind::RevoluteAligned {
                     ia.congruence_rz_to_parent::<M>(&x_up)
                 } else {

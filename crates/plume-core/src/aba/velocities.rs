@@ -2,8 +2,10 @@
 
 use crate::chain::LinkKind;
 use crate::chain::{Layout, LinkConst, LinkScratch};
-use crate::joint::{x_up_rz, x_up_z};
+use crate::joint::{x_up_rz_sc, x_up_z_sc};
 use crate::spatial::fma::MulAdd;
+use crate::spatial::lanes::F4;
+use crate::spatial::trig::{self, sin_cos4};
 use crate::spatial::Motion;
 use glam::DVec3;
 
@@ -20,22 +22,35 @@ pub(crate) fn run<M: MulAdd>(
     qd: &[f64],
     scratch: &mut [LinkScratch],
 ) {
-    let lanes = layout.lanes;
-    for i in 0..layout.n {
+    let (lanes, n) = (layout.lanes, layout.n);
+    let mut sin_cos = (F4::splat(0.0), F4::splat(0.0));
+    for i in 0..n {
         let kind = layout.kind[i];
         let parent = layout.parent_block[i];
         let k = (i + 1) * lanes + lane;
+        // sin and cos of four joints at a time, off the chain of dependent velocities
+        // (bit for bit the scalar `sin_cos`; for a prismatic or fixed joint they are
+        // computed and not read).
+        let (s, c) = if n < 4 {
+            trig::sin_cos(q[k])
+        } else {
+            if i % 4 == 0 {
+                let at = |j: usize| if i + j < n { q[k + j * lanes] } else { 0.0 };
+                sin_cos = sin_cos4(F4([at(0), at(1), at(2), at(3)]));
+            }
+            (sin_cos.0 .0[i % 4], sin_cos.1 .0[i % 4])
+        };
         let aligned = kind == LinkKind::RevoluteAligned;
         let x_up = if aligned {
-            x_up_rz(&consts[k].x_tree, q[k])
+            x_up_rz_sc(&consts[k].x_tree, s, c)
         } else {
-            x_up_z(kind.joint(), &consts[k].x_tree, q[k])
+            x_up_z_sc::<M>(kind.joint(), &consts[k].x_tree, q[k], (s, c))
         };
         // A root's parent is the world, at rest: nothing to carry over.
         let mut v = if parent == 0 {
             Motion::ZERO
         } else if aligned {
-            x_up.apply_motion_rz(scratch[parent].v)
+            x_up.apply_motion_rz_m::<M>(scratch[parent].v)
         } else {
             x_up.apply_motion_m::<M>(scratch[parent].v)
         };
@@ -63,6 +78,6 @@ pub(crate) fn run<M: MulAdd>(
         if !layout.has_children[i] {
             s.ia = link.inertia.into();
         }
-        s.pa = v.cross_force(link.inertia.mul_motion(v));
+        s.pa = v.cross_force_m::<M>(link.inertia.mul_motion_m::<M>(v));
     }
 }

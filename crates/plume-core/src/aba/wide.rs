@@ -85,7 +85,7 @@ impl Block<'_> {
             let aligned = kind == LinkKind::RevoluteAligned;
             let (sin, cos) = sin_cos4(F4::load(q, k));
             // X_up's rotation: Rz(q)ᵀ·E_tree, each column turned in its x–y plane.
-            let turn = |v: V3| V3::new(cos * v.x + sin * v.y, cos * v.y - sin * v.x, v.z);
+            let turn = |v: V3| turn_z(cos, sin, v);
             let e = if aligned {
                 M3::default()
             } else {
@@ -109,14 +109,14 @@ impl Block<'_> {
                 lin: cross_z(v.lin),
             };
             v.ang.z += qd;
-            // `RigidInertia::mul_motion`, then `Motion::cross_force`.
+            // `RigidInertia::mul_motion_m`, then `Motion::cross_force_m`.
             let f = Sv {
-                ang: link.i_o.mul_vec(v.ang) + link.h.cross(v.lin),
-                lin: v.lin.scale(link.mass) - link.h.cross(v.ang),
+                ang: link.h.cross_add_f(v.lin, link.i_o.mul_vec_f(v.ang)),
+                lin: v.ang.cross_add_f(link.h, v.lin.scale(link.mass)),
             };
             let pa = Sv {
-                ang: v.ang.cross(f.ang) + v.lin.cross(f.lin),
-                lin: v.ang.cross(f.lin),
+                ang: v.ang.cross_add_f(f.ang, v.lin.cross_f(f.lin)),
+                lin: v.ang.cross_f(f.lin),
             };
             let s = &mut scratch[i + 1];
             s.cos = cos;
@@ -156,13 +156,12 @@ impl Block<'_> {
             }
             let ia = Projected::new(&s.ia, ia_s, d_inv);
             let m = ia.mul_motion_xy(s.c);
-            let scaled = u * d_inv;
-            let pa = s.pa
-                + m
-                + Sv {
-                    ang: ia_s.ang.scale(scaled),
-                    lin: ia_s.lin.scale(scaled),
-                };
+            // `Force::axpy_m`.
+            let (scaled, p) = (u * d_inv, s.pa + m);
+            let pa = Sv {
+                ang: ia_s.ang.axpy_f(scaled, p.ang),
+                lin: ia_s.lin.axpy_f(scaled, p.lin),
+            };
             let (cos, sin) = (s.cos, s.sin);
             let e = if kind == LinkKind::RevoluteAligned {
                 rz(cos, sin)
@@ -170,7 +169,7 @@ impl Block<'_> {
                 s.e
             };
             let to_parent = if kind == LinkKind::RevoluteAligned {
-                ia.congruence(&e, link.r, ia.c.rotate_rz(cos, sin))
+                ia.congruence(&e, link.r, ia.c.rotate_rz_f(cos, sin))
             } else {
                 ia.congruence(&e, link.r, ia.c.rotate_t_f(&e))
             };
@@ -231,14 +230,19 @@ fn rz(cos: F4, sin: F4) -> M3 {
     }
 }
 
-/// `X·m` for `E = Rz(q)ᵀ` (`Transform::apply_motion_rz`, unfused).
+/// `X·m` for `E = Rz(q)ᵀ` (`Transform::apply_motion_rz_m::<Fused>`).
 #[inline(always)]
 fn motion_rz(cos: F4, sin: F4, r: V3, m: Sv) -> Sv {
-    let rot = |v: V3| V3::new(cos * v.x + sin * v.y, cos * v.y - sin * v.x, v.z);
     Sv {
-        ang: rot(m.ang),
-        lin: rot(m.lin - r.cross(m.ang)),
+        ang: turn_z(cos, sin, m.ang),
+        lin: turn_z(cos, sin, m.lin - r.cross_f(m.ang)),
     }
+}
+
+/// `Rz(q)ᵀ·v` (`transform::turn_z::<Fused>`).
+#[inline(always)]
+fn turn_z(cos: F4, sin: F4, v: V3) -> V3 {
+    V3::new(fma(cos, v.x, sin * v.y), fma(cos, v.y, -(sin * v.x)), v.z)
 }
 
 /// `X·m` (`Transform::apply_motion_m::<Fused>`).

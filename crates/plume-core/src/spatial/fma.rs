@@ -54,6 +54,16 @@ pub(crate) fn cross<M: MulAdd>(a: DVec3, b: DVec3) -> DVec3 {
     )
 }
 
+/// `a × b + t`, each component two multiply-adds on `t`.
+#[inline(always)]
+pub(crate) fn cross_add<M: MulAdd>(a: DVec3, b: DVec3, t: DVec3) -> DVec3 {
+    DVec3::new(
+        M::mul_add(a.y, b.z, M::mul_add(-a.z, b.y, t.x)),
+        M::mul_add(a.z, b.x, M::mul_add(-a.x, b.z, t.y)),
+        M::mul_add(a.x, b.y, M::mul_add(-a.y, b.x, t.z)),
+    )
+}
+
 /// `x·s + y`.
 #[inline(always)]
 pub(crate) fn axpy<M: MulAdd>(x: DVec3, s: f64, y: DVec3) -> DVec3 {

@@ -1,6 +1,6 @@
 //! Rigid-body and articulated-body inertias.
 
-use super::fma::{axpy, cross, dot, MulAdd, Separate};
+use super::fma::{axpy, cross, cross_add, dot, MulAdd, Separate};
 use super::{skew, Force, Motion, Sym3, Transform};
 use glam::{DMat3, DVec3};
 
@@ -34,6 +34,17 @@ impl RigidInertia {
         Force {
             ang: self.i_o.mul_vec(v.ang) + self.h.cross(v.lin),
             lin: v.lin * self.mass - self.h.cross(v.ang),
+        }
+    }
+
+    /// [`Self::mul_motion`] with the multiply-adds of `M`, each cross product fused
+    /// into the sum it ends in.
+    #[inline(always)]
+    pub(crate) fn mul_motion_m<M: MulAdd>(&self, v: Motion) -> Force {
+        Force {
+            ang: cross_add::<M>(self.h, v.lin, self.i_o.mul_vec_m::<M>(v.ang)),
+            // −h × ω = ω × h
+            lin: cross_add::<M>(v.ang, self.h, v.lin * self.mass),
         }
     }
 }
@@ -312,7 +323,7 @@ impl ProjectedRevolute {
         // E written out with its zeros, so they fold away.
         let e = DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z);
         let (a1, b1) = self.rotate_ab::<M>(&e);
-        ArticulatedInertia::shifted::<M>(a1, b1, self.c.rotate_rz(c, s), x.r)
+        ArticulatedInertia::shifted::<M>(a1, b1, self.c.rotate_rz_m::<M>(c, s), x.r)
     }
 
     /// `Eᵀ·A·E` and `Eᵀ·B·E` from the non-zero parts of A and B.

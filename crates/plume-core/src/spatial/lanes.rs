@@ -140,16 +140,6 @@ impl V3 {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
-    /// `self × o`, unfused (glam's `cross`).
-    #[inline(always)]
-    pub fn cross(self, o: V3) -> V3 {
-        V3::new(
-            self.y * o.z - o.y * self.z,
-            self.z * o.x - o.z * self.x,
-            self.x * o.y - o.x * self.y,
-        )
-    }
-
     /// Fused `dot` (the scalar `fma::dot`).
     #[inline(always)]
     pub fn dot_f(self, o: V3) -> F4 {
@@ -163,6 +153,16 @@ impl V3 {
             fma(self.y, o.z, -(self.z * o.y)),
             fma(self.z, o.x, -(self.x * o.z)),
             fma(self.x, o.y, -(self.y * o.x)),
+        )
+    }
+
+    /// Fused `self × o + t` (the scalar `fma::cross_add`).
+    #[inline(always)]
+    pub fn cross_add_f(self, o: V3, t: V3) -> V3 {
+        V3::new(
+            fma(self.y, o.z, fma(-self.z, o.y, t.x)),
+            fma(self.z, o.x, fma(-self.x, o.z, t.y)),
+            fma(self.x, o.y, fma(-self.y, o.x, t.z)),
         )
     }
 
@@ -255,13 +255,6 @@ impl S3 {
         V3::new(self.xz, self.yz, self.zz)
     }
 
-    /// Unfused `S·v` (`Sym3::mul_vec`).
-    #[inline(always)]
-    pub fn mul_vec(&self, v: V3) -> V3 {
-        let (c0, c1, c2) = (self.col_x(), self.col_y(), self.col_z());
-        c2.scale(v.z) + (c1.scale(v.y) + c0.scale(v.x))
-    }
-
     /// Fused `S·v` (`Sym3::mul_vec_m::<Fused>`).
     #[inline(always)]
     pub fn mul_vec_f(&self, v: V3) -> V3 {
@@ -285,18 +278,18 @@ impl S3 {
         }
     }
 
-    /// Unfused `Rz·S·Rzᵀ` (`Sym3::rotate_rz`).
+    /// Fused `Rz·S·Rzᵀ` (`Sym3::rotate_rz_m::<Fused>`).
     #[inline(always)]
-    pub fn rotate_rz(&self, c: F4, s: F4) -> S3 {
+    pub fn rotate_rz_f(&self, c: F4, s: F4) -> S3 {
         let (cc, ss, cs) = (c * c, s * s, c * s);
-        let two = F4::splat(2.0);
+        let cs2 = F4::splat(2.0) * cs;
         S3 {
-            xx: cc * self.xx - two * cs * self.xy + ss * self.yy,
-            yy: ss * self.xx + two * cs * self.xy + cc * self.yy,
+            xx: fma(ss, self.yy, fma(-cs2, self.xy, cc * self.xx)),
+            yy: fma(cc, self.yy, fma(cs2, self.xy, ss * self.xx)),
             zz: self.zz,
-            xy: cs * (self.xx - self.yy) + (cc - ss) * self.xy,
-            xz: c * self.xz - s * self.yz,
-            yz: s * self.xz + c * self.yz,
+            xy: fma(cc - ss, self.xy, cs * (self.xx - self.yy)),
+            xz: fma(c, self.xz, -(s * self.yz)),
+            yz: fma(s, self.xz, c * self.yz),
         }
     }
 }

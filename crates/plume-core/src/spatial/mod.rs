@@ -17,7 +17,7 @@ pub(crate) mod fma;
 mod inertia;
 pub(crate) mod lanes;
 mod sym3;
-mod transform;
+pub(crate) mod transform;
 pub(crate) mod trig;
 mod vector;
 

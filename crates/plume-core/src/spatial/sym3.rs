@@ -123,14 +123,22 @@ impl Sym3 {
     /// x and y rows and columns mix.
     #[inline(always)]
     pub fn rotate_rz(&self, c: f64, s: f64) -> Self {
+        self.rotate_rz_m::<Separate>(c, s)
+    }
+
+    /// [`Self::rotate_rz`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn rotate_rz_m<M: MulAdd>(&self, c: f64, s: f64) -> Self {
         let (cc, ss, cs) = (c * c, s * s, c * s);
+        let cs2 = 2.0 * cs;
+        let f = M::mul_add;
         Self {
-            xx: cc * self.xx - 2.0 * cs * self.xy + ss * self.yy,
-            yy: ss * self.xx + 2.0 * cs * self.xy + cc * self.yy,
+            xx: f(ss, self.yy, f(-cs2, self.xy, cc * self.xx)),
+            yy: f(cc, self.yy, f(cs2, self.xy, ss * self.xx)),
             zz: self.zz,
-            xy: cs * (self.xx - self.yy) + (cc - ss) * self.xy,
-            xz: c * self.xz - s * self.yz,
-            yz: s * self.xz + c * self.yz,
+            xy: f(cc - ss, self.xy, cs * (self.xx - self.yy)),
+            xz: f(c, self.xz, -(s * self.yz)),
+            yz: f(s, self.xz, c * self.yz),
         }
     }
 

@@ -69,6 +69,16 @@ impl Transform {
         }
     }
 
+    /// [`Self::apply_motion_rz`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn apply_motion_rz_m<M: MulAdd>(&self, m: Motion) -> Motion {
+        let (c, s) = (self.e.x_axis.x, self.e.y_axis.x);
+        Motion {
+            ang: turn_z::<M>(c, s, m.ang),
+            lin: turn_z::<M>(c, s, m.lin - cross::<M>(self.r, m.ang)),
+        }
+    }
+
     /// `Xᵀ·f`: a force in B coordinates expressed in A coordinates.
     #[inline]
     pub fn apply_transpose_force(&self, f: Force) -> Force {
@@ -109,6 +119,16 @@ impl Transform {
     pub fn pose(&self) -> (DMat3, DVec3) {
         (self.e.transpose(), self.r)
     }
+}
+
+/// `Rz(q)ᵀ·v` for `c = cos q`, `s = sin q`: `(c v.x + s v.y, c v.y − s v.x, v.z)`.
+#[inline(always)]
+pub(crate) fn turn_z<M: MulAdd>(c: f64, s: f64, v: DVec3) -> DVec3 {
+    DVec3::new(
+        M::mul_add(c, v.x, s * v.y),
+        M::mul_add(c, v.y, -(s * v.x)),
+        v.z,
+    )
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Motion and force vectors.
 
+use super::fma::{axpy, cross, cross_add, MulAdd};
 use glam::DVec3;
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 
@@ -53,6 +54,15 @@ impl Motion {
         }
     }
 
+    /// [`Self::cross_force`] with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn cross_force_m<M: MulAdd>(self, f: Force) -> Force {
+        Force {
+            ang: cross_add::<M>(self.ang, f.ang, cross::<M>(self.lin, f.lin)),
+            lin: cross::<M>(self.ang, f.lin),
+        }
+    }
+
     /// The power pairing `self · f` of a motion and a force.
     #[inline]
     pub fn dot(self, f: Force) -> f64 {
@@ -72,6 +82,15 @@ impl Force {
         ang: DVec3::ZERO,
         lin: DVec3::ZERO,
     };
+
+    /// `self + s·f` with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn axpy_m<M: MulAdd>(self, f: Force, s: f64) -> Force {
+        Force {
+            ang: axpy::<M>(f.ang, s, self.ang),
+            lin: axpy::<M>(f.lin, s, self.lin),
+        }
+    }
 
     /// A force from its moment and linear parts.
     #[inline]

@@ -18,11 +18,19 @@ pub(crate) fn run<M: MulAdd>(
 ) {
     let lanes = layout.lanes;
     scratch[0].a = a_base;
+    // The previous link's acceleration, kept in registers: in a chain it is the
+    // parent's, and reading it back from the scratch row just written would wait on
+    // the store.
+    let mut a_prev = a_base;
     for i in 0..layout.n {
         let kind = layout.kind[i];
         let parent = layout.parent_block[i];
         let k = (i + 1) * lanes + lane;
-        let a_parent = scratch[parent].a;
+        let a_parent = if parent == i {
+            a_prev
+        } else {
+            scratch[parent].a
+        };
         let s = &mut scratch[i + 1];
         let mut a = if kind == LinkKind::RevoluteAligned {
             s.x_up.apply_motion_rz_m::<M>(a_parent)
@@ -43,5 +51,6 @@ pub(crate) fn run<M: MulAdd>(
             LinkKind::Fixed => {}
         }
         s.a = a;
+        a_prev = a;
     }
 }

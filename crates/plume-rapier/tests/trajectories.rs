@@ -48,8 +48,8 @@ fn run(spec: &ArticulationSpec, h: f64, duration: f64) -> Pair {
 fn single_pendulums_agree_to_round_off_over_10_s() {
     // One revolute joint about a fixed axis: K = 0, so the two discrete maps are the
     // same and only the round-off of two algorithms (ABA vs a dense solve, ~1e-16 per
-    // step) separates them. Measured over 600 steps: 2e-15 (45°), 1.4e-14 (135°, where
-    // the swing passes close to the top and amplifies more); the bound leaves 70×.
+    // step) separates them. Measured over 600 steps: 2.6e-15 (45°), 1.5e-14 (135°, where
+    // the swing passes close to the top and amplifies more); the bound leaves 65×.
     for q0 in [DEG45, DEG135] {
         let p = run(&thesis_pendulum(1, q0), DT, 10.0);
         let d = *p.max_dq.last().unwrap();

@@ -28,9 +28,10 @@ pub(crate) fn run<M: MulAdd>(
         let kind = layout.kind[i];
         let parent = layout.parent_block[i];
         let k = (i + 1) * lanes + lane;
-        // sin and cos of four joints at a time, off the chain of dependent velocities
-        // (bit for bit the scalar `sin_cos`; for a prismatic or fixed joint they are
-        // computed and not read).
+        // sin and cos of four joints at a time, in vector registers: fewer floating-
+        // point instructions than one at a time, and bit for bit the scalar `sin_cos`.
+        // For a prismatic or fixed joint they are computed and not read. Articulations
+        // of fewer than four joints take them one at a time.
         let (s, c) = if n < 4 {
             trig::sin_cos(q[k])
         } else {

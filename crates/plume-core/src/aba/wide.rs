@@ -392,31 +392,31 @@ impl Projected {
 /// `ArticulatedInertia::shifted::<Fused>`: the origin shift of the congruence.
 #[inline(always)]
 fn shifted(a1: S3, b1: M3, c1: S3, r: V3) -> Ia {
-    let m0 = r.cross_f(c1.col_x());
-    let m1 = r.cross_f(c1.col_y());
-    let m2 = r.cross_f(c1.col_z());
-    let (b0, b1c, b2) = (b1.x_axis, b1.y_axis, b1.z_axis);
-    let n0 = b1c.axpy_f(r.z, -b2.scale(r.y));
-    let n1 = b2.axpy_f(r.x, -b0.scale(r.z));
-    let n2 = b0.axpy_f(r.y, -b1c.scale(r.x));
-    let p0 = m1.axpy_f(r.z, -m2.scale(r.y));
-    let p1 = m2.axpy_f(r.x, -m0.scale(r.z));
-    let p2z = fma(m0.z, r.y, -(m1.z * r.x));
-    let minus_two = F4::splat(-2.0);
+    let b = M3 {
+        x_axis: r.cross_add_f(c1.col_x(), b1.x_axis),
+        y_axis: r.cross_add_f(c1.col_y(), b1.y_axis),
+        z_axis: r.cross_add_f(c1.col_z(), b1.z_axis),
+    };
+    let row = |m: &M3, i: usize| {
+        let at = |v: V3| [v.x, v.y, v.z][i];
+        V3::new(at(m.x_axis), at(m.y_axis), at(m.z_axis))
+    };
+    let sub = |t: F4, x: V3, j: usize| match j {
+        0 => fma(x.z, r.y, fma(-x.y, r.z, t)),
+        1 => fma(x.x, r.z, fma(-x.z, r.x, t)),
+        _ => fma(x.y, r.x, fma(-x.x, r.y, t)),
+    };
+    let entry = |t: F4, i: usize, j: usize| sub(sub(t, row(&b1, j), i), row(&b, i), j);
     Ia {
         a: S3 {
-            xx: fma(minus_two, n0.x, a1.xx) - p0.x,
-            yy: fma(minus_two, n1.y, a1.yy) - p1.y,
-            zz: fma(minus_two, n2.z, a1.zz) - p2z,
-            xy: a1.xy - n1.x - n0.y - p1.x,
-            xz: a1.xz - n2.x - n0.z - p0.z,
-            yz: a1.yz - n2.y - n1.z - p1.z,
+            xx: entry(a1.xx, 0, 0),
+            yy: entry(a1.yy, 1, 1),
+            zz: entry(a1.zz, 2, 2),
+            xy: entry(a1.xy, 0, 1),
+            xz: entry(a1.xz, 0, 2),
+            yz: entry(a1.yz, 1, 2),
         },
-        b: M3 {
-            x_axis: b0 + m0,
-            y_axis: b1c + m1,
-            z_axis: b2 + m2,
-        },
+        b,
         c: c1,
     }
 }

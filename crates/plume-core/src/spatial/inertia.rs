@@ -1,6 +1,6 @@
 //! Rigid-body and articulated-body inertias.
 
-use super::fma::{axpy, cross, cross_add, dot, MulAdd, Separate};
+use super::fma::{axpy, cross_add, dot, MulAdd, Separate};
 use super::{skew, Force, Motion, Sym3, Transform};
 use glam::{DMat3, DVec3};
 
@@ -189,37 +189,36 @@ impl ArticulatedInertia {
     }
 
     /// The origin shift of the congruence, for blocks already rotated into the
-    /// parent's axes.
+    /// parent's axes: with `K = [r]×`, `B' = B₁ + K·C₁` and
+    /// `A' = A₁ − B₁K − (B₁K)ᵀ − K·C₁·K = A₁ − (B₁K)ᵀ − B'K` (as `B₁K + K·C₁·K = B'K`),
+    /// so that `K·C₁` is never formed on its own: 42 multiply-adds.
     #[inline(always)]
     pub(crate) fn shifted<M: MulAdd>(a1: Sym3, b1: DMat3, c1: Sym3, r: DVec3) -> Self {
-        // M = [r]× C₁, column by column.
-        let (m0, m1, m2) = (
-            cross::<M>(r, c1.col_x()),
-            cross::<M>(r, c1.col_y()),
-            cross::<M>(r, c1.col_z()),
+        // B' column by column: r × c₁ⱼ + b₁ⱼ.
+        let b = DMat3::from_cols(
+            cross_add::<M>(r, c1.col_x(), b1.x_axis),
+            cross_add::<M>(r, c1.col_y(), b1.y_axis),
+            cross_add::<M>(r, c1.col_z(), b1.z_axis),
         );
-        // N = B₁ [r]×: column j is B₁ (r × ê_j).
-        let (b0, b1c, b2) = (b1.x_axis, b1.y_axis, b1.z_axis);
-        let n0 = axpy::<M>(b1c, r.z, -(b2 * r.y));
-        let n1 = axpy::<M>(b2, r.x, -(b0 * r.z));
-        let n2 = axpy::<M>(b0, r.y, -(b1c * r.x));
-        // P = M [r]× (symmetric): the entries of the upper triangle.
-        let p0 = axpy::<M>(m1, r.z, -(m2 * r.y));
-        let p1 = axpy::<M>(m2, r.x, -(m0 * r.z));
-        let p2z = M::mul_add(m0.z, r.y, -(m1.z * r.x));
-        let a = Sym3 {
-            xx: M::mul_add(-2.0, n0.x, a1.xx) - p0.x,
-            yy: M::mul_add(-2.0, n1.y, a1.yy) - p1.y,
-            zz: M::mul_add(-2.0, n2.z, a1.zz) - p2z,
-            xy: a1.xy - n1.x - n0.y - p1.x,
-            xz: a1.xz - n2.x - n0.z - p0.z,
-            yz: a1.yz - n2.y - n1.z - p1.z,
+        let row = |m: &DMat3, i: usize| DVec3::new(m.x_axis[i], m.y_axis[i], m.z_axis[i]);
+        // t − (X K)ᵢⱼ for row i of X: the row dotted with r × êⱼ.
+        let f = M::mul_add;
+        let sub = |t: f64, x: DVec3, j: usize| match j {
+            0 => f(x.z, r.y, f(-x.y, r.z, t)),
+            1 => f(x.x, r.z, f(-x.z, r.x, t)),
+            _ => f(x.y, r.x, f(-x.x, r.y, t)),
         };
-        Self {
-            a,
-            b: DMat3::from_cols(b0 + m0, b1c + m1, b2 + m2),
-            c: c1,
-        }
+        // A'ᵢⱼ = A₁ᵢⱼ − (B₁K)ⱼᵢ − (B'K)ᵢⱼ; B₁ is ready before B'.
+        let entry = |t: f64, i: usize, j: usize| sub(sub(t, row(&b1, j), i), row(&b, i), j);
+        let a = Sym3 {
+            xx: entry(a1.xx, 0, 0),
+            yy: entry(a1.yy, 1, 1),
+            zz: entry(a1.zz, 2, 2),
+            xy: entry(a1.xy, 0, 1),
+            xz: entry(a1.xz, 0, 2),
+            yz: entry(a1.yz, 1, 2),
+        };
+        Self { a, b, c: c1 }
     }
 }
 

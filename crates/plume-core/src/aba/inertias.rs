@@ -94,9 +94,7 @@ pub(crate) fn run<
         let pa_parent = x_up.apply_transpose_force_m::<M>(pa);
         let p = &mut scratch[parent];
         if layout.first_child[i] {
-            let mut ia = ArticulatedInertia::from(consts[parent * lanes + lane].inertia);
-            ia.add_assign(&to_parent);
-            p.ia = ia;
+            p.ia = to_parent.plus_rigid(&consts[parent * lanes + lane].inertia);
         } else {
             p.ia.add_assign(&to_parent);
         }

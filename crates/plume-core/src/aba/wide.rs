@@ -181,9 +181,10 @@ impl Block<'_> {
             };
             let p = &mut scratch[parent];
             if self.layout.first_child[i] {
-                p.ia = rigid(self.consts(parent));
+                p.ia = plus_rigid(to_parent, self.consts(parent));
+            } else {
+                p.ia.add_assign(&to_parent);
             }
-            p.ia.add_assign(&to_parent);
             p.pa = p.pa + pa_parent;
         }
     }
@@ -273,6 +274,23 @@ fn rigid(link: &WideConst) -> Ia {
             ..S3::default()
         },
     }
+}
+
+/// `ArticulatedInertia::plus_rigid`: `ia` plus the non-zero entries of a rigid inertia.
+#[inline(always)]
+fn plus_rigid(mut ia: Ia, link: &WideConst) -> Ia {
+    ia.a = ia.a + link.i_o;
+    let h = link.h;
+    ia.b.x_axis.y += h.z;
+    ia.b.x_axis.z = ia.b.x_axis.z - h.y;
+    ia.b.y_axis.x = ia.b.y_axis.x - h.z;
+    ia.b.y_axis.z += h.x;
+    ia.b.z_axis.x += h.y;
+    ia.b.z_axis.y = ia.b.z_axis.y - h.x;
+    ia.c.xx += link.mass;
+    ia.c.yy += link.mass;
+    ia.c.zz += link.mass;
+    ia
 }
 
 /// `U = Iᴬ·S` for a +z revolute joint: column 2 of `Iᴬ` (`inertias::joint_column`).

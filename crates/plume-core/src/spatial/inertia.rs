@@ -112,6 +112,26 @@ impl ArticulatedInertia {
         self.c += other.c;
     }
 
+    /// `self + I` for a rigid inertia `I = [[Ī_O, [h]×], [[h]×ᵀ, m·1]]`, adding only its
+    /// 15 entries that are not structurally zero (`ArticulatedInertia::from(I)` plus
+    /// `self` but for the sign of an exact zero).
+    #[inline(always)]
+    pub(crate) fn plus_rigid(mut self, i: &RigidInertia) -> Self {
+        self.a += i.i_o;
+        let h = i.h;
+        // [h]× by columns: (0, h.z, −h.y), (−h.z, 0, h.x), (h.y, −h.x, 0).
+        self.b.x_axis.y += h.z;
+        self.b.x_axis.z -= h.y;
+        self.b.y_axis.x -= h.z;
+        self.b.y_axis.z += h.x;
+        self.b.z_axis.x += h.y;
+        self.b.z_axis.y -= h.x;
+        self.c.xx += i.mass;
+        self.c.yy += i.mass;
+        self.c.zz += i.mass;
+        self
+    }
+
     /// `self − U·Uᵀ / d` for the force-like column `u = I·S` (a rank-one downdate that
     /// removes the joint's degree of freedom from the articulated inertia).
     #[inline]

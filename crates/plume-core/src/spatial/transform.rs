@@ -61,12 +61,7 @@ impl Transform {
     /// [`super::ArticulatedInertia::congruence_rz_to_parent`]): 8 multiplies instead of 18.
     #[inline]
     pub fn apply_motion_rz(&self, m: Motion) -> Motion {
-        let (c, s) = (self.e.x_axis.x, self.e.y_axis.x);
-        let rot = |v: DVec3| DVec3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z);
-        Motion {
-            ang: rot(m.ang),
-            lin: rot(m.lin - self.r.cross(m.ang)),
-        }
+        self.apply_motion_rz_m::<Separate>(m)
     }
 
     /// [`Self::apply_motion_rz`] with the multiply-adds of `M`.

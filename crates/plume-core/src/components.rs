@@ -49,9 +49,20 @@ impl Body {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ParentLink(pub Option<Entity>);
 
+/// Identifies an articulation within its [`crate::World`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ArticulationId(pub(crate) u32);
+
+impl ArticulationId {
+    /// The articulation's index, in the order they were added.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
 /// The articulation a link belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Member(pub crate::ArticulationId);
+pub struct Member(pub ArticulationId);
 
 /// Joint position q (rad for revolute, m for prismatic).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -86,8 +97,8 @@ pub struct JointSpring {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct JointArmature(pub f64);
 
-/// Where a link's row lives in the flattened chain buffers (written by the chain
-/// builder; stale after any structural change until the next rebuild).
+/// Where a link's row lives in the flattened chain buffers (written by the world each
+/// time it rebuilds the chain groups; stale after any structural change until then).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ChainSlot {
     /// Index of the chain group.

@@ -11,11 +11,14 @@
 //!   before it enters the world.
 //! - [`spatial`]: 6D motion, force, inertia and transform types.
 //! - [`joint`]: per-kind joint transforms and motion subspaces.
+//! - [`simd`]: which instruction set and lane width the passes run with, chosen at
+//!   run time.
 //! - [`model`]: a read-only snapshot of one articulation.
 //! - `chain` (internal): the chain builder, flattening articulations into link-major
 //!   buffers once per structural change.
 //! - `aba` (internal): the three passes — velocities, articulated inertias,
-//!   accelerations.
+//!   accelerations — written once over a lane type, so one source steps one
+//!   articulation or four or eight same-shape ones at once.
 //! - [`integrate`]: time integrators.
 //! - [`reference`]: RNEA, CRBA, energy and forward kinematics, simple and dense: the
 //!   oracles the fast path is tested against.
@@ -35,14 +38,17 @@ pub mod integrate;
 pub mod joint;
 pub mod model;
 pub mod reference;
+pub mod simd;
 pub mod spatial;
 mod world;
 
 pub use articulation::{ArticulationSpec, LinkSpec};
+pub use components::ArticulationId;
 pub use components::{Body, JointSpring};
 pub use error::{BuildError, StateError, StepError};
 pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};
 pub use model::ArticulationModel;
 pub use reference::Energy;
-pub use world::{ArticulationId, Limits, World};
+pub use simd::Simd;
+pub use world::{Limits, World};

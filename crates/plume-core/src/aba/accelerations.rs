@@ -1,54 +1,40 @@
 //! Pass 3 (outward): link accelerations and joint accelerations q̈.
 
-use super::inertias::joint_column;
-use crate::chain::LinkKind;
-use crate::chain::{Layout, LinkScratch};
+use super::Block;
+use crate::chain::{LinkKind, LinkScratch};
+use crate::joint::z_aligned::{add_s, apply_x_up, ia_s};
 use crate::spatial::fma::MulAdd;
-use crate::spatial::Motion;
+use crate::spatial::{Lane, Motion};
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
-/// `a = a' + S·q̈`, for member `lane`. The world row holds `a_base`.
+/// `a = a' + S·q̈`. The world row holds `a_base`.
 #[inline(always)]
-pub(crate) fn run<M: MulAdd>(
-    layout: &Layout,
-    lane: usize,
+pub(crate) fn run<M: MulAdd, L: Lane>(
+    blk: &Block<L>,
     a_base: Motion,
-    scratch: &mut [LinkScratch],
+    scratch: &mut [LinkScratch<L>],
     qdd: &mut [f64],
 ) {
-    let lanes = layout.lanes;
+    let layout = blk.layout;
+    let a_base = Motion::<L>::splat(a_base);
     scratch[0].a = a_base;
     // The previous link's acceleration, kept in registers: in a chain it is the
     // parent's, and reading it back from the scratch row just written would wait on
     // the store.
     let mut a_prev = a_base;
     for i in 0..layout.n {
-        let kind = layout.kind[i];
-        let parent = layout.parent_block[i];
-        let k = (i + 1) * lanes + lane;
+        let (kind, parent, k) = (layout.kind[i], layout.parent_block[i], blk.row(i));
         let a_parent = if parent == i {
             a_prev
         } else {
             scratch[parent].a
         };
         let s = &mut scratch[i + 1];
-        let mut a = if kind == LinkKind::RevoluteAligned {
-            s.x_up.apply_motion_rz_m::<M>(a_parent)
-        } else {
-            s.x_up.apply_motion_m::<M>(a_parent)
-        } + s.c;
-        match kind {
-            LinkKind::RevoluteAligned | LinkKind::Revolute => {
-                let qdd_k = (s.u - a.dot(joint_column(kind, &s.ia))) * s.d_inv;
-                a.ang.z += qdd_k;
-                qdd[k] = qdd_k;
-            }
-            LinkKind::Prismatic => {
-                let qdd_k = (s.u - a.dot(joint_column(kind, &s.ia))) * s.d_inv;
-                a.lin.z += qdd_k;
-                qdd[k] = qdd_k;
-            }
-            LinkKind::Fixed => {}
+        let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent) + s.c;
+        if kind != LinkKind::Fixed {
+            let qdd_i = (s.u - a.dot(ia_s(kind, &s.ia))) * s.d_inv;
+            qdd_i.store(qdd, k);
+            a = add_s(kind, a, qdd_i);
         }
         s.a = a;
         a_prev = a;

@@ -1,117 +1,110 @@
 //! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
 
-use crate::chain::LinkKind;
-use crate::chain::{ChainState, JointInputs, Layout, LinkConst, LinkScratch};
+use super::Block;
+use crate::chain::{ChainState, JointInputs, LinkKind, LinkScratch};
+use crate::joint::z_aligned::{ia_s, project_to_parent, s_t};
 use crate::spatial::fma::MulAdd;
-use crate::spatial::{ArticulatedInertia, Force};
-use glam::DVec3;
+use crate::spatial::Lane;
 
-/// For each link of member `lane`, children first: `U`, `D`, `u`, then hand the articulated inertia
-/// and bias force, with this joint's freedom removed, to the parent. The joint force is
-/// `τ − c·q̇ − k·(q − rest)` with each term present only if its switch is on; armature
-/// adds to `D`. With `h > 0` springs and dampers are implicit over a step `h`
-/// (see [`super::forward_dynamics_implicit`]).
+/// For each link, children first: `U = Iᴬ·S`, `D = Sᵀ·U`, `u = τ − Sᵀ·pᴬ`, then hand
+/// the articulated inertia and bias force, with this joint's freedom removed, to the
+/// parent: `Iᴬ_λ += Xᵀ·Iᵃ·X`, `pᴬ_λ += Xᵀ·pᵃ`. The joint force is
+/// `τ − b·q̇ − k·(q − rest)` with each term present only if its switch is on; armature
+/// adds to `D`. With `h > 0` springs and dampers are implicit over a step `h` (see
+/// [`super::forward_dynamics_implicit`]).
 #[inline(always)]
 pub(crate) fn run<
     M: MulAdd,
+    L: Lane,
     const TAU: bool,
     const DAMP: bool,
     const SPRING: bool,
     const ARM: bool,
 >(
-    layout: &Layout,
-    lane: usize,
-    consts: &[LinkConst],
+    blk: &Block<L>,
     inputs: &JointInputs,
     state: &ChainState,
     h: f64,
-    scratch: &mut [LinkScratch],
+    scratch: &mut [LinkScratch<L>],
 ) {
-    let lanes = layout.lanes;
-    let (q, qd) = (&state.q, &state.qd);
+    let layout = blk.layout;
+    // Without armature or implicit joint terms D = Sᵀ·Iᴬ·S exactly, and a revolute
+    // link's projected inertia has a zero row and column to exploit.
+    let exact_d = !ARM && !DAMP && !SPRING;
     for i in (0..layout.n).rev() {
-        let kind = layout.kind[i];
-        let parent = layout.parent_block[i];
-        let k = (i + 1) * lanes + lane;
+        let (kind, parent, k) = (layout.kind[i], layout.parent_block[i], blk.row(i));
+        let (tau, armature, d_implicit) =
+            joint_terms::<L, TAU, DAMP, SPRING, ARM>(inputs, state, k, h);
         let s = &mut scratch[i + 1];
-        let mut tau = 0.0;
-        // Joint-local inertia from taking springs and dampers implicitly (h > 0).
-        let mut d_implicit = 0.0;
-        if TAU {
-            tau += inputs.tau[k];
-        }
-        if DAMP {
-            let c = inputs.damping[k];
-            tau -= c * qd[k];
-            d_implicit += h * c;
-        }
-        if SPRING {
-            let stiffness = inputs.stiffness[k];
-            tau -= stiffness * (q[k] + h * qd[k] - inputs.rest[k]);
-            d_implicit += h * h * stiffness;
-        }
-        let ia_s = joint_column(kind, &s.ia);
-        let (d, u) = match kind {
-            LinkKind::RevoluteAligned | LinkKind::Revolute => (s.ia.a.zz, tau - s.pa.ang.z),
-            LinkKind::Prismatic => (s.ia.c.zz, tau - s.pa.lin.z),
-            LinkKind::Fixed => (1.0, 0.0),
+        let u_col = ia_s(kind, &s.ia);
+        let (d, u) = if kind == LinkKind::Fixed {
+            (L::splat(1.0), L::splat(0.0))
+        } else {
+            (s_t(kind, u_col), tau - s_t(kind, s.pa))
         };
-        let d = if ARM { d + inputs.armature[k] } else { d };
+        let d = if ARM { d + armature } else { d };
         let d = if DAMP || SPRING { d + d_implicit } else { d };
-        let d_inv = 1.0 / d;
+        let d_inv = L::splat(1.0) / d;
         s.d_inv = d_inv;
         s.u = u;
         if parent == 0 {
             continue; // a root: the world takes no inertia
         }
-        // Without armature or implicit joint terms D = Sᵀ·Iᴬ·S exactly, and a
-        // revolute link's projected inertia has a zero row and column to exploit.
-        let exact_d = !ARM && !DAMP && !SPRING;
         let x_up = s.x_up;
-        let (to_parent, pa) = match kind {
-            LinkKind::Fixed => (s.ia.congruence_to_parent_m::<M>(&x_up), s.pa),
-            LinkKind::RevoluteAligned | LinkKind::Revolute if exact_d => {
-                let ia = s.ia.project_revolute_z::<M>(ia_s, d_inv);
-                let pa = (s.pa + ia.mul_motion_xy::<M>(s.c)).axpy_m::<M>(ia_s, u * d_inv);
-                let to_parent = if kind == LinkKind::RevoluteAligned {
-                    ia.congruence_rz_to_parent::<M>(&x_up)
-                } else {
-                    ia.congruence_to_parent::<M>(&x_up)
-                };
-                (to_parent, pa)
-            }
-            _ => {
-                let ia = s.ia.sub_rank_one(ia_s, d_inv);
-                let pa = s.pa + ia.mul_motion(s.c) + ia_s * (u * d_inv);
-                let to_parent = if kind == LinkKind::RevoluteAligned {
-                    ia.congruence_rz_to_parent(&x_up)
-                } else {
-                    ia.congruence_to_parent_m::<M>(&x_up)
-                };
-                (to_parent, pa)
-            }
-        };
-        let pa_parent = x_up.apply_transpose_force_m::<M>(pa);
+        let (ia_to_parent, pa) = project_to_parent::<M, L>(
+            kind,
+            exact_d,
+            &x_up,
+            &s.ia,
+            s.pa,
+            s.c,
+            u_col,
+            u * d_inv,
+            d_inv,
+        );
+        let pa_to_parent = x_up.apply_transpose_force_m::<M>(pa);
         let p = &mut scratch[parent];
         if layout.first_child[i] {
-            p.ia = to_parent.plus_rigid(&consts[parent * lanes + lane].inertia);
+            p.ia = ia_to_parent.plus_rigid(&blk.link(parent - 1).inertia);
         } else {
-            p.ia.add_assign(&to_parent);
+            p.ia.add_assign(&ia_to_parent);
         }
-        p.pa += pa_parent;
+        p.pa += pa_to_parent;
     }
 }
 
-/// `U = Iᴬ·S`: column 2 (revolute) or 5 (prismatic) of `Iᴬ = [[A, B], [Bᵀ, C]]`, zero
-/// for a fixed joint.
+/// The joint force `τ − b·q̇ − k·(q + h·q̇ − rest)` at row `k`, and what the joint adds
+/// to `D`: its armature, and `h·b + h²·k` from taking the spring and damper implicitly.
+/// Each term is there only if its switch is on (else zero).
 #[inline(always)]
-pub(crate) fn joint_column(kind: LinkKind, ia: &ArticulatedInertia) -> Force {
-    match kind {
-        LinkKind::RevoluteAligned | LinkKind::Revolute => {
-            let b = &ia.b;
-            Force::new(ia.a.col_z(), DVec3::new(b.x_axis.z, b.y_axis.z, b.z_axis.z))
-        }
-        LinkKind::Prismatic => Force::new(ia.b.z_axis, ia.c.col_z()),
-        LinkKind::Fixed => Force::ZERO,
+fn joint_terms<L: Lane, const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+    inputs: &JointInputs,
+    state: &ChainState,
+    k: usize,
+    h: f64,
+) -> (L, L, L) {
+    let (q, qd) = (&state.q, &state.qd);
+    let h = L::splat(h);
+    let mut tau = L::splat(0.0);
+    let mut d_implicit = L::splat(0.0);
+    if TAU {
+        tau += L::load(&inputs.tau, k);
     }
+    if DAMP {
+        let b = L::load(&inputs.damping, k);
+        tau -= b * L::load(qd, k);
+        d_implicit += h * b;
+    }
+    if SPRING {
+        let stiffness = L::load(&inputs.stiffness, k);
+        let stretch = L::load(q, k) + h * L::load(qd, k) - L::load(&inputs.rest, k);
+        tau -= stiffness * stretch;
+        d_implicit += h * h * stiffness;
+    }
+    let armature = if ARM {
+        L::load(&inputs.armature, k)
+    } else {
+        L::splat(0.0)
+    };
+    (tau, armature, d_implicit)
 }

@@ -1,4 +1,5 @@
-//! Featherstone's articulated body algorithm (ABA) over a [`ChainGroup`]: three passes.
+//! Featherstone's articulated body algorithm (ABA) over a [`ChainGroup`]: three passes,
+//! written once for every lane width.
 //!
 //! 1. [`velocities`] (outward): joint transforms `X_up`, link velocities `v`,
 //!    velocity-product accelerations `c`, rigid inertias `Iᴬ = I` and bias forces
@@ -12,26 +13,56 @@
 //!
 //! Everything is in (re-based) link coordinates, where `S` is the unit column for
 //! +z: a revolute or prismatic joint reads one column of `Iᴬ` and one entry for `D`,
-//! never a 6×6 product. Names follow the book: `x_up`, `v`, `c`, `ia`, `pa`,
-//! `ia_s` (U), `d_inv` (1/D), `u`, `a`, `qdd`.
+//! never a 6×6 product (the per-kind arithmetic is in `joint::z_aligned`). Names
+//! follow the book: `x_up`, `v`, `c`, `ia`, `pa`, `u_col` (U), `d_inv` (1/D), `u`,
+//! `a`, `qdd`.
+//!
+//! **Lanes.** The passes are generic over a [`Lane`]: `f64` steps one member, [`F4`]
+//! and [`F8`] step four or eight members of a group at once, one per lane. A group's
+//! members share their topology and joint kinds, so every branch is the same in every
+//! lane, and each lane performs exactly the `f64` instance's operations in the same
+//! order: a member's q̈ is bit for bit what it gets stepped alone with the same
+//! multiply-adds (see [`crate::simd`] for what differs between paths).
 //!
 //! The optional joint components (force, damping, spring, armature) are const
 //! generic switches, so a group without them compiles to passes without them.
-//!
-//! [`wide`] runs the same passes for four members of a group at once, one 256-bit
-//! lane each, where the group allows it (revolute joints, no damping, springs or
-//! armature, AVX2 + FMA); its results are bit for bit the scalar passes'.
 //!
 //! [`ChainGroup`]: crate::chain::ChainGroup
 
 pub(crate) mod accelerations;
 pub(crate) mod inertias;
 pub(crate) mod velocities;
-pub(crate) mod wide;
 
-use crate::chain::ChainGroup;
+#[cfg(test)]
+mod tests;
+
+use crate::chain::{ChainGroup, GroupLane, Layout, LinkConst};
+#[cfg(target_arch = "x86_64")]
+use crate::simd::Simd;
 use crate::spatial::fma::{Fused, MulAdd, Separate};
-use crate::spatial::Motion;
+use crate::spatial::{Lane, Motion, F4, F8};
+
+/// Calls `$run::<TAU, DAMP, SPRING, ARM>(g, args…)` for the group's feature set.
+macro_rules! dispatch_features {
+    ($g:expr, $run:ident, $($arg:expr),*) => {
+        dispatch_features!(@arms $g, $run, [$($arg),*],
+            (false false false false) (false false false true) (false false true false)
+            (false false true true) (false true false false) (false true false true)
+            (false true true false) (false true true true) (true false false false)
+            (true false false true) (true false true false) (true false true true)
+            (true true false false) (true true false true) (true true true false)
+            (true true true true))
+    };
+    (@arms $g:expr, $run:ident, $args:tt, $(($t:literal $d:literal $s:literal $a:literal))*) => {{
+        let f = $g.layout.features;
+        match (f.tau, f.damping, f.spring, f.armature) {
+            $(($t, $d, $s, $a) => dispatch_features!(@call $run, $t $d $s $a, $g, $args),)*
+        }
+    }};
+    (@call $run:ident, $t:literal $d:literal $s:literal $a:literal, $g:expr, [$($arg:expr),*]) => {
+        $run::<$t, $d, $s, $a>($g, $($arg),*)
+    };
+}
 
 /// q̈ for the group's current `state.q`, `state.qd` into `state.qdd`, with
 /// `a_base = [0; −g]` the world's fictitious acceleration (world coordinates).
@@ -43,94 +74,146 @@ pub(crate) fn forward_dynamics(g: &mut ChainGroup, a_base: Motion) {
 /// step `h` of semi-implicit Euler (`h = 0`: explicitly).
 ///
 /// The step uses `q̇₁ = q̇₀ + h·q̈` and `q₁ = q₀ + h·q̇₁`; evaluating the joint force
-/// `−c·q̇₁ − k·(q₁ − rest)` at the *end* of the step instead of the start gives
-/// `−c·q̇₀ − k·(q₀ + h·q̇₀ − rest) − (h·c + h²·k)·q̈`. The last term is a joint-local
+/// `−b·q̇₁ − k·(q₁ − rest)` at the *end* of the step instead of the start gives
+/// `−b·q̇₀ − k·(q₀ + h·q̇₀ − rest) − (h·b + h²·k)·q̈`. The last term is a joint-local
 /// inertia: it is added to the joint's `D`, the rest goes into `u`. On a single
-/// spring-damper joint this is backward Euler, stable for every k, c ≥ 0 and dt; as
+/// spring-damper joint this is backward Euler, stable for every k, b ≥ 0 and dt; as
 /// h → 0 it is the explicit map. Cost: two multiplies per joint, only in groups that
 /// have springs or dampers.
 pub(crate) fn forward_dynamics_implicit(g: &mut ChainGroup, a_base: Motion, h: f64) {
-    let f = g.layout.features;
-    macro_rules! dispatch {
-        ($($t:literal $d:literal $s:literal $a:literal),*) => {
-            match (f.tau, f.damping, f.spring, f.armature) {
-                $(($t, $d, $s, $a) => run::<$t, $d, $s, $a>(g, a_base, h),)*
-            }
-        };
-    }
-    dispatch!(
-        false false false false, false false false true, false false true false,
-        false false true true, false true false false, false true false true,
-        false true true false, false true true true, true false false false,
-        true false false true, true false true false, true false true true,
-        true true false false, true true false true, true true true false,
-        true true true true
-    );
+    dispatch_features!(g, run, a_base, h);
 }
 
-/// The passes for one feature set, on the fastest instruction set this CPU offers.
+/// The passes for one feature set, on the group's code path.
 ///
-/// The same source is compiled twice: for the baseline target and, on x86-64, with
-/// AVX2 and FMA enabled (three-operand VEX instructions and 256-bit registers cut the
-/// passes' instruction count by about a seventh). Which one runs is decided at run
-/// time, so a binary built for the baseline still uses them where they exist. Rust
-/// never fuses `a·b + c` on its own, so both give the same results bit for bit.
+/// The same source is compiled three times: for the baseline target, with AVX2 and
+/// FMA (four lanes in 256-bit registers, three-operand instructions, fused
+/// multiply-adds), and with AVX-512 (eight lanes in 512-bit registers). Which one
+/// runs is the group's [`Simd`] path, chosen at run time and never wider than the CPU.
 fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        // SAFETY: `passes_avx2_fma` is compiled with AVX2 and FMA enabled; calling it
-        // is sound exactly when the CPU has both, which the line above checked.
-        unsafe { passes_avx2_fma::<TAU, DAMP, SPRING, ARM>(g, a_base, h) };
-        return;
+    match g.layout.simd {
+        // SAFETY: a group's path is never wider than what `Simd::detected` found on
+        // this CPU (`World` clamps it), so the CPU has the features each was built with.
+        Simd::Avx512 => return unsafe { passes_avx512::<TAU, DAMP, SPRING, ARM>(g, a_base, h) },
+        // SAFETY: as above.
+        Simd::Avx2 | Simd::Scalar => {
+            return unsafe { passes_avx2::<TAU, DAMP, SPRING, ARM>(g, a_base, h) }
+        }
+        Simd::Baseline => {}
     }
-    passes::<Separate, TAU, DAMP, SPRING, ARM>(g, a_base, h, 0);
+    passes::<Separate, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
-/// [`passes`] compiled with AVX2 and FMA (see [`run`]).
+/// The blocks of eight, then the rest through [`passes_avx2`], compiled with AVX-512.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn passes_avx2_fma<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn passes_avx512<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
 ) {
-    // Four members at a time where the group has a four-lane copy (never with damping,
-    // springs or armature), the rest one by one.
-    let from = match &mut g.wide {
-        Some(wide) if !DAMP && !SPRING && !ARM => {
-            wide::passes::<TAU>(&g.layout, wide, &g.inputs, &mut g.state, a_base)
-        }
-        _ => 0,
-    };
-    passes::<Fused, TAU, DAMP, SPRING, ARM>(g, a_base, h, from);
+    passes::<Fused, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes_avx2::<TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
-/// The three passes for members `from..` of the group. Always inlined, so that each
-/// caller's instruction set applies to all of it.
-#[inline(always)]
-fn passes<M: MulAdd, const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+/// The blocks of four, then the single members, compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn passes_avx2<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
-    from: usize,
+) {
+    passes::<Fused, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Fused, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+}
+
+/// The three passes for every block of the group's `L`-wide segment. Always inlined,
+/// so that each caller's instruction set applies to all of it.
+#[inline(always)]
+fn passes<
+    M: MulAdd,
+    L: GroupLane,
+    const TAU: bool,
+    const DAMP: bool,
+    const SPRING: bool,
+    const ARM: bool,
+>(
+    g: &mut ChainGroup,
+    a_base: Motion,
+    h: f64,
 ) {
     let ChainGroup {
         layout,
-        consts,
+        segments,
         inputs,
         state,
         scratch,
         saved: _,
-        wide: _,
     } = g;
-    // Member by member: its n + 1 scratch rows stay in cache through all three passes.
-    for lane in from..layout.lanes {
-        velocities::run::<M>(layout, lane, consts, &state.q, &state.qd, scratch);
-        inertias::run::<M, TAU, DAMP, SPRING, ARM>(layout, lane, consts, inputs, state, h, scratch);
-        accelerations::run::<M>(layout, lane, a_base, scratch, &mut state.qdd);
+    let segment = L::segment(segments);
+    let scratch = L::scratch(scratch);
+    // Block by block: its n + 1 scratch rows stay in cache through all three passes.
+    for b in 0..segment.blocks {
+        let blk = Block {
+            layout,
+            consts: &segment.consts,
+            blocks: segment.blocks,
+            b,
+            member: segment.first + b * L::WIDTH,
+        };
+        velocities::joint_sin_cos(&blk, &state.q, scratch);
+        velocities::run::<M, L>(&blk, &state.q, &state.qd, scratch);
+        inertias::run::<M, L, TAU, DAMP, SPRING, ARM>(&blk, inputs, state, h, scratch);
+        accelerations::run::<M, L>(&blk, a_base, scratch, &mut state.qdd);
     }
+}
+
+/// One block of `L::WIDTH` members of a group (one member for `f64`): where its
+/// constants and its rows of the state arrays are.
+pub(crate) struct Block<'a, L: Lane> {
+    pub layout: &'a Layout,
+    /// The segment's constants, `consts[i·blocks + b]` for link `i` of block `b`.
+    consts: &'a [LinkConst<L>],
+    blocks: usize,
+    b: usize,
+    /// The block's first member.
+    member: usize,
+}
+
+impl<L: Lane> Block<'_, L> {
+    /// Row of link `i`'s first lane in the state and input arrays.
+    #[inline(always)]
+    pub fn row(&self, i: usize) -> usize {
+        (i + 1) * self.layout.lanes + self.member
+    }
+
+    /// Constants of link `i`.
+    #[inline(always)]
+    pub fn link(&self, i: usize) -> &LinkConst<L> {
+        &self.consts[i * self.blocks + self.b]
+    }
+}
+
+/// Forward dynamics through every segment of the group with the portable lane types
+/// and fused multiply-adds, compiled for the baseline target: the same arithmetic as
+/// the AVX2 and AVX-512 builds, runnable on any CPU (slowly), so the tests can prove
+/// every lane width bit for bit against the single-member passes.
+#[cfg(test)]
+pub(crate) fn forward_dynamics_portable(g: &mut ChainGroup, a_base: Motion, h: f64) {
+    fn all<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+        g: &mut ChainGroup,
+        a_base: Motion,
+        h: f64,
+    ) {
+        passes::<Fused, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+        passes::<Fused, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+        passes::<Fused, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    }
+    dispatch_features!(g, all, a_base, h);
 }

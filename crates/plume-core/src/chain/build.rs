@@ -1,24 +1,24 @@
 //! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
 
 use super::{
-    ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, LinkScratch, Wide,
-    WideConst, WideScratch,
+    ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, ScratchRows,
+    Segment, Segments,
 };
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
-use crate::spatial::lanes::{self, F4, M3, S3, V3};
-use crate::spatial::{RigidInertia, Transform};
-use crate::ArticulationId;
+use crate::simd::Simd;
+use crate::spatial::{RigidInertia, Transform, M3};
 use glam::{DMat3, DQuat, DVec3};
 use std::collections::HashMap;
 
-/// Group the articulations by (topology, features) and build each group.
-pub(crate) fn build_groups(models: &[(ArticulationId, ArticulationModel)]) -> Vec<ChainGroup> {
+/// Group the articulations by (topology, features) and build each group to run on
+/// the path `simd`.
+pub(crate) fn build_groups(models: &[ArticulationModel], simd: Simd) -> Vec<ChainGroup> {
     type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features);
     let mut order: Vec<Key> = Vec::new();
     let mut members: HashMap<Key, Vec<usize>> = HashMap::new();
-    let frames: Vec<Vec<LinkConst>> = models.iter().map(|(_, m)| link_consts(m)).collect();
-    for (m, (_, model)) in models.iter().enumerate() {
+    let frames: Vec<Vec<LinkConst>> = models.iter().map(link_consts).collect();
+    for (m, model) in models.iter().enumerate() {
         let key = (
             model.links.iter().map(|l| l.parent).collect(),
             model
@@ -41,9 +41,9 @@ pub(crate) fn build_groups(models: &[(ArticulationId, ArticulationModel)]) -> Ve
             let ms = &members[&key];
             let group: Vec<_> = ms
                 .iter()
-                .map(|&m| (&models[m].1, frames[m].as_slice()))
+                .map(|&m| (&models[m], frames[m].as_slice()))
                 .collect();
-            build_group(key.1, key.2, group)
+            build_group(key.1, key.2, group, simd)
         })
         .collect()
 }
@@ -71,7 +71,7 @@ fn rebase(kind: JointKind, axis: DVec3) -> DMat3 {
 /// A link's kind for the passes.
 fn link_kind(kind: JointKind, c: &LinkConst) -> LinkKind {
     match kind {
-        JointKind::Revolute if c.x_tree.e == DMat3::IDENTITY => LinkKind::RevoluteAligned,
+        JointKind::Revolute if c.x_tree.e == M3::identity() => LinkKind::RevoluteAligned,
         JointKind::Revolute => LinkKind::Revolute,
         JointKind::Prismatic => LinkKind::Prismatic,
         JointKind::Fixed => LinkKind::Fixed,
@@ -112,22 +112,16 @@ fn build_group(
     kind: Vec<LinkKind>,
     features: Features,
     members: Vec<(&ArticulationModel, &[LinkConst])>,
+    simd: Simd,
 ) -> ChainGroup {
     let first = members[0].0;
     let n = first.links.len();
     let lanes = members.len();
     let rows = (n + 1) * lanes;
-    let world = LinkConst {
-        x_tree: Transform::IDENTITY,
-        inertia: RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO),
-    };
-    let mut consts = vec![world; rows];
     let mut entity = vec![first.links[0].entity; rows];
-    for (lane, (model, link_consts)) in members.iter().enumerate() {
-        for (i, (link, c)) in model.links.iter().zip(link_consts.iter()).enumerate() {
-            let k = (i + 1) * lanes + lane;
-            consts[k] = *c;
-            entity[k] = link.entity;
+    for (lane, (model, _)) in members.iter().enumerate() {
+        for (i, link) in model.links.iter().enumerate() {
+            entity[(i + 1) * lanes + lane] = link.entity;
         }
     }
     let on = |f: bool| if f { vec![0.0; rows] } else { Vec::new() };
@@ -142,11 +136,24 @@ fn build_group(
             has_children[p] = true;
         }
     }
-    let wide = wide_copy(&kind, features, lanes, &consts);
+    let all: Vec<Vec<LinkConst>> = members.iter().map(|(_, c)| c.to_vec()).collect();
+    let segments = segments(&all, simd);
+    let rows_if = |blocks: usize| if blocks > 0 { n + 1 } else { 0 };
+    let scratch = ScratchRows {
+        eight: vec![Default::default(); rows_if(segments.eight.blocks)],
+        four: vec![Default::default(); rows_if(segments.four.blocks)],
+        one: vec![Default::default(); rows_if(segments.one.blocks)],
+    };
+    let state = || ChainState {
+        q: vec![0.0; rows],
+        qd: vec![0.0; rows],
+        qdd: vec![0.0; rows],
+    };
     ChainGroup {
         layout: Layout {
             n,
             lanes,
+            simd,
             parent_block: parents.iter().map(|p| p.map_or(0, |p| p + 1)).collect(),
             kind,
             has_children,
@@ -154,7 +161,7 @@ fn build_group(
             features,
             entity,
         },
-        consts,
+        segments,
         inputs: JointInputs {
             tau: on(features.tau),
             damping: on(features.damping),
@@ -162,70 +169,24 @@ fn build_group(
             rest: on(features.spring),
             armature: on(features.armature),
         },
-        state: ChainState {
-            q: vec![0.0; rows],
-            qd: vec![0.0; rows],
-            qdd: vec![0.0; rows],
-        },
-        scratch: vec![LinkScratch::default(); n + 1],
-        saved: ChainState {
-            q: vec![0.0; rows],
-            qd: vec![0.0; rows],
-            qdd: vec![0.0; rows],
-        },
-        wide,
+        state: state(),
+        scratch,
+        saved: state(),
     }
 }
 
-/// The four-lane copy of a group's constants, if the four-lane passes apply: at least
-/// four members, revolute joints only, no damping, spring or armature (whose
-/// implicit terms the four-lane passes do not carry), on a CPU with AVX2 and FMA.
-fn wide_copy(
-    kind: &[LinkKind],
-    features: Features,
-    lanes: usize,
-    consts: &[LinkConst],
-) -> Option<Wide> {
-    let revolute = kind
-        .iter()
-        .all(|k| matches!(k, LinkKind::RevoluteAligned | LinkKind::Revolute));
-    let plain = !features.damping && !features.spring && !features.armature;
-    if lanes < 4 || !revolute || !plain || !lanes::accelerated() {
-        return None;
-    }
-    let blocks = lanes / 4;
-    let n = kind.len();
-    let mut wide = vec![WideConst::default(); (n + 1) * blocks];
-    for row in 1..=n {
-        for b in 0..blocks {
-            let at = |lane: usize| &consts[row * lanes + 4 * b + lane];
-            let f = |get: &dyn Fn(&LinkConst) -> f64| F4([0, 1, 2, 3].map(|l| get(at(l))));
-            let v = |get: &dyn Fn(&LinkConst) -> DVec3| {
-                V3::new(f(&|c| get(c).x), f(&|c| get(c).y), f(&|c| get(c).z))
-            };
-            wide[row * blocks + b] = WideConst {
-                e: M3 {
-                    x_axis: v(&|c| c.x_tree.e.x_axis),
-                    y_axis: v(&|c| c.x_tree.e.y_axis),
-                    z_axis: v(&|c| c.x_tree.e.z_axis),
-                },
-                r: v(&|c| c.x_tree.r),
-                mass: f(&|c| c.inertia.mass),
-                h: v(&|c| c.inertia.h),
-                i_o: S3 {
-                    xx: f(&|c| c.inertia.i_o.xx),
-                    yy: f(&|c| c.inertia.i_o.yy),
-                    zz: f(&|c| c.inertia.i_o.zz),
-                    xy: f(&|c| c.inertia.i_o.xy),
-                    xz: f(&|c| c.inertia.i_o.xz),
-                    yz: f(&|c| c.inertia.i_o.yz),
-                },
-            };
-        }
-    }
-    Some(Wide {
-        blocks,
-        consts: wide,
-        scratch: vec![WideScratch::default(); n + 1],
-    })
+/// Split the members into blocks of eight, then four, then one, as wide as `simd`
+/// goes, and lay each block's constants out in its lane type.
+fn segments(all: &[Vec<LinkConst>], simd: Simd) -> Segments {
+    let count = all.len();
+    let eight = if simd.lanes() >= 8 { count / 8 } else { 0 };
+    let four = if simd.lanes() >= 4 {
+        (count - 8 * eight) / 4
+    } else {
+        0
+    };
+    let eight = Segment::new(0, eight, all);
+    let four = Segment::new(eight.end(), four, all);
+    let one = Segment::new(four.end(), count - four.end(), all);
+    Segments { eight, four, one }
 }

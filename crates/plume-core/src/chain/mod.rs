@@ -3,18 +3,22 @@
 //! The chain builder ([`build`]) turns each articulation's [`ArticulationModel`] into
 //! per-link records in parent-before-child order, once per structural change of the
 //! world (never per step). Articulations with the same topology (same parent array,
-//! same joint kinds) and the same optional components share one [`ChainGroup`], laid
-//! out *link-major*: row `k = (i + 1)·lanes + lane` holds link `i` of member `lane`,
-//! so the same link of every member sits side by side — the layout a batched SIMD pass
-//! needs. Rows `0..lanes` stand for the fixed world (zero velocity, gravity as base
-//! acceleration), so no pass special-cases a root when reading its parent.
+//! same joint kinds) and the same optional components share one [`ChainGroup`].
 //!
-//! Where the four-lane passes apply (`aba::wide`), the group also keeps a [`Wide`]
-//! copy of its constants, transposed so that one load fetches a quantity of four
-//! members.
+//! Joint state and inputs are laid out *link-major*: row `k = (i + 1)·lanes + member`
+//! holds link `i` of a member, so the same link of every member sits side by side and
+//! one 256-bit (512-bit) load fetches it for four (eight) members. Rows `0..lanes`
+//! stand for the fixed world and stay zero.
 //!
-//! Each link frame is re-based at build time so that its joint axis is +z
-//! ([`crate::joint::x_up_z`]); inertias and transforms are stored in those frames.
+//! The link constants are kept once, in the lane layout the passes read: the members
+//! are split into [`Segments`] — blocks of eight, then of four, then single members,
+//! as far as the group's [`Simd`] path goes — and each segment holds its constants as
+//! [`LinkConst`]s of its own lane type, link-major (`consts[i·blocks + b]` is link `i`
+//! of block `b`). A single articulation is one segment of one member: an array of
+//! per-link records.
+//!
+//! Each link frame is re-based at build time so that its joint axis is +z; inertias
+//! and transforms are stored in those frames.
 //!
 //! [`ArticulationModel`]: crate::model::ArticulationModel
 
@@ -23,9 +27,9 @@ mod build;
 pub(crate) use build::build_groups;
 
 use crate::ecs::Entity;
-use crate::joint::JointKind;
-use crate::spatial::lanes::{Ia, Sv, F4, M3, S3, V3};
-use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Transform};
+pub(crate) use crate::joint::z_aligned::LinkKind;
+use crate::simd::Simd;
+use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, RigidInertia, Transform, F4, F8};
 
 /// Which optional joint components a group carries. Each selects a specialised
 /// instance of the passes, so an absent component costs nothing.
@@ -41,33 +45,6 @@ pub struct Features {
     pub armature: bool,
 }
 
-/// How the passes treat a link: its joint kind, with revolute joints split by the
-/// shape of their tree transform.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub(crate) enum LinkKind {
-    /// Revolute, and the link frame at `q = 0` has its parent's axes
-    /// (`E_tree = 1`, as in a planar chain): `X_up`'s rotation is `Rz(q)ᵀ` alone, so
-    /// motions and inertias turn in the x–y plane only.
-    RevoluteAligned,
-    /// Revolute with a general tree rotation.
-    Revolute,
-    /// Prismatic.
-    Prismatic,
-    /// Fixed.
-    Fixed,
-}
-
-impl LinkKind {
-    /// The joint kind this refines.
-    pub fn joint(self) -> JointKind {
-        match self {
-            LinkKind::RevoluteAligned | LinkKind::Revolute => JointKind::Revolute,
-            LinkKind::Prismatic => JointKind::Prismatic,
-            LinkKind::Fixed => JointKind::Fixed,
-        }
-    }
-}
-
 /// Topology and membership of a group, shared by all its members.
 #[derive(Clone, Debug)]
 pub(crate) struct Layout {
@@ -75,6 +52,8 @@ pub(crate) struct Layout {
     pub n: usize,
     /// Number of members (articulations) side by side.
     pub lanes: usize,
+    /// The code path the group runs (never wider than the CPU allows).
+    pub simd: Simd,
     /// Per link: parent row block, `parent + 1`, or 0 for the world.
     pub parent_block: Vec<usize>,
     /// Per link: how the passes treat it.
@@ -99,87 +78,174 @@ impl Layout {
     }
 }
 
-/// Constants of one link row, in its re-based frame.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct LinkConst {
+/// Constants of one link, in its re-based frame, for one member or `L::WIDTH`
+/// members side by side.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LinkConst<L: Lane = f64> {
     /// Transform from the parent frame to this link's frame at `q = 0`.
-    pub x_tree: Transform,
+    pub x_tree: Transform<L>,
     /// The link's rigid-body inertia about its frame origin (the starting value of
     /// `Iᴬ` every step).
-    pub inertia: RigidInertia,
+    pub inertia: RigidInertia<L>,
 }
 
-/// Per-step quantities of one link of the member being computed (Featherstone's
-/// names). A group holds `n + 1` of these, row 0 for the world: the passes run member
-/// by member, so the scratch of one member stays in cache across all three passes
-/// while the group's constants and state stream by.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct LinkScratch {
+impl<L: Lane> LinkConst<L> {
+    /// Lane `l` of `self` is `lane(l)`.
+    fn from_lanes(lane: impl Fn(usize) -> LinkConst) -> Self {
+        let f = |get: &dyn Fn(&LinkConst) -> f64| L::from_fn(|l| get(&lane(l)));
+        let v = |get: &dyn Fn(&LinkConst) -> crate::spatial::V3| {
+            crate::spatial::V3::new(f(&|c| get(c).x), f(&|c| get(c).y), f(&|c| get(c).z))
+        };
+        LinkConst {
+            x_tree: Transform {
+                e: crate::spatial::M3::from_cols(
+                    v(&|c| c.x_tree.e.x_axis),
+                    v(&|c| c.x_tree.e.y_axis),
+                    v(&|c| c.x_tree.e.z_axis),
+                ),
+                r: v(&|c| c.x_tree.r),
+            },
+            inertia: RigidInertia {
+                mass: f(&|c| c.inertia.mass),
+                h: v(&|c| c.inertia.h),
+                i_o: crate::spatial::Sym3 {
+                    xx: f(&|c| c.inertia.i_o.xx),
+                    yy: f(&|c| c.inertia.i_o.yy),
+                    zz: f(&|c| c.inertia.i_o.zz),
+                    xy: f(&|c| c.inertia.i_o.xy),
+                    xz: f(&|c| c.inertia.i_o.xz),
+                    yz: f(&|c| c.inertia.i_o.yz),
+                },
+            },
+        }
+    }
+}
+
+/// Per-step quantities of one link of the member (or block of members) being
+/// computed, in Featherstone's names. A group holds `n + 1` of these per lane width
+/// it uses, row 0 for the world: the passes run one block at a time, so its scratch
+/// stays in cache across all three passes while the constants and state stream by.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LinkScratch<L: Lane = f64> {
+    /// `sin q` and `cos q` (read for revolute joints only).
+    pub sin_q: L,
+    pub cos_q: L,
     /// `X_up`: parent frame → link frame at the current q.
-    pub x_up: Transform,
+    pub x_up: Transform<L>,
     /// Link velocity `v`.
-    pub v: Motion,
+    pub v: Motion<L>,
     /// Velocity-product acceleration `c = v ×m (S q̇)`.
-    pub c: Motion,
+    pub c: Motion<L>,
     /// Articulated inertia `Iᴬ`.
-    pub ia: ArticulatedInertia,
+    pub ia: ArticulatedInertia<L>,
     /// Articulated bias force `pᴬ`.
-    pub pa: Force,
+    pub pa: Force<L>,
     /// `1 / D` with `D = Sᵀ·U` (+ armature); `U = Iᴬ·S` is a column of `ia`.
-    pub d_inv: f64,
+    pub d_inv: L,
     /// `u = τ − Sᵀ·pᴬ`.
-    pub u: f64,
+    pub u: L,
     /// Link acceleration `a`.
-    pub a: Motion,
+    pub a: Motion<L>,
 }
 
-/// Constants of one link of four members (lanes `4b..4b + 4`), lane-wise: the
-/// [`LinkConst`]s of those rows, transposed so that the four-lane passes load each
-/// quantity of the four members with one instruction.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct WideConst {
-    /// `E_tree` (read only for [`LinkKind::Revolute`]).
-    pub e: M3,
-    /// `r_tree`.
-    pub r: V3,
-    /// Mass.
-    pub mass: F4,
-    /// First mass moment.
-    pub h: V3,
-    /// Rotational inertia about the frame origin.
-    pub i_o: S3,
+impl<L: Lane> Default for LinkScratch<L> {
+    fn default() -> Self {
+        Self {
+            sin_q: L::default(),
+            cos_q: L::default(),
+            x_up: Transform::default(),
+            v: Motion::zero(),
+            c: Motion::zero(),
+            ia: ArticulatedInertia::default(),
+            pa: Force::zero(),
+            d_inv: L::default(),
+            u: L::default(),
+            a: Motion::zero(),
+        }
+    }
 }
 
-/// Per-step quantities of one link of four members (as [`LinkScratch`]).
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct WideScratch {
-    /// `cos q`, `sin q`.
-    pub cos: F4,
-    pub sin: F4,
-    /// `X_up`'s rotation (only for [`LinkKind::Revolute`]; an aligned link's is
-    /// `Rz(q)ᵀ`, from `cos` and `sin`).
-    pub e: M3,
-    pub v: Sv,
-    pub c: Sv,
-    pub ia: Ia,
-    pub pa: Sv,
-    pub d_inv: F4,
-    pub u: F4,
-    pub a: Sv,
-}
-
-/// The four-lane copy of a group's constants and its scratch, for groups the
-/// four-lane passes handle (`aba::wide`): members `0..4·blocks` go four at a time,
-/// the rest one at a time.
-#[derive(Clone, Debug)]
-pub(crate) struct Wide {
-    /// Number of four-member blocks.
+/// The members of a group that run `L::WIDTH` at a time, and their constants.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Segment<L: Lane> {
+    /// The segment's first member.
+    pub first: usize,
+    /// Number of blocks of `L::WIDTH` members.
     pub blocks: usize,
-    /// Row `(i + 1)·blocks + b`: link `i` of block `b`; rows `0..blocks` are the world.
-    pub consts: Vec<WideConst>,
-    /// Row `i + 1` for link `i` of the block in hand, row 0 for the world.
-    pub scratch: Vec<WideScratch>,
+    /// `consts[i·blocks + b]`: link `i` of block `b`.
+    pub consts: Vec<LinkConst<L>>,
 }
+
+impl<L: Lane> Segment<L> {
+    /// Members `first..first + blocks·L::WIDTH` of `all` (indexed `[member][link]`).
+    fn new(first: usize, blocks: usize, all: &[Vec<LinkConst>]) -> Self {
+        let n = all.first().map_or(0, Vec::len);
+        // Link-major: link i of every block, then link i + 1.
+        let consts = (0..n)
+            .flat_map(|i| {
+                (0..blocks).map(move |b| {
+                    let m = first + b * L::WIDTH;
+                    LinkConst::from_lanes(|l| all[m + l][i])
+                })
+            })
+            .collect();
+        Self {
+            first,
+            blocks,
+            consts,
+        }
+    }
+
+    /// One past the segment's last member.
+    pub fn end(&self) -> usize {
+        self.first + self.blocks * L::WIDTH
+    }
+}
+
+/// A group's members by lane width, widest first: `eight`, then `four`, then `one`
+/// (each segment is empty where the group's [`Simd`] path or size leaves it no
+/// members).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Segments {
+    pub eight: Segment<F8>,
+    pub four: Segment<F4>,
+    pub one: Segment<f64>,
+}
+
+/// The scratch rows of each lane width (each sized `n + 1` where its segment has
+/// members, else empty).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ScratchRows {
+    pub eight: Vec<LinkScratch<F8>>,
+    pub four: Vec<LinkScratch<F4>>,
+    pub one: Vec<LinkScratch<f64>>,
+}
+
+/// A lane type the passes run with: where its segment and scratch live in a group.
+pub(crate) trait GroupLane: Lane {
+    /// The group's segment of this width.
+    fn segment(s: &Segments) -> &Segment<Self>;
+    /// The group's scratch rows of this width.
+    fn scratch(s: &mut ScratchRows) -> &mut [LinkScratch<Self>];
+}
+
+macro_rules! group_lane {
+    ($t:ty, $field:ident) => {
+        impl GroupLane for $t {
+            #[inline(always)]
+            fn segment(s: &Segments) -> &Segment<Self> {
+                &s.$field
+            }
+            #[inline(always)]
+            fn scratch(s: &mut ScratchRows) -> &mut [LinkScratch<Self>] {
+                &mut s.$field
+            }
+        }
+    };
+}
+group_lane!(F8, eight);
+group_lane!(F4, four);
+group_lane!(f64, one);
 
 /// Joint state by row (world and fixed rows stay 0).
 #[derive(Clone, Debug, Default)]
@@ -203,15 +269,13 @@ pub(crate) struct JointInputs {
 #[derive(Clone, Debug)]
 pub(crate) struct ChainGroup {
     pub layout: Layout,
-    pub consts: Vec<LinkConst>,
+    /// The link constants, once, by lane width.
+    pub segments: Segments,
     pub inputs: JointInputs,
     pub state: ChainState,
-    /// Row `i + 1` for link `i` of the member in hand, row 0 for the world.
-    pub scratch: Vec<LinkScratch>,
+    pub scratch: ScratchRows,
     /// The state before the step in progress, to put back if it fails.
     pub saved: ChainState,
-    /// The four-lane copy, where the four-lane passes apply.
-    pub wide: Option<Wide>,
 }
 
 impl ChainGroup {
@@ -242,15 +306,13 @@ impl ChainGroup {
         }
         let chunks = values.chunks_exact(4);
         let mut sum = chunks.remainder().iter().fold(0.0, |s, v| s + v * 0.0);
-        if values.len() >= 4 {
-            let mut acc = [0.0f64; 4];
-            for chunk in chunks {
-                for (a, v) in acc.iter_mut().zip(chunk) {
-                    *a += v * 0.0;
-                }
+        let mut acc = [0.0f64; 4];
+        for chunk in chunks {
+            for (a, v) in acc.iter_mut().zip(chunk) {
+                *a += v * 0.0;
             }
-            sum += (acc[0] + acc[1]) + (acc[2] + acc[3]);
         }
+        sum += (acc[0] + acc[1]) + (acc[2] + acc[3]);
         if sum == 0.0 {
             return None;
         }

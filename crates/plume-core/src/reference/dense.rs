@@ -32,7 +32,8 @@ fn skew(v: DVec3) -> DMat3 {
 
 /// The motion transform `X = [[E, 0], [−E·[r]×, E]]`.
 pub fn motion_transform(x: &Transform) -> Mat6 {
-    blocks(x.e, DMat3::ZERO, -(x.e * skew(x.r)), x.e)
+    let (e, r) = (DMat3::from(x.e), DVec3::from(x.r));
+    blocks(e, DMat3::ZERO, -(e * skew(r)), e)
 }
 
 /// The motion cross-product operator `v×` (so `crm(v)·m = v ×m m`).

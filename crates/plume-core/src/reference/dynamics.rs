@@ -25,7 +25,7 @@ impl DenseLinks {
                 .iter()
                 .map(|l| {
                     let s = l.joint.motion_subspace();
-                    dense::vec6(s.ang, s.lin)
+                    dense::vec6(s.ang.into(), s.lin.into())
                 })
                 .collect(),
             inertia: model

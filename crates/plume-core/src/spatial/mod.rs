@@ -1,9 +1,16 @@
-//! Spatial (6D) algebra in Featherstone's Plücker coordinates.
+//! Spatial (6D) algebra in Featherstone's Plücker coordinates, written once for every
+//! lane width.
 //!
 //! Why distinct types: a motion vector (velocity, acceleration) and a force vector
 //! (force, momentum) transform differently and have different cross products. Giving
 //! each its own type makes `v ×* f` on a motion, or a motion transform applied to a
 //! force, a type error instead of a silent bug.
+//!
+//! Why generic: every type is generic over a [`Lane`] — one `f64` (the default), or
+//! four or eight articulations side by side ([`F4`], [`F8`]) — so the passes that step
+//! one articulation and those that step eight at once are the same source. glam
+//! stays at the public boundary: `From` converts [`V3`] and [`M3`] to and from
+//! `DVec3` and `DMat3`.
 //!
 //! Conventions (Featherstone, *Rigid Body Dynamics Algorithms*, ch. 2):
 //! - a [`Motion`] is `[ω; v]`, angular part first; a [`Force`] is `[n; f]`, moment first;
@@ -15,15 +22,19 @@
 
 pub(crate) mod fma;
 mod inertia;
-pub(crate) mod lanes;
+mod lane;
+mod projected;
 mod sym3;
 pub(crate) mod transform;
 pub(crate) mod trig;
+mod vec3;
 mod vector;
 
 pub use inertia::{ArticulatedInertia, RigidInertia};
+pub use lane::{Lane, F4, F8};
 pub use sym3::Sym3;
 pub use transform::Transform;
+pub use vec3::{M3, V3};
 pub use vector::{Force, Motion};
 
 use glam::{DMat3, DVec3};

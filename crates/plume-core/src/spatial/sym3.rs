@@ -1,7 +1,8 @@
 //! Symmetric 3×3 matrices, stored as their six distinct entries.
 
 use super::fma::{dot, mat_vec, MulAdd, Separate};
-use glam::{DMat3, DVec3};
+use super::{Lane, M3, V3};
+use glam::DMat3;
 use std::ops::{Add, AddAssign, Sub};
 
 /// A symmetric 3×3 matrix `[[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]`.
@@ -10,43 +11,22 @@ use std::ops::{Add, AddAssign, Sub};
 /// instead of nine saves a third of the work where the inertia is carried to the
 /// parent in the inward pass, the hottest loop of the algorithm.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Sym3 {
+pub struct Sym3<L = f64> {
     /// Entry (0, 0).
-    pub xx: f64,
+    pub xx: L,
     /// Entry (1, 1).
-    pub yy: f64,
+    pub yy: L,
     /// Entry (2, 2).
-    pub zz: f64,
+    pub zz: L,
     /// Entries (0, 1) and (1, 0).
-    pub xy: f64,
+    pub xy: L,
     /// Entries (0, 2) and (2, 0).
-    pub xz: f64,
+    pub xz: L,
     /// Entries (1, 2) and (2, 1).
-    pub yz: f64,
+    pub yz: L,
 }
 
 impl Sym3 {
-    /// The zero matrix.
-    pub const ZERO: Self = Self {
-        xx: 0.0,
-        yy: 0.0,
-        zz: 0.0,
-        xy: 0.0,
-        xz: 0.0,
-        yz: 0.0,
-    };
-
-    /// `s·1`.
-    #[inline]
-    pub fn scalar(s: f64) -> Self {
-        Self {
-            xx: s,
-            yy: s,
-            zz: s,
-            ..Self::ZERO
-        }
-    }
-
     /// The symmetric part's upper triangle of `m` (exact for a symmetric `m`).
     #[inline]
     pub fn from_mat(m: &DMat3) -> Self {
@@ -63,74 +43,116 @@ impl Sym3 {
     /// As a full matrix.
     #[inline]
     pub fn to_mat(&self) -> DMat3 {
-        DMat3::from_cols(self.col_x(), self.col_y(), self.col_z())
-    }
-
-    /// Column 0.
-    #[inline]
-    pub fn col_x(&self) -> DVec3 {
-        DVec3::new(self.xx, self.xy, self.xz)
-    }
-
-    /// Column 1.
-    #[inline]
-    pub fn col_y(&self) -> DVec3 {
-        DVec3::new(self.xy, self.yy, self.yz)
-    }
-
-    /// Column 2 (the column `S` picks for a +z joint axis).
-    #[inline]
-    pub fn col_z(&self) -> DVec3 {
-        DVec3::new(self.xz, self.yz, self.zz)
+        M3::from_cols(self.col_x(), self.col_y(), self.col_z()).into()
     }
 
     /// `S·v`.
     #[inline]
-    pub fn mul_vec(&self, v: DVec3) -> DVec3 {
+    pub fn mul_vec(&self, v: V3) -> V3 {
         self.mul_vec_m::<Separate>(v)
     }
 
-    /// [`Self::mul_vec`] with the multiply-adds of `M`.
-    #[inline(always)]
-    pub(crate) fn mul_vec_m<M: MulAdd>(&self, v: DVec3) -> DVec3 {
-        mat_vec::<M>(self.col_x(), self.col_y(), self.col_z(), v)
-    }
-
     /// `Eᵀ·S·E`: `S` expressed in the frame whose coordinates `E` maps *from*.
-    #[inline(always)]
-    pub fn rotate_t(&self, e: &DMat3) -> Self {
+    #[inline]
+    pub fn rotate_t(&self, e: &M3) -> Self {
         self.rotate_t_m::<Separate>(e)
     }
 
-    /// [`Self::rotate_t`] with the multiply-adds of `M`.
+    /// `Rz·S·Rzᵀ` for `Rz` the rotation about z with cosine `c` and sine `s`: only the
+    /// x and y rows and columns mix.
+    #[inline]
+    pub fn rotate_rz(&self, c: f64, s: f64) -> Self {
+        self.rotate_rz_m::<Separate>(c, s)
+    }
+
+    /// `self − s·a·aᵀ` (a symmetric rank-one downdate).
+    #[inline]
+    pub fn sub_outer(&self, a: V3, s: f64) -> Self {
+        self.sub_outer_m::<Separate>(a, s)
+    }
+}
+
+impl<L: Lane> Sym3<L> {
+    /// The zero matrix.
     #[inline(always)]
-    pub(crate) fn rotate_t_m<M: MulAdd>(&self, e: &DMat3) -> Self {
+    pub fn zero() -> Self {
+        Self::scalar(L::splat(0.0))
+    }
+
+    /// `s·1`.
+    #[inline(always)]
+    pub fn scalar(s: L) -> Self {
+        let o = L::splat(0.0);
+        Self {
+            xx: s,
+            yy: s,
+            zz: s,
+            xy: o,
+            xz: o,
+            yz: o,
+        }
+    }
+
+    /// Each lane the same `f64` matrix `s`.
+    #[inline(always)]
+    pub fn splat(s: &Sym3) -> Self {
+        let f = L::splat;
+        Self {
+            xx: f(s.xx),
+            yy: f(s.yy),
+            zz: f(s.zz),
+            xy: f(s.xy),
+            xz: f(s.xz),
+            yz: f(s.yz),
+        }
+    }
+
+    /// Column 0.
+    #[inline(always)]
+    pub fn col_x(&self) -> V3<L> {
+        V3::new(self.xx, self.xy, self.xz)
+    }
+
+    /// Column 1.
+    #[inline(always)]
+    pub fn col_y(&self) -> V3<L> {
+        V3::new(self.xy, self.yy, self.yz)
+    }
+
+    /// Column 2 (the column `S` picks for a +z joint axis).
+    #[inline(always)]
+    pub fn col_z(&self) -> V3<L> {
+        V3::new(self.xz, self.yz, self.zz)
+    }
+
+    /// `S·v` with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn mul_vec_m<M: MulAdd>(&self, v: V3<L>) -> V3<L> {
+        mat_vec::<M, L>(self.col_x(), self.col_y(), self.col_z(), v)
+    }
+
+    /// `Eᵀ·S·E` with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn rotate_t_m<M: MulAdd>(&self, e: &M3<L>) -> Self {
         // T = S·E column by column, then only the upper triangle of Eᵀ·T.
         let t0 = self.mul_vec_m::<M>(e.x_axis);
         let t1 = self.mul_vec_m::<M>(e.y_axis);
         let t2 = self.mul_vec_m::<M>(e.z_axis);
         Self {
-            xx: dot::<M>(e.x_axis, t0),
-            yy: dot::<M>(e.y_axis, t1),
-            zz: dot::<M>(e.z_axis, t2),
-            xy: dot::<M>(e.x_axis, t1),
-            xz: dot::<M>(e.x_axis, t2),
-            yz: dot::<M>(e.y_axis, t2),
+            xx: dot::<M, L>(e.x_axis, t0),
+            yy: dot::<M, L>(e.y_axis, t1),
+            zz: dot::<M, L>(e.z_axis, t2),
+            xy: dot::<M, L>(e.x_axis, t1),
+            xz: dot::<M, L>(e.x_axis, t2),
+            yz: dot::<M, L>(e.y_axis, t2),
         }
     }
 
-    /// `Rz·S·Rzᵀ` for `Rz` the rotation about z with cosine `c` and sine `s`: only the
-    /// x and y rows and columns mix.
+    /// `Rz·S·Rzᵀ` with the multiply-adds of `M`.
     #[inline(always)]
-    pub fn rotate_rz(&self, c: f64, s: f64) -> Self {
-        self.rotate_rz_m::<Separate>(c, s)
-    }
-
-    /// [`Self::rotate_rz`] with the multiply-adds of `M`.
-    #[inline(always)]
-    pub(crate) fn rotate_rz_m<M: MulAdd>(&self, c: f64, s: f64) -> Self {
+    pub(crate) fn rotate_rz_m<M: MulAdd>(&self, c: L, s: L) -> Self {
         let (cc, ss, cs) = (c * c, s * s, c * s);
-        let cs2 = 2.0 * cs;
+        let cs2 = L::splat(2.0) * cs;
         let f = M::mul_add;
         Self {
             xx: f(ss, self.yy, f(-cs2, self.xy, cc * self.xx)),
@@ -142,26 +164,27 @@ impl Sym3 {
         }
     }
 
-    /// `self − s·a·aᵀ` (a symmetric rank-one downdate).
-    #[inline]
-    pub fn sub_outer(&self, a: DVec3, s: f64) -> Self {
+    /// `self − s·a·aᵀ` with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn sub_outer_m<M: MulAdd>(&self, a: V3<L>, s: L) -> Self {
         let b = a * s;
+        let f = M::mul_add;
         Self {
-            xx: self.xx - b.x * a.x,
-            yy: self.yy - b.y * a.y,
-            zz: self.zz - b.z * a.z,
-            xy: self.xy - b.x * a.y,
-            xz: self.xz - b.x * a.z,
-            yz: self.yz - b.y * a.z,
+            xx: f(-b.x, a.x, self.xx),
+            yy: f(-b.y, a.y, self.yy),
+            zz: f(-b.z, a.z, self.zz),
+            xy: f(-b.x, a.y, self.xy),
+            xz: f(-b.x, a.z, self.xz),
+            yz: f(-b.y, a.z, self.yz),
         }
     }
 }
 
-impl Add for Sym3 {
-    type Output = Sym3;
-    #[inline]
-    fn add(self, o: Sym3) -> Sym3 {
-        Sym3 {
+impl<L: Lane> Add for Sym3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self {
             xx: self.xx + o.xx,
             yy: self.yy + o.yy,
             zz: self.zz + o.zz,
@@ -172,11 +195,11 @@ impl Add for Sym3 {
     }
 }
 
-impl Sub for Sym3 {
-    type Output = Sym3;
-    #[inline]
-    fn sub(self, o: Sym3) -> Sym3 {
-        Sym3 {
+impl<L: Lane> Sub for Sym3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self {
             xx: self.xx - o.xx,
             yy: self.yy - o.yy,
             zz: self.zz - o.zz,
@@ -187,9 +210,9 @@ impl Sub for Sym3 {
     }
 }
 
-impl AddAssign for Sym3 {
-    #[inline]
-    fn add_assign(&mut self, o: Sym3) {
+impl<L: Lane> AddAssign for Sym3<L> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
         *self = *self + o;
     }
 }
@@ -197,6 +220,7 @@ impl AddAssign for Sym3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     #[test]
     fn rotate_t_matches_dense_product() {
@@ -207,11 +231,11 @@ mod tests {
         );
         let e = DMat3::from_rotation_y(0.7) * DMat3::from_rotation_x(-1.3);
         let want = e.transpose() * m * e;
-        let got = Sym3::from_mat(&m).rotate_t(&e).to_mat();
+        let got = Sym3::from_mat(&m).rotate_t(&e.into()).to_mat();
         // Same products summed in another order: a few ulp of O(1) entries.
         assert!(got.abs_diff_eq(want, 1e-14), "{got} vs {want}");
         let fused = Sym3::from_mat(&m)
-            .rotate_t_m::<super::super::fma::Fused>(&e)
+            .rotate_t_m::<super::super::fma::Fused>(&e.into())
             .to_mat();
         assert!(fused.abs_diff_eq(want, 1e-14), "{fused} vs {want}");
     }

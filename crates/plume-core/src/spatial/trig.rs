@@ -11,7 +11,7 @@
 // same double as its shortest form).
 #![allow(clippy::excessive_precision)]
 
-use super::lanes::F4;
+use super::Lane;
 
 /// Beyond this the three-part reduction below is no longer exact enough.
 const REDUCE_LIMIT: f64 = 1e5;
@@ -46,44 +46,26 @@ const C: [f64; 6] = [
     -1.135_964_755_778_819_482_65e-11,
 ];
 
-/// `(sin x, cos x)`.
+/// `(sin x, cos x)`, lane by lane: every lane of a [`Lane`] gets the bits the `f64`
+/// instance gives it alone. If any lane needs the library (|x| ≥ 10⁵ or NaN), every
+/// lane takes the `f64` route.
 #[inline(always)]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() >= REDUCE_LIMIT || x.is_nan() {
-        return x.sin_cos();
+pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
+    let mut slow = false;
+    for i in 0..L::WIDTH {
+        let v = x.lane(i);
+        slow |= v.abs() >= REDUCE_LIMIT || v.is_nan();
     }
-    // x = n·π/2 + y with |y| ≤ π/4 (plus rounding).
-    let n = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
-    let y = ((x - n * P1) - n * P2) - n * P3;
-    let z = y * y;
-    let sin = y + y * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
-    let cos = 1.0 - 0.5 * z
-        + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
-    // Quadrant n mod 4: sin x = (sin y, cos y, −sin y, −cos y)[n], and cos x is the
-    // next one along.
-    let quadrant = n as i64;
-    let (s, c) = if quadrant & 1 == 0 {
-        (sin, cos)
-    } else {
-        (cos, -sin)
-    };
-    let sign = |negate: bool, v: f64| if negate { -v } else { v };
-    (sign(quadrant & 2 != 0, s), sign(quadrant & 2 != 0, c))
-}
-
-/// [`sin_cos`] of four angles: the same operations lane by lane, so each lane's
-/// result is bit for bit the scalar one. If any lane needs the library (|x| ≥ 10⁵ or
-/// NaN), all four take the scalar route.
-#[inline(always)]
-pub(crate) fn sin_cos4(x: F4) -> (F4, F4) {
-    if x.0.iter().any(|v| v.abs() >= REDUCE_LIMIT || v.is_nan()) {
-        let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
-        for lane in 0..4 {
-            (s[lane], c[lane]) = sin_cos(x.0[lane]);
+    if slow {
+        if L::WIDTH == 1 {
+            let (s, c) = x.lane(0).sin_cos();
+            return (L::splat(s), L::splat(c));
         }
-        return (F4(s), F4(c));
+        let one = |i: usize| sin_cos::<f64>(x.lane(i));
+        return (L::from_fn(|i| one(i).0), L::from_fn(|i| one(i).1));
     }
-    let k = F4::splat;
+    let k = L::splat;
+    // x = n·π/2 + y with |y| ≤ π/4 (plus rounding).
     let n = (x * k(std::f64::consts::FRAC_2_PI) + k(ROUND)) - k(ROUND);
     let y = ((x - n * k(P1)) - n * k(P2)) - n * k(P3);
     let z = y * y;
@@ -94,19 +76,26 @@ pub(crate) fn sin_cos4(x: F4) -> (F4, F4) {
         + z * z
             * (k(C[0])
                 + z * (k(C[1]) + z * (k(C[2]) + z * (k(C[3]) + z * (k(C[4]) + z * k(C[5]))))));
-    let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
-    for lane in 0..4 {
-        let quadrant = n.0[lane] as i64;
-        let (sl, cl) = if quadrant & 1 == 0 {
-            (sin.0[lane], cos.0[lane])
+    // Quadrant n mod 4: sin x = (sin y, cos y, −sin y, −cos y)[n], and cos x is the
+    // next one along.
+    let pick = |i: usize, want_sin: bool| {
+        let quadrant = n.lane(i) as i64;
+        let (s, c) = if quadrant & 1 == 0 {
+            (sin.lane(i), cos.lane(i))
         } else {
-            (cos.0[lane], -sin.0[lane])
+            (cos.lane(i), -sin.lane(i))
         };
-        let negate = quadrant & 2 != 0;
-        s[lane] = if negate { -sl } else { sl };
-        c[lane] = if negate { -cl } else { cl };
-    }
-    (F4(s), F4(c))
+        let v = if want_sin { s } else { c };
+        if quadrant & 2 != 0 {
+            -v
+        } else {
+            v
+        }
+    };
+    (
+        L::from_fn(|i| pick(i, true)),
+        L::from_fn(|i| pick(i, false)),
+    )
 }
 
 #[cfg(test)]
@@ -118,7 +107,7 @@ mod tests {
     fn worst(xs: impl Iterator<Item = f64>) -> (f64, f64) {
         let mut worst = (0.0, 0.0);
         for x in xs {
-            let (s, c) = sin_cos(x);
+            let (s, c) = sin_cos::<f64>(x);
             let (s0, c0) = x.sin_cos();
             let ulp = |v: f64| (v.abs().max(f64::MIN_POSITIVE) * f64::EPSILON).max(1e-300);
             // Relative to the value (sin near 0 must stay accurate) where it is large,
@@ -150,28 +139,33 @@ mod tests {
         assert!(s <= 2.0 && c <= 2.0, "sin off by {s} ulp, cos by {c} ulp");
     }
 
-    #[test]
-    fn four_lanes_give_the_scalar_bits() {
+    fn lanes_give_the_scalar_bits<L: Lane>() {
         let angles = (-2000..2000).map(|i| i as f64 * 0.013_7 + 1e-9);
         let odd = [1e5, -3.0, f64::NAN, 0.5, f64::INFINITY, 1e-300, -0.0, 7.0];
-        let xs: Vec<f64> = angles.chain(odd).collect();
-        for four in xs.chunks_exact(4) {
-            let (s, c) = sin_cos4(F4::load(four, 0));
-            for (lane, &x) in four.iter().enumerate() {
-                let (s0, c0) = sin_cos(x);
-                assert_eq!(s.0[lane].to_bits(), s0.to_bits(), "sin {x}");
-                assert_eq!(c.0[lane].to_bits(), c0.to_bits(), "cos {x}");
+        let xs: Vec<f64> = angles.chain(odd).chain(odd.iter().rev().copied()).collect();
+        for lanes in xs.chunks_exact(L::WIDTH) {
+            let (s, c) = sin_cos(L::load(lanes, 0));
+            for (lane, &x) in lanes.iter().enumerate() {
+                let (s0, c0) = sin_cos::<f64>(x);
+                assert_eq!(s.lane(lane).to_bits(), s0.to_bits(), "sin {x}");
+                assert_eq!(c.lane(lane).to_bits(), c0.to_bits(), "cos {x}");
             }
         }
     }
 
     #[test]
+    fn four_and_eight_lanes_give_the_scalar_bits() {
+        lanes_give_the_scalar_bits::<crate::spatial::F4>();
+        lanes_give_the_scalar_bits::<crate::spatial::F8>();
+    }
+
+    #[test]
     fn large_and_non_finite_angles_go_to_the_library() {
         for x in [1e5, -1e5, 3.7e8, 1e300, f64::INFINITY, f64::NEG_INFINITY] {
-            assert_eq!(sin_cos(x).0.to_bits(), x.sin().to_bits(), "{x}");
+            assert_eq!(sin_cos::<f64>(x).0.to_bits(), x.sin().to_bits(), "{x}");
         }
-        let (s, c) = sin_cos(f64::NAN);
+        let (s, c) = sin_cos::<f64>(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
-        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos::<f64>(0.0), (0.0, 1.0));
     }
 }

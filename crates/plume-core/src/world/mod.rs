@@ -23,23 +23,13 @@ use crate::integrate::{IntegrateError, Integrator, Scratch};
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
+use crate::simd::Simd;
 use crate::spatial::Motion;
 use glam::DVec3;
 pub use systems::Limits;
 use systems::{Quantity, Systems};
 
 mod systems;
-
-/// Identifies an articulation within its [`World`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct ArticulationId(pub(crate) u32);
-
-impl ArticulationId {
-    /// The articulation's index, in the order they were added.
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
 
 /// A world of articulated bodies under uniform gravity.
 ///
@@ -62,6 +52,7 @@ pub struct World {
     integrator: Integrator,
     implicit_joints: bool,
     limits: Limits,
+    simd: Simd,
     articulations: Vec<Vec<Entity>>,
     groups: Vec<ChainGroup>,
     /// Integrator work buffers, one per group.
@@ -89,6 +80,7 @@ impl World {
             integrator: Integrator::default(),
             implicit_joints: true,
             limits: Limits::default(),
+            simd: Simd::default_for_process(),
             articulations: Vec::new(),
             groups: Vec::new(),
             scratch: Vec::new(),
@@ -145,6 +137,26 @@ impl World {
     /// previous state. The check is one pass over the step's values.
     pub fn set_limits(&mut self, limits: Limits) {
         self.limits = limits;
+    }
+
+    /// The code path the passes run ([`Simd`]): by default the widest this CPU has,
+    /// or `PLUME_SIMD` where that is set.
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
+    /// Run the passes on `simd`, or on the widest path this CPU has if it lacks
+    /// `simd`'s instructions; returns the path taken. Results are bit for bit the same
+    /// on every path but [`Simd::Baseline`] (see [`crate::simd`]); the chain buffers are
+    /// rebuilt for the new lane width before the next step.
+    pub fn set_simd(&mut self, simd: Simd) -> Simd {
+        let simd = simd.min(Simd::detected());
+        if simd != self.simd {
+            self.sync(); // the rebuild gathers the state from the ECS
+            self.simd = simd;
+            self.built_version = None;
+        }
+        simd
     }
 
     /// Simulated time in s (the sum of the dt of every successful step).
@@ -512,15 +524,40 @@ impl World {
         }
     }
 
-    /// How many chain groups have stepped four members at a time: they have a
-    /// four-lane copy and its scratch holds computed values (tests only).
+    /// How many members have gone through the passes eight and four at a time: the
+    /// blocks of their groups' eight- and four-lane segments whose scratch holds
+    /// computed values (tests only).
     #[cfg(test)]
-    pub(crate) fn four_lane_groups(&self) -> usize {
-        let ran = |w: &crate::chain::Wide| w.scratch.iter().any(|s| s.d_inv.0 != [0.0; 4]);
-        self.groups
-            .iter()
-            .filter(|g| g.wide.as_ref().is_some_and(ran))
-            .count()
+    pub(crate) fn members_in_lanes(&self) -> [usize; 2] {
+        let ran = |d_inv: &[f64]| d_inv.iter().any(|&d| d != 0.0);
+        let (mut eight, mut four) = (0, 0);
+        for g in &self.groups {
+            if g.scratch.eight.iter().any(|s| ran(&s.d_inv.0)) {
+                eight += 8 * g.segments.eight.blocks;
+            }
+            if g.scratch.four.iter().any(|s| ran(&s.d_inv.0)) {
+                four += 4 * g.segments.four.blocks;
+            }
+        }
+        [eight, four]
+    }
+
+    /// [`World::forward`] with the chain groups built for `simd` whatever the CPU
+    /// has, and every segment run through the portable lane types
+    /// ([`crate::aba::forward_dynamics_portable`]; `h` as for
+    /// `forward_dynamics_implicit`): the lane arithmetic of every path on any CPU
+    /// (tests only).
+    #[cfg(test)]
+    pub(crate) fn forward_portable(&mut self, simd: Simd, h: f64) {
+        self.sync();
+        self.simd = simd;
+        self.built_version = None;
+        self.prepare();
+        let a_base = self.base_acceleration();
+        for g in &mut self.groups {
+            crate::aba::forward_dynamics_portable(g, a_base, h);
+        }
+        self.ecs_stale = true;
     }
 
     /// Advance every articulation by `dt` seconds with the world's integrator.
@@ -580,7 +617,7 @@ impl World {
 
     /// Gravity as a fictitious acceleration of the world: `a₀ = [0; −g]`.
     fn base_acceleration(&self) -> Motion {
-        Motion::new(DVec3::ZERO, -self.gravity)
+        Motion::new(DVec3::ZERO.into(), (-self.gravity).into())
     }
 
     fn prepare(&mut self) {
@@ -599,11 +636,8 @@ impl World {
 
     /// Rebuild the chain groups from the ECS and record each link's slot.
     fn rebuild(&mut self) {
-        let models: Vec<_> = self
-            .articulation_ids()
-            .map(|id| (id, self.model(id)))
-            .collect();
-        self.groups = build_groups(&models);
+        let models: Vec<_> = self.articulation_ids().map(|id| self.model(id)).collect();
+        self.groups = build_groups(&models, self.simd);
         self.scratch.clear();
         self.features = Features::default();
         for (gi, g) in self.groups.iter().enumerate() {

@@ -7,13 +7,13 @@
 //!
 //! Two forms live here. The *general* form ([`Joint::transform`],
 //! [`Joint::motion_subspace`]) works for any axis and serves the reference algorithms.
-//! The *z-aligned* form ([`x_up_z`]) serves the fast passes: the chain builder re-bases
-//! every link frame so that its joint axis is +z, which makes `S` a unit column, the
-//! joint rotation a 12-multiply product and `D = Sᵀ·Iᴬ·S` a single entry.
+//! The *z-aligned* form (`z_aligned`, internal) serves the fast passes: the chain
+//! builder re-bases every link frame so that its joint axis is +z, which makes `S` a
+//! unit column, the joint rotation a 12-multiply product and `D = Sᵀ·Iᴬ·S` a single
+//! entry.
 
-use crate::spatial::fma::{MulAdd, Separate};
-use crate::spatial::transform::turn_z;
-use crate::spatial::trig::sin_cos;
+pub(crate) mod z_aligned;
+
 use crate::spatial::{Motion, Transform};
 use glam::{DMat3, DVec3};
 
@@ -157,73 +157,9 @@ impl Joint {
     /// General form: the motion subspace `S` in the child link frame (zero for fixed).
     pub fn motion_subspace(&self) -> Motion {
         match self.kind {
-            JointKind::Revolute => Motion::new(self.axis, DVec3::ZERO),
-            JointKind::Prismatic => Motion::new(DVec3::ZERO, self.axis),
+            JointKind::Revolute => Motion::new(self.axis.into(), DVec3::ZERO.into()),
+            JointKind::Prismatic => Motion::new(DVec3::ZERO.into(), self.axis.into()),
             JointKind::Fixed => Motion::ZERO,
         }
-    }
-}
-
-/// Z-aligned form for a revolute joint whose tree rotation is the identity:
-/// `X_up = rot(Rz(q)ᵀ)·xlt(r_tree)`, built without a matrix product.
-#[inline]
-pub fn x_up_rz(x_tree: &Transform, q: f64) -> Transform {
-    let (s, c) = sin_cos(q);
-    x_up_rz_sc(x_tree, s, c)
-}
-
-/// [`x_up_rz`] from `(sin q, cos q)` already computed.
-#[inline(always)]
-pub(crate) fn x_up_rz_sc(x_tree: &Transform, s: f64, c: f64) -> Transform {
-    Transform {
-        e: DMat3::from_cols(DVec3::new(c, -s, 0.0), DVec3::new(s, c, 0.0), DVec3::Z),
-        r: x_tree.r,
-    }
-}
-
-/// Z-aligned form: `X_up = X_J(q) · X_tree` for a joint whose axis is +z in the
-/// (re-based) child frame. `x_tree` is the constant transform from the parent frame to
-/// the child frame at `q = 0`.
-///
-/// Revolute: `X_J = rot(Rz(q)ᵀ)`, so `E = Rz(q)ᵀ·E_tree` (each column of `E_tree`
-/// turned in its x–y plane). Prismatic: `X_J = xlt(q ẑ)`, so the origin moves by
-/// `q·(E_treeᵀ ẑ)`, the axis seen from the parent.
-#[inline]
-pub fn x_up_z(kind: JointKind, x_tree: &Transform, q: f64) -> Transform {
-    let sc = if kind == JointKind::Revolute {
-        sin_cos(q)
-    } else {
-        (0.0, 1.0)
-    };
-    x_up_z_sc::<Separate>(kind, x_tree, q, sc)
-}
-
-/// [`x_up_z`] with `(sin q, cos q)` already computed (read for revolute joints only).
-#[inline(always)]
-pub(crate) fn x_up_z_sc<M: MulAdd>(
-    kind: JointKind,
-    x_tree: &Transform,
-    q: f64,
-    sc: (f64, f64),
-) -> Transform {
-    match kind {
-        JointKind::Revolute => {
-            let (s, c) = sc;
-            let turn = |v: DVec3| turn_z::<M>(c, s, v);
-            let e = &x_tree.e;
-            Transform {
-                e: DMat3::from_cols(turn(e.x_axis), turn(e.y_axis), turn(e.z_axis)),
-                r: x_tree.r,
-            }
-        }
-        JointKind::Prismatic => {
-            let e = &x_tree.e;
-            let axis_in_parent = DVec3::new(e.x_axis.z, e.y_axis.z, e.z_axis.z);
-            Transform {
-                e: *e,
-                r: x_tree.r + axis_in_parent * q,
-            }
-        }
-        JointKind::Fixed => *x_tree,
     }
 }

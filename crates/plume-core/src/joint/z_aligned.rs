@@ -1,0 +1,183 @@
+//! The joint models in z-aligned link frames, as the passes use them: every joint
+//! axis is +z, so the motion subspace `S` is a unit column, `Sᵀ` picks one entry and
+//! `X_J(q)` is a turn about z or a shift along it.
+//!
+//! Each function takes the link's [`LinkKind`] and does that kind's arithmetic; the
+//! passes call these instead of matching on the kind themselves, so their loop bodies
+//! read like the book's lines. A group's members share their kinds, so every branch
+//! here is the same in every lane.
+
+use crate::spatial::fma::MulAdd;
+use crate::spatial::transform::{rz_t, turn_z};
+use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, Transform, M3, V3};
+
+/// How the passes treat a link: its joint kind, with revolute joints split by the
+/// shape of their tree transform.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum LinkKind {
+    /// Revolute, and the link frame at `q = 0` has its parent's axes
+    /// (`E_tree = 1`, as in a planar chain): `X_up`'s rotation is `Rz(q)ᵀ` alone, so
+    /// motions and inertias turn in the x–y plane only.
+    RevoluteAligned,
+    /// Revolute with a general tree rotation.
+    Revolute,
+    /// Prismatic.
+    Prismatic,
+    /// Fixed.
+    Fixed,
+}
+
+/// `X_up = X_J(q)·X_tree` from `sin q`, `cos q` (read for revolute joints only).
+///
+/// Revolute: `X_J = rot(Rz(q)ᵀ)`, so `E = Rz(q)ᵀ·E_tree` (each column of `E_tree`
+/// turned in its x–y plane; an aligned link's `E_tree` is 1, so `E = Rz(q)ᵀ`).
+/// Prismatic: `X_J = xlt(q ẑ)`, so the origin moves by `q·(E_treeᵀ ẑ)`, the axis seen
+/// from the parent.
+#[inline(always)]
+pub(crate) fn x_up<M: MulAdd, L: Lane>(
+    kind: LinkKind,
+    x_tree: &Transform<L>,
+    q: L,
+    sin_q: L,
+    cos_q: L,
+) -> Transform<L> {
+    let (e, r) = (&x_tree.e, x_tree.r);
+    match kind {
+        LinkKind::RevoluteAligned => Transform {
+            e: rz_t(cos_q, sin_q),
+            r,
+        },
+        LinkKind::Revolute => {
+            let turn = |v: V3<L>| turn_z::<M, L>(cos_q, sin_q, v);
+            Transform {
+                e: M3::from_cols(turn(e.x_axis), turn(e.y_axis), turn(e.z_axis)),
+                r,
+            }
+        }
+        LinkKind::Prismatic => Transform {
+            e: *e,
+            r: r + e.row(2) * q,
+        },
+        LinkKind::Fixed => *x_tree,
+    }
+}
+
+/// `X_up·m`, in a third of the work where `X_up`'s rotation is `Rz(q)ᵀ`.
+#[inline(always)]
+pub(crate) fn apply_x_up<M: MulAdd, L: Lane>(
+    kind: LinkKind,
+    x_up: &Transform<L>,
+    m: Motion<L>,
+) -> Motion<L> {
+    if kind == LinkKind::RevoluteAligned {
+        x_up.apply_motion_rz_m::<M>(m)
+    } else {
+        x_up.apply_motion_m::<M>(m)
+    }
+}
+
+/// The joint's motion added to the velocity carried from the parent, `v = v' + S q̇`,
+/// and the velocity product `c = v ×m S q̇` (= `v' ×m S q̇`).
+#[inline(always)]
+pub(crate) fn add_joint_velocity<L: Lane>(
+    kind: LinkKind,
+    v: Motion<L>,
+    qd: L,
+) -> (Motion<L>, Motion<L>) {
+    // (x, y, z) × (0, 0, q̇) = (y q̇, −x q̇, 0)
+    let cross_z = |w: V3<L>| V3::new(w.y * qd, -w.x * qd, L::splat(0.0));
+    let mut v = v;
+    let c = match kind {
+        LinkKind::RevoluteAligned | LinkKind::Revolute => {
+            let c = Motion::new(cross_z(v.ang), cross_z(v.lin));
+            v.ang.z += qd;
+            c
+        }
+        LinkKind::Prismatic => {
+            let c = Motion::new(V3::zero(), cross_z(v.ang));
+            v.lin.z += qd;
+            c
+        }
+        LinkKind::Fixed => Motion::zero(),
+    };
+    (v, c)
+}
+
+/// `U = Iᴬ·S`: column 2 (revolute) or 5 (prismatic) of `Iᴬ = [[A, B], [Bᵀ, C]]`, zero
+/// for a fixed joint.
+#[inline(always)]
+pub(crate) fn ia_s<L: Lane>(kind: LinkKind, ia: &ArticulatedInertia<L>) -> Force<L> {
+    match kind {
+        LinkKind::RevoluteAligned | LinkKind::Revolute => Force::new(ia.a.col_z(), ia.b.row(2)),
+        LinkKind::Prismatic => Force::new(ia.b.z_axis, ia.c.col_z()),
+        LinkKind::Fixed => Force::zero(),
+    }
+}
+
+/// `Sᵀ·f`: the entry of a force along the joint's freedom (0 for a fixed joint).
+#[inline(always)]
+pub(crate) fn s_t<L: Lane>(kind: LinkKind, f: Force<L>) -> L {
+    match kind {
+        LinkKind::RevoluteAligned | LinkKind::Revolute => f.ang.z,
+        LinkKind::Prismatic => f.lin.z,
+        LinkKind::Fixed => L::splat(0.0),
+    }
+}
+
+/// `a + S·q̈`.
+#[inline(always)]
+pub(crate) fn add_s<L: Lane>(kind: LinkKind, mut a: Motion<L>, qdd: L) -> Motion<L> {
+    match kind {
+        LinkKind::RevoluteAligned | LinkKind::Revolute => a.ang.z += qdd,
+        LinkKind::Prismatic => a.lin.z += qdd,
+        LinkKind::Fixed => {}
+    }
+    a
+}
+
+/// The articulated inertia and bias force with the joint's freedom removed, carried
+/// to the parent: `Xᵀ·Iᵃ·X` with `Iᵃ = Iᴬ − U·Uᵀ/D`, and `pᵃ = pᴬ + Iᵃ·c + U·u/D` (in
+/// this link's frame; the caller carries it with `Xᵀ`).
+///
+/// `exact_d`: `D = Sᵀ·U` exactly (no armature, no implicit joint terms). Then a
+/// revolute joint's `Iᵃ` has an exactly zero angular-z row and column, and the
+/// projected form ([`ArticulatedInertia::project_revolute_z`]) carries 15 entries
+/// instead of 21. A fixed joint removes nothing.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // the book's symbols, each a distinct input
+pub(crate) fn project_to_parent<M: MulAdd, L: Lane>(
+    kind: LinkKind,
+    exact_d: bool,
+    x_up: &Transform<L>,
+    ia: &ArticulatedInertia<L>,
+    pa: Force<L>,
+    c: Motion<L>,
+    u_col: Force<L>,
+    u_over_d: L,
+    d_inv: L,
+) -> (ArticulatedInertia<L>, Force<L>) {
+    let aligned = kind == LinkKind::RevoluteAligned;
+    match kind {
+        LinkKind::Fixed => (ia.congruence_to_parent_m::<M>(x_up), pa),
+        LinkKind::RevoluteAligned | LinkKind::Revolute if exact_d => {
+            let ia_a = ia.project_revolute_z::<M>(u_col, d_inv);
+            let pa_a = (pa + ia_a.mul_motion_xy::<M>(c)).axpy_m::<M>(u_col, u_over_d);
+            let to_parent = if aligned {
+                ia_a.congruence_rz_to_parent::<M>(x_up)
+            } else {
+                ia_a.congruence_to_parent::<M>(x_up)
+            };
+            (to_parent, pa_a)
+        }
+        _ => {
+            let ia_a = ia.sub_rank_one_m::<M>(u_col, d_inv);
+            let pa_a = (pa + ia_a.mul_motion_m::<M>(c)).axpy_m::<M>(u_col, u_over_d);
+            let to_parent = if aligned {
+                ia_a.congruence_rz_to_parent_m::<M>(x_up)
+            } else {
+                ia_a.congruence_to_parent_m::<M>(x_up)
+            };
+            (to_parent, pa_a)
+        }
+    }
+}

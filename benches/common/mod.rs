@@ -136,3 +136,16 @@ pub fn world_of(spec: &ArticulationSpec, count: usize, h: f64) -> World {
     world.step(h).expect("first step");
     world
 }
+
+/// The CPU's model name, as `/proc/cpuinfo` gives it (or "unknown").
+pub fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}

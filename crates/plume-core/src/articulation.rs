@@ -38,6 +38,7 @@ pub struct LinkSpec {
 
 impl LinkSpec {
     /// A root link (hanging from the world) at rest at `q = 0`.
+    #[must_use]
     pub fn new(name: impl Into<String>, body: Body, joint: Joint) -> Self {
         Self {
             name: name.into(),
@@ -54,42 +55,49 @@ impl LinkSpec {
     }
 
     /// Hang this link from the link called `parent`.
+    #[must_use]
     pub fn parent(mut self, parent: impl Into<String>) -> Self {
         self.parent = Some(parent.into());
         self
     }
 
     /// Set the initial joint position.
+    #[must_use]
     pub fn q(mut self, q: f64) -> Self {
         self.q = q;
         self
     }
 
     /// Set the initial joint velocity.
+    #[must_use]
     pub fn qd(mut self, qd: f64) -> Self {
         self.qd = qd;
         self
     }
 
     /// Apply a constant joint force τ.
+    #[must_use]
     pub fn tau(mut self, tau: f64) -> Self {
         self.tau = Some(tau);
         self
     }
 
     /// Add viscous joint damping `c`.
+    #[must_use]
     pub fn damping(mut self, c: f64) -> Self {
         self.damping = Some(c);
         self
     }
 
     /// Add a joint spring of `stiffness` about `rest`.
+    #[must_use]
     pub fn spring(mut self, stiffness: f64, rest: f64) -> Self {
         self.spring = Some(JointSpring { stiffness, rest });
         self
     }
 
     /// Add armature (rotor inertia).
+    #[must_use]
     pub fn armature(mut self, armature: f64) -> Self {
         self.armature = Some(armature);
         self
@@ -110,6 +118,7 @@ impl ArticulationSpec {
     }
 
     /// Append a link.
+    #[must_use]
     pub fn link(mut self, link: LinkSpec) -> Self {
         self.links.push(link);
         self

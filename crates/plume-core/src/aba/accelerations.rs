@@ -2,7 +2,7 @@
 
 use super::Block;
 use crate::chain::{LinkKind, LinkScratch};
-use crate::joint::z_aligned::{add_s, apply_x_up, ia_s};
+use crate::joint::z_aligned::{add_s, apply_x_up, ia_s, with_kind};
 use crate::spatial::fma::MulAdd;
 use crate::spatial::{Lane, Motion};
 
@@ -23,20 +23,33 @@ pub(crate) fn run<M: MulAdd, L: Lane>(
     // the store.
     let mut a_prev = a_base;
     for i in 0..layout.n {
-        let (kind, parent, k) = (layout.kind[i], layout.parent_block[i], blk.row(i));
-        let a_parent = if parent == i {
-            a_prev
-        } else {
-            scratch[parent].a
-        };
-        let s = &mut scratch[i + 1];
-        let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent) + s.c;
-        if kind != LinkKind::Fixed {
-            let qdd_i = (s.u - a.dot(ia_s(kind, &s.ia))) * s.d_inv;
-            qdd_i.store(qdd, k);
-            a = add_s(kind, a, qdd_i);
-        }
-        s.a = a;
-        a_prev = a;
+        a_prev = with_kind!(layout.kind[i], K => link::<M, L, K>(blk, i, a_prev, scratch, qdd));
     }
+}
+
+/// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]): returns `a`.
+#[inline(always)]
+fn link<M: MulAdd, L: Lane, const K: u8>(
+    blk: &Block<L>,
+    i: usize,
+    a_prev: Motion<L>,
+    scratch: &mut [LinkScratch<L>],
+    qdd: &mut [f64],
+) -> Motion<L> {
+    let kind = LinkKind::from_index(K);
+    let (parent, k) = (blk.layout.parent_block[i], blk.row(i));
+    let a_parent = if parent == i {
+        a_prev
+    } else {
+        scratch[parent].a
+    };
+    let s = &mut scratch[i + 1];
+    let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent) + s.c;
+    if kind != LinkKind::Fixed {
+        let qdd_i = (s.u - a.dot(ia_s(kind, &s.ia))) * s.d_inv;
+        qdd_i.store(qdd, k);
+        a = add_s(kind, a, qdd_i);
+    }
+    s.a = a;
+    a
 }

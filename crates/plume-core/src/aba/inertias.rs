@@ -2,7 +2,7 @@
 
 use super::Block;
 use crate::chain::{ChainState, JointInputs, LinkKind, LinkScratch};
-use crate::joint::z_aligned::{ia_s, project_to_parent, s_t};
+use crate::joint::z_aligned::{ia_s, project_to_parent, s_t, with_kind};
 use crate::spatial::fma::MulAdd;
 use crate::spatial::Lane;
 
@@ -32,45 +32,70 @@ pub(crate) fn run<
     // link's projected inertia has a zero row and column to exploit.
     let exact_d = !ARM && !DAMP && !SPRING;
     for i in (0..layout.n).rev() {
-        let (kind, parent, k) = (layout.kind[i], layout.parent_block[i], blk.row(i));
-        let (tau, armature, d_implicit) =
-            joint_terms::<L, TAU, DAMP, SPRING, ARM>(inputs, state, k, h);
-        let s = &mut scratch[i + 1];
-        let u_col = ia_s(kind, &s.ia);
-        let (d, u) = if kind == LinkKind::Fixed {
-            (L::splat(1.0), L::splat(0.0))
-        } else {
-            (s_t(kind, u_col), tau - s_t(kind, s.pa))
-        };
-        let d = if ARM { d + armature } else { d };
-        let d = if DAMP || SPRING { d + d_implicit } else { d };
-        let d_inv = L::splat(1.0) / d;
-        s.d_inv = d_inv;
-        s.u = u;
-        if parent == 0 {
-            continue; // a root: the world takes no inertia
-        }
-        let x_up = s.x_up;
-        let (ia_to_parent, pa) = project_to_parent::<M, L>(
-            kind,
-            exact_d,
-            &x_up,
-            &s.ia,
-            s.pa,
-            s.c,
-            u_col,
-            u * d_inv,
-            d_inv,
-        );
-        let pa_to_parent = x_up.apply_transpose_force_m::<M>(pa);
-        let p = &mut scratch[parent];
-        if layout.first_child[i] {
-            p.ia = ia_to_parent.plus_rigid(&blk.link(parent - 1).inertia);
-        } else {
-            p.ia.add_assign(&ia_to_parent);
-        }
-        p.pa += pa_to_parent;
+        with_kind!(layout.kind[i], K => link::<M, L, K, TAU, DAMP, SPRING, ARM>(
+            blk, i, inputs, state, h, exact_d, scratch,
+        ));
     }
+}
+
+/// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]).
+#[inline(always)]
+fn link<
+    M: MulAdd,
+    L: Lane,
+    const K: u8,
+    const TAU: bool,
+    const DAMP: bool,
+    const SPRING: bool,
+    const ARM: bool,
+>(
+    blk: &Block<L>,
+    i: usize,
+    inputs: &JointInputs,
+    state: &ChainState,
+    h: f64,
+    exact_d: bool,
+    scratch: &mut [LinkScratch<L>],
+) {
+    let kind = LinkKind::from_index(K);
+    let layout = blk.layout;
+    let (parent, k) = (layout.parent_block[i], blk.row(i));
+    let (tau, armature, d_implicit) = joint_terms::<L, TAU, DAMP, SPRING, ARM>(inputs, state, k, h);
+    let s = &mut scratch[i + 1];
+    let u_col = ia_s(kind, &s.ia);
+    let (d, u) = if kind == LinkKind::Fixed {
+        (L::splat(1.0), L::splat(0.0))
+    } else {
+        (s_t(kind, u_col), tau - s_t(kind, s.pa))
+    };
+    let d = if ARM { d + armature } else { d };
+    let d = if DAMP || SPRING { d + d_implicit } else { d };
+    let d_inv = L::splat(1.0) / d;
+    s.d_inv = d_inv;
+    s.u = u;
+    if parent == 0 {
+        return; // a root: the world takes no inertia
+    }
+    let x_up = s.x_up;
+    let (ia_to_parent, pa) = project_to_parent::<M, L>(
+        kind,
+        exact_d,
+        &x_up,
+        &s.ia,
+        s.pa,
+        s.c,
+        u_col,
+        u * d_inv,
+        d_inv,
+    );
+    let pa_to_parent = x_up.apply_transpose_force_m::<M>(pa);
+    let p = &mut scratch[parent];
+    if layout.first_child[i] {
+        p.ia = ia_to_parent.plus_rigid(&blk.link(parent - 1).inertia);
+    } else {
+        p.ia.add_assign(&ia_to_parent);
+    }
+    p.pa += pa_to_parent;
 }
 
 /// The joint force `τ − b·q̇ − k·(q + h·q̇ − rest)` at row `k`, and what the joint adds

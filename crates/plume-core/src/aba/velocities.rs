@@ -1,8 +1,8 @@
 //! Pass 1 (outward): joint transforms, velocities, velocity products, bias forces.
 
 use super::Block;
-use crate::chain::LinkScratch;
-use crate::joint::z_aligned::{add_joint_velocity, apply_x_up, x_up};
+use crate::chain::{LinkKind, LinkScratch};
+use crate::joint::z_aligned::{add_joint_velocity, apply_x_up, with_kind, x_up};
 use crate::spatial::fma::MulAdd;
 use crate::spatial::trig::sin_cos;
 use crate::spatial::{Lane, Motion, F4};
@@ -50,26 +50,38 @@ pub(crate) fn run<M: MulAdd, L: Lane>(
     qd: &[f64],
     scratch: &mut [LinkScratch<L>],
 ) {
-    let layout = blk.layout;
-    for i in 0..layout.n {
-        let (kind, parent, k) = (layout.kind[i], layout.parent_block[i], blk.row(i));
-        let link = blk.link(i);
-        let s = &scratch[i + 1];
-        let x_up = x_up::<M, L>(kind, &link.x_tree, L::load(q, k), s.sin_q, s.cos_q);
-        // A root's parent is the world, at rest: nothing to carry over.
-        let v_parent = if parent == 0 {
-            Motion::zero()
-        } else {
-            apply_x_up::<M, L>(kind, &x_up, scratch[parent].v)
-        };
-        let (v, c) = add_joint_velocity(kind, v_parent, L::load(qd, k));
-        let s = &mut scratch[i + 1];
-        s.x_up = x_up;
-        s.v = v;
-        s.c = c;
-        if !layout.has_children[i] {
-            s.ia = link.inertia.into();
-        }
-        s.pa = v.cross_force_m::<M>(link.inertia.mul_motion_m::<M>(v));
+    for i in 0..blk.layout.n {
+        with_kind!(blk.layout.kind[i], K => link::<M, L, K>(blk, i, q, qd, scratch));
     }
+}
+
+/// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]).
+#[inline(always)]
+fn link<M: MulAdd, L: Lane, const K: u8>(
+    blk: &Block<L>,
+    i: usize,
+    q: &[f64],
+    qd: &[f64],
+    scratch: &mut [LinkScratch<L>],
+) {
+    let kind = LinkKind::from_index(K);
+    let (parent, k) = (blk.layout.parent_block[i], blk.row(i));
+    let link = blk.link(i);
+    let s = &scratch[i + 1];
+    let x_up = x_up::<M, L>(kind, &link.x_tree, L::load(q, k), s.sin_q, s.cos_q);
+    // A root's parent is the world, at rest: nothing to carry over.
+    let v_parent = if parent == 0 {
+        Motion::zero()
+    } else {
+        apply_x_up::<M, L>(kind, &x_up, scratch[parent].v)
+    };
+    let (v, c) = add_joint_velocity(kind, v_parent, L::load(qd, k));
+    let s = &mut scratch[i + 1];
+    s.x_up = x_up;
+    s.v = v;
+    s.c = c;
+    if !blk.layout.has_children[i] {
+        s.ia = link.inertia.into();
+    }
+    s.pa = v.cross_force_m::<M>(link.inertia.mul_motion_m::<M>(v));
 }

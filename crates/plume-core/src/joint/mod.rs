@@ -132,6 +132,7 @@ impl Joint {
     }
 
     /// The same joint with its frame J at `xyz` (parent frame), rotated by URDF `rpy`.
+    #[must_use]
     pub fn at(mut self, xyz: DVec3, rpy: DVec3) -> Self {
         self.origin = Placement::from_xyz_rpy(xyz, rpy);
         self

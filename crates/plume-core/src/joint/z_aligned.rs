@@ -27,6 +27,49 @@ pub(crate) enum LinkKind {
     Fixed,
 }
 
+impl LinkKind {
+    /// The kind numbered `k` by [`with_kind!`].
+    #[inline(always)]
+    pub const fn from_index(k: u8) -> LinkKind {
+        match k {
+            0 => LinkKind::RevoluteAligned,
+            1 => LinkKind::Revolute,
+            2 => LinkKind::Prismatic,
+            _ => LinkKind::Fixed,
+        }
+    }
+}
+
+/// `with_kind!(kind, K => expr)`: `expr` with `K` a constant `u8` naming `kind`
+/// (`LinkKind::from_index(K)` gives it back), one copy of `expr` per kind.
+///
+/// Why: a pass whose loop body matches on a run-time kind picks *which fields* of an
+/// inertia to read by that value, and LLVM vectorises the choice of address across
+/// lanes into gathers. A body compiled per kind reads fixed fields.
+macro_rules! with_kind {
+    ($kind:expr, $k:ident => $body:expr) => {
+        match $kind {
+            $crate::joint::z_aligned::LinkKind::RevoluteAligned => {
+                const $k: u8 = 0;
+                $body
+            }
+            $crate::joint::z_aligned::LinkKind::Revolute => {
+                const $k: u8 = 1;
+                $body
+            }
+            $crate::joint::z_aligned::LinkKind::Prismatic => {
+                const $k: u8 = 2;
+                $body
+            }
+            $crate::joint::z_aligned::LinkKind::Fixed => {
+                const $k: u8 = 3;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_kind;
+
 /// `X_up = X_J(q)·X_tree` from `sin q`, `cos q` (read for revolute joints only).
 ///
 /// Revolute: `X_J = rot(Rz(q)ᵀ)`, so `E = Rz(q)ᵀ·E_tree` (each column of `E_tree`

@@ -53,6 +53,13 @@ pub trait Lane:
 
     /// Lane `i` is `f(i)`.
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+
+    /// Lane by lane, `f` on the bit patterns of `self`, `b` and `c` (integer work on
+    /// the same registers, for exact selections without branches).
+    fn zip_bits(self, b: Self, c: Self, f: impl Fn(u64, u64, u64) -> u64) -> Self;
+
+    /// Whether `f` holds for some lane (every lane is tested, without branching).
+    fn any(self, f: impl Fn(f64) -> bool) -> bool;
 }
 
 impl Lane for f64 {
@@ -86,6 +93,16 @@ impl Lane for f64 {
     #[inline(always)]
     fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
         f(0)
+    }
+
+    #[inline(always)]
+    fn zip_bits(self, b: Self, c: Self, f: impl Fn(u64, u64, u64) -> u64) -> Self {
+        f64::from_bits(f(self.to_bits(), b.to_bits(), c.to_bits()))
+    }
+
+    #[inline(always)]
+    fn any(self, f: impl Fn(f64) -> bool) -> bool {
+        f(self)
     }
 }
 
@@ -131,6 +148,16 @@ macro_rules! lanes {
             #[inline(always)]
             fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
                 Self([$(f($i)),*])
+            }
+
+            #[inline(always)]
+            fn zip_bits(self, b: Self, c: Self, f: impl Fn(u64, u64, u64) -> u64) -> Self {
+                Self([$(f64::from_bits(f(self.0[$i].to_bits(), b.0[$i].to_bits(), c.0[$i].to_bits()))),*])
+            }
+
+            #[inline(always)]
+            fn any(self, f: impl Fn(f64) -> bool) -> bool {
+                false $(| f(self.0[$i]))*
             }
         }
 

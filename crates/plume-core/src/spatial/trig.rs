@@ -51,22 +51,15 @@ const C: [f64; 6] = [
 /// lane takes the `f64` route.
 #[inline(always)]
 pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
-    let mut slow = false;
-    for i in 0..L::WIDTH {
-        let v = x.lane(i);
-        slow |= v.abs() >= REDUCE_LIMIT || v.is_nan();
-    }
-    if slow {
-        if L::WIDTH == 1 {
-            let (s, c) = x.lane(0).sin_cos();
-            return (L::splat(s), L::splat(c));
-        }
-        let one = |i: usize| sin_cos::<f64>(x.lane(i));
-        return (L::from_fn(|i| one(i).0), L::from_fn(|i| one(i).1));
+    // `!(|x| < limit)` is also true for NaN.
+    if x.any(|v| !(v.abs() < REDUCE_LIMIT)) {
+        return library_route(x);
     }
     let k = L::splat;
-    // x = n·π/2 + y with |y| ≤ π/4 (plus rounding).
-    let n = (x * k(std::f64::consts::FRAC_2_PI) + k(ROUND)) - k(ROUND);
+    // x = n·π/2 + y with |y| ≤ π/4 (plus rounding). `t`'s low mantissa bits hold n in
+    // two's complement: t = 1.5·2⁵² + n, and 2⁵¹ is a multiple of 4.
+    let t = x * k(std::f64::consts::FRAC_2_PI) + k(ROUND);
+    let n = t - k(ROUND);
     let y = ((x - n * k(P1)) - n * k(P2)) - n * k(P3);
     let z = y * y;
     let sin = y + y
@@ -77,24 +70,33 @@ pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
             * (k(C[0])
                 + z * (k(C[1]) + z * (k(C[2]) + z * (k(C[3]) + z * (k(C[4]) + z * k(C[5]))))));
     // Quadrant n mod 4: sin x = (sin y, cos y, −sin y, −cos y)[n], and cos x is the
-    // next one along.
-    let pick = |i: usize, want_sin: bool| {
-        let quadrant = n.lane(i) as i64;
-        let (s, c) = if quadrant & 1 == 0 {
-            (sin.lane(i), cos.lane(i))
+    // next one along. Selected on the bit patterns, exactly and without branches:
+    // `odd` is all ones for odd n, `flip` the sign bit for n mod 4 ∈ {2, 3}.
+    const SIGN: u64 = 1 << 63;
+    let odd = |t: u64| 0u64.wrapping_sub(t & 1);
+    let flip = |t: u64| (t & 2) << 62;
+    let sin_x = t.zip_bits(sin, cos, |t, s, c| ((s & !odd(t)) | (c & odd(t))) ^ flip(t));
+    let cos_x = t.zip_bits(sin, cos, |t, s, c| {
+        ((c & !odd(t)) | ((s ^ SIGN) & odd(t))) ^ flip(t)
+    });
+    (sin_x, cos_x)
+}
+
+/// [`sin_cos`] of lanes some of which need the library: each lane as the `f64`
+/// instance takes it (the library for |x| ≥ 10⁵ or NaN, the polynomials otherwise).
+#[cold]
+#[inline(never)]
+fn library_route<L: Lane>(x: L) -> (L, L) {
+    let one = |v: f64| {
+        if !(v.abs() < REDUCE_LIMIT) {
+            v.sin_cos()
         } else {
-            (cos.lane(i), -sin.lane(i))
-        };
-        let v = if want_sin { s } else { c };
-        if quadrant & 2 != 0 {
-            -v
-        } else {
-            v
+            sin_cos::<f64>(v)
         }
     };
     (
-        L::from_fn(|i| pick(i, true)),
-        L::from_fn(|i| pick(i, false)),
+        L::from_fn(|i| one(x.lane(i)).0),
+        L::from_fn(|i| one(x.lane(i)).1),
     )
 }
 

@@ -51,8 +51,7 @@ const C: [f64; 6] = [
 /// lane takes the `f64` route.
 #[inline(always)]
 pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
-    // `!(|x| < limit)` is also true for NaN.
-    if x.any(|v| !(v.abs() < REDUCE_LIMIT)) {
+    if x.any(needs_library) {
         return library_route(x);
     }
     let k = L::splat;
@@ -82,13 +81,20 @@ pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
     (sin_x, cos_x)
 }
 
+/// Whether `x` is beyond the reduction (|x| ≥ 10⁵, ±∞) or NaN. Both tests always run
+/// (`|`), so a lane type tests all its lanes without branching.
+#[inline(always)]
+fn needs_library(x: f64) -> bool {
+    (x.abs() >= REDUCE_LIMIT) | x.is_nan()
+}
+
 /// [`sin_cos`] of lanes some of which need the library: each lane as the `f64`
 /// instance takes it (the library for |x| ≥ 10⁵ or NaN, the polynomials otherwise).
 #[cold]
 #[inline(never)]
 fn library_route<L: Lane>(x: L) -> (L, L) {
     let one = |v: f64| {
-        if !(v.abs() < REDUCE_LIMIT) {
+        if needs_library(v) {
             v.sin_cos()
         } else {
             sin_cos::<f64>(v)

@@ -190,7 +190,7 @@ impl<L: Lane> Block<'_, L> {
     /// Row of link `i`'s first lane in the state and input arrays.
     #[inline(always)]
     pub fn row(&self, i: usize) -> usize {
-        (i + 1) * self.layout.lanes + self.member
+        i * self.layout.lanes + self.member
     }
 
     /// Constants of link `i`.

@@ -117,11 +117,11 @@ fn build_group(
     let first = members[0].0;
     let n = first.links.len();
     let lanes = members.len();
-    let rows = (n + 1) * lanes;
+    let rows = n * lanes;
     let mut entity = vec![first.links[0].entity; rows];
     for (lane, (model, _)) in members.iter().enumerate() {
         for (i, link) in model.links.iter().enumerate() {
-            entity[(i + 1) * lanes + lane] = link.entity;
+            entity[i * lanes + lane] = link.entity;
         }
     }
     let on = |f: bool| if f { vec![0.0; rows] } else { Vec::new() };

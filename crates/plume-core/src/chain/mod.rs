@@ -5,10 +5,9 @@
 //! world (never per step). Articulations with the same topology (same parent array,
 //! same joint kinds) and the same optional components share one [`ChainGroup`].
 //!
-//! Joint state and inputs are laid out *link-major*: row `k = (i + 1)·lanes + member`
-//! holds link `i` of a member, so the same link of every member sits side by side and
-//! one 256-bit (512-bit) load fetches it for four (eight) members. Rows `0..lanes`
-//! stand for the fixed world and stay zero.
+//! Joint state and inputs are laid out *link-major*: row `k = i·lanes + member` holds
+//! link `i` of a member, so the same link of every member sits side by side and one
+//! 256-bit (512-bit) load fetches it for four (eight) members.
 //!
 //! The link constants are kept once, in the lane layout the passes read: the members
 //! are split into [`Segments`] — blocks of eight, then of four, then single members,
@@ -67,14 +66,14 @@ pub(crate) struct Layout {
     pub first_child: Vec<bool>,
     /// Optional components present.
     pub features: Features,
-    /// Link entity at row `k` (world rows hold the first member's root, unused).
+    /// Link entity at row `k`.
     pub entity: Vec<Entity>,
 }
 
 impl Layout {
-    /// Rows in every per-link array: the world block plus one block per link.
+    /// Rows in every per-link array: one block of `lanes` per link.
     pub fn rows(&self) -> usize {
-        (self.n + 1) * self.lanes
+        self.n * self.lanes
     }
 }
 
@@ -247,7 +246,7 @@ group_lane!(F8, eight);
 group_lane!(F4, four);
 group_lane!(f64, one);
 
-/// Joint state by row (world and fixed rows stay 0).
+/// Joint state by row (fixed rows stay 0).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ChainState {
     pub q: Vec<f64>,

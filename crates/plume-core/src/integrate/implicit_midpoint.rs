@@ -42,10 +42,10 @@ pub(super) fn step(
     for j in 0..n {
         eval_at(g, s, a_base, h, Some(j));
         for lane in 0..lanes {
-            let r = (j + 1) * lanes + lane;
+            let r = j * lanes + lane;
             let eps = perturbation(s.kq[0][r]);
             for i in 0..n {
-                let ri = (i + 1) * lanes + lane;
+                let ri = i * lanes + lane;
                 let da = (g.state.qdd[ri] - s.kqd[0][ri]) / eps;
                 s.jac[lane * n * n + i * n + j] = f64::from(u8::from(i == j)) - 0.5 * h * da;
             }
@@ -71,7 +71,7 @@ pub(super) fn step(
             let (a_w, rest) = s.kqd.split_at_mut(1);
             let b = &mut rest[0][..n];
             for (i, bi) in b.iter_mut().enumerate() {
-                let r = (i + 1) * lanes + lane;
+                let r = i * lanes + lane;
                 *bi = -(s.kq[0][r] - s.qd0[r] - 0.5 * h * a_w[0][r]);
             }
             lu_solve(
@@ -81,7 +81,7 @@ pub(super) fn step(
                 n,
             );
             for (i, &d) in b.iter().enumerate() {
-                let r = (i + 1) * lanes + lane;
+                let r = i * lanes + lane;
                 s.kq[0][r] += d;
                 max_step = max_step.max(d.abs());
                 max_w = max_w.max(s.kq[0][r].abs());
@@ -120,7 +120,7 @@ fn eval_at(g: &mut ChainGroup, s: &Scratch, a_base: Motion, h: f64, perturb: Opt
     for r in 0..st.q.len() {
         let mut w = s.kq[0][r];
         if let Some(j) = perturb {
-            if r / lanes == j + 1 {
+            if r / lanes == j {
                 w += perturbation(w);
             }
         }

@@ -646,8 +646,7 @@ impl World {
             self.features.damping |= f.damping;
             self.features.spring |= f.spring;
             self.features.armature |= f.armature;
-            let lanes = g.layout.lanes;
-            for k in lanes..g.layout.rows() {
+            for k in 0..g.layout.rows() {
                 let slot = ChainSlot {
                     group: gi as u32,
                     slot: k as u32,

@@ -12,12 +12,19 @@ use std::sync::atomic::{AtomicIsize, Ordering};
 struct Counting;
 
 static LIVE: AtomicIsize = AtomicIsize::new(0);
+/// The most `LIVE` has been since the last reset.
+static PEAK: AtomicIsize = AtomicIsize::new(0);
+
+fn grew(bytes: isize) {
+    let now = LIVE.fetch_add(bytes, Ordering::Relaxed) + bytes;
+    PEAK.fetch_max(now, Ordering::Relaxed);
+}
 
 // SAFETY: every call forwards to `System` with the caller's arguments unchanged;
 // the counter only observes sizes.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LIVE.fetch_add(layout.size() as isize, Ordering::Relaxed);
+        grew(layout.size() as isize);
         // SAFETY: the caller upholds `alloc`'s contract, which `System` shares.
         unsafe { System.alloc(layout) }
     }
@@ -61,20 +68,26 @@ fn thesis_double_pendulum() -> ArticulationSpec {
 #[test]
 fn a_batch_of_double_pendulums_takes_at_most_a_kibibyte_per_link() {
     let copies = 100_000;
+    let links = (2 * copies) as f64;
     let spec = thesis_double_pendulum();
     let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let per_link = |bytes: isize| (bytes - before) as f64 / links;
     let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
     for _ in 0..copies {
         world.add_articulation(&spec).unwrap();
     }
+    let ecs = per_link(LIVE.load(Ordering::Relaxed));
     world.step(1.0 / 60.0).unwrap(); // builds the chains, sizes every buffer
     let _ = world.q(world.articulation_ids().next().unwrap()); // syncs the ECS
-    let bytes = (LIVE.load(Ordering::Relaxed) - before) as f64;
-    let per_link = bytes / (2 * copies) as f64;
+    let held = per_link(LIVE.load(Ordering::Relaxed));
+    let peak = per_link(PEAK.load(Ordering::Relaxed));
     println!(
-        "{per_link:.0} bytes per link ({copies} double pendulums, {:.1} MiB)",
-        bytes / 1048576.0
+        "{copies} double pendulums: {held:.0} bytes per link held ({ecs:.0} of them the ECS), \
+         {peak:.0} at the peak of building"
     );
-    assert!(per_link <= 1024.0, "{per_link:.0} bytes per link");
+    assert!(held <= 1024.0, "{held:.0} bytes per link");
+    // What the allocator keeps from building shows in a process's resident size.
+    assert!(peak <= 1024.0, "{peak:.0} bytes per link at the peak");
     drop(world);
 }

@@ -4,6 +4,7 @@ use super::{
     ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, ScratchRows,
     Segment, Segments,
 };
+use crate::ecs::Entity;
 use crate::joint::{JointKind, Placement};
 use crate::model::ArticulationModel;
 use crate::simd::Simd;
@@ -11,40 +12,52 @@ use crate::spatial::{RigidInertia, Transform, M3};
 use glam::{DMat3, DQuat, DVec3};
 use std::collections::HashMap;
 
+/// What grouping needs of one articulation: its parents, link kinds and features.
+type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features);
+
+/// One articulation on its way into a group: its link entities and constants.
+struct Member {
+    entities: Vec<Entity>,
+    consts: Vec<LinkConst>,
+}
+
 /// Group the articulations by (topology, features) and build each group to run on
-/// the path `simd`.
-pub(crate) fn build_groups(models: &[ArticulationModel], simd: Simd) -> Vec<ChainGroup> {
-    type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features);
-    let mut order: Vec<Key> = Vec::new();
-    let mut members: HashMap<Key, Vec<usize>> = HashMap::new();
-    let frames: Vec<Vec<LinkConst>> = models.iter().map(link_consts).collect();
-    for (m, model) in models.iter().enumerate() {
+/// the path `simd`. The models are read one at a time and dropped: building keeps
+/// only each member's constants and entities, so a world of many articulations does
+/// not hold a second copy of itself while its chains are built.
+pub(crate) fn build_groups(
+    models: impl Iterator<Item = ArticulationModel>,
+    simd: Simd,
+) -> Vec<ChainGroup> {
+    let mut index: HashMap<Key, usize> = HashMap::new();
+    let mut groups: Vec<(Key, Vec<Member>)> = Vec::new();
+    for model in models {
+        let consts = link_consts(&model);
         let key = (
             model.links.iter().map(|l| l.parent).collect(),
             model
                 .links
                 .iter()
-                .zip(&frames[m])
+                .zip(&consts)
                 .map(|(l, c)| link_kind(l.joint.kind, c))
                 .collect(),
-            features_of(model),
+            features_of(&model),
         );
-        members.entry(key.clone()).or_insert_with(|| {
-            order.push(key.clone());
-            Vec::new()
-        });
-        members.get_mut(&key).expect("just inserted").push(m);
+        let member = Member {
+            entities: model.links.iter().map(|l| l.entity).collect(),
+            consts,
+        };
+        match index.get(&key) {
+            Some(&g) => groups[g].1.push(member),
+            None => {
+                index.insert(key.clone(), groups.len());
+                groups.push((key, vec![member]));
+            }
+        }
     }
-    order
+    groups
         .into_iter()
-        .map(|key| {
-            let ms = &members[&key];
-            let group: Vec<_> = ms
-                .iter()
-                .map(|&m| (&models[m], frames[m].as_slice()))
-                .collect();
-            build_group(key.1, key.2, group, simd)
-        })
+        .map(|(key, members)| build_group(key, members, simd))
         .collect()
 }
 
@@ -108,24 +121,17 @@ fn link_consts(model: &ArticulationModel) -> Vec<LinkConst> {
         .collect()
 }
 
-fn build_group(
-    kind: Vec<LinkKind>,
-    features: Features,
-    members: Vec<(&ArticulationModel, &[LinkConst])>,
-    simd: Simd,
-) -> ChainGroup {
-    let first = members[0].0;
-    let n = first.links.len();
+fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd) -> ChainGroup {
+    let n = parents.len();
     let lanes = members.len();
     let rows = n * lanes;
-    let mut entity = vec![first.links[0].entity; rows];
-    for (lane, (model, _)) in members.iter().enumerate() {
-        for (i, link) in model.links.iter().enumerate() {
-            entity[i * lanes + lane] = link.entity;
+    let mut entity = vec![members[0].entities[0]; rows];
+    for (lane, member) in members.iter().enumerate() {
+        for (i, &e) in member.entities.iter().enumerate() {
+            entity[i * lanes + lane] = e;
         }
     }
     let on = |f: bool| if f { vec![0.0; rows] } else { Vec::new() };
-    let parents: Vec<Option<usize>> = first.links.iter().map(|l| l.parent).collect();
     let mut has_children = vec![false; n];
     let mut first_child = vec![false; n];
     // Walking children first (as the inward pass does), the first child seen of each
@@ -136,8 +142,10 @@ fn build_group(
             has_children[p] = true;
         }
     }
-    let all: Vec<Vec<LinkConst>> = members.iter().map(|(_, c)| c.to_vec()).collect();
-    let segments = segments(&all, simd);
+    let consts: Vec<&[LinkConst]> = members.iter().map(|m| m.consts.as_slice()).collect();
+    let segments = segments(&consts, simd);
+    drop(consts);
+    drop(members);
     let rows_if = |blocks: usize| if blocks > 0 { n + 1 } else { 0 };
     let scratch = ScratchRows {
         eight: vec![Default::default(); rows_if(segments.eight.blocks)],
@@ -177,7 +185,7 @@ fn build_group(
 
 /// Split the members into blocks of eight, then four, then one, as wide as `simd`
 /// goes, and lay each block's constants out in its lane type.
-fn segments(all: &[Vec<LinkConst>], simd: Simd) -> Segments {
+fn segments(all: &[&[LinkConst]], simd: Simd) -> Segments {
     let count = all.len();
     let eight = if simd.lanes() >= 8 { count / 8 } else { 0 };
     let four = if simd.lanes() >= 4 {

@@ -177,8 +177,8 @@ pub(crate) struct Segment<L: Lane> {
 
 impl<L: Lane> Segment<L> {
     /// Members `first..first + blocks·L::WIDTH` of `all` (indexed `[member][link]`).
-    fn new(first: usize, blocks: usize, all: &[Vec<LinkConst>]) -> Self {
-        let n = all.first().map_or(0, Vec::len);
+    fn new(first: usize, blocks: usize, all: &[&[LinkConst]]) -> Self {
+        let n = all.first().map_or(0, |m| m.len());
         // Link-major: link i of every block, then link i + 1.
         let consts = (0..n)
             .flat_map(|i| {

@@ -636,8 +636,8 @@ impl World {
 
     /// Rebuild the chain groups from the ECS and record each link's slot.
     fn rebuild(&mut self) {
-        let models: Vec<_> = self.articulation_ids().map(|id| self.model(id)).collect();
-        self.groups = build_groups(&models, self.simd);
+        let models = self.articulation_ids().map(|id| self.model(id));
+        self.groups = build_groups(models, self.simd);
         self.scratch.clear();
         self.features = Features::default();
         for (gi, g) in self.groups.iter().enumerate() {

@@ -149,6 +149,15 @@ impl World {
     /// `simd`'s instructions; returns the path taken. Results are bit for bit the same
     /// on every path but [`Simd::Baseline`] (see [`crate::simd`]); the chain buffers are
     /// rebuilt for the new lane width before the next step.
+    ///
+    /// ```
+    /// use plume_core::{Simd, World};
+    ///
+    /// let mut world = World::new(glam::DVec3::new(0.0, -9.81, 0.0));
+    /// // Four lanes at most, e.g. to compare with the eight-lane path in one run.
+    /// let path = world.set_simd(Simd::Avx2);
+    /// assert!(path <= Simd::Avx2 && path == world.simd());
+    /// ```
     pub fn set_simd(&mut self, simd: Simd) -> Simd {
         let simd = simd.min(Simd::detected());
         if simd != self.simd {

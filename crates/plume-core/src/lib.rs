@@ -15,7 +15,7 @@
 //!   run time.
 //! - [`model`]: a read-only snapshot of one articulation.
 //! - `chain` (internal): the chain builder, flattening articulations into link-major
-//!   buffers once per structural change.
+//!   buffers once per structural change (or change of code path, [`Simd`]).
 //! - `aba` (internal): the three passes — velocities, articulated inertias,
 //!   accelerations — written once over a lane type, so one source steps one
 //!   articulation or four or eight same-shape ones at once.

@@ -22,8 +22,9 @@ pub enum Simd {
     /// The baseline x86-64 build: one articulation at a time, multiply and add
     /// rounded separately. What a CPU without AVX2 and FMA runs.
     Baseline,
-    /// One articulation at a time, with fused multiply-adds where the CPU has FMA
-    /// (the passes of a single articulation on AVX2 and AVX-512 CPUs).
+    /// One articulation at a time, with fused multiply-adds (the passes of a single
+    /// articulation on AVX2 and AVX-512 CPUs). Needs AVX2 and FMA: elsewhere a world
+    /// asked for it runs [`Simd::Baseline`].
     Scalar,
     /// AVX2 + FMA: four same-shape articulations at once in 256-bit registers, the
     /// rest one at a time.

@@ -44,6 +44,7 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
         scratch[parent].a
     };
     let s = &mut scratch[i + 1];
+    // a' = X_up·a_λ + c; q̈ = (u − Uᵀ·a')/D; a = a' + S·q̈
     let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent) + s.c;
     if kind != LinkKind::Fixed {
         let qdd_i = (s.u - a.dot(ia_s(kind, &s.ia))) * s.d_inv;

@@ -62,6 +62,7 @@ fn link<
     let (parent, k) = (layout.parent_block[i], blk.row(i));
     let (tau, armature, d_implicit) = joint_terms::<L, TAU, DAMP, SPRING, ARM>(inputs, state, k, h);
     let s = &mut scratch[i + 1];
+    // U = Iᴬ·S; D = Sᵀ·U (+ armature and implicit joint terms); u = τ − Sᵀ·pᴬ.
     let u_col = ia_s(kind, &s.ia);
     let (d, u) = if kind == LinkKind::Fixed {
         (L::splat(1.0), L::splat(0.0))
@@ -76,6 +77,7 @@ fn link<
     if parent == 0 {
         return; // a root: the world takes no inertia
     }
+    // Iᵃ = Iᴬ − U·Uᵀ/D and pᵃ = pᴬ + Iᵃ·c + U·u/D; then Iᴬ_λ += Xᵀ·Iᵃ·X, pᴬ_λ += Xᵀ·pᵃ.
     let x_up = s.x_up;
     let (ia_to_parent, pa) = project_to_parent::<M, L>(
         kind,

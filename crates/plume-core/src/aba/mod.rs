@@ -37,10 +37,13 @@ pub(crate) mod velocities;
 mod tests;
 
 use crate::chain::{ChainGroup, GroupLane, Layout, LinkConst};
-#[cfg(target_arch = "x86_64")]
 use crate::simd::Simd;
-use crate::spatial::fma::{Fused, MulAdd, Separate};
-use crate::spatial::{Lane, Motion, F4, F8};
+#[cfg(any(target_arch = "x86_64", test))]
+use crate::spatial::fma::Fused;
+use crate::spatial::fma::{MulAdd, Separate};
+use crate::spatial::{Lane, Motion};
+#[cfg(any(target_arch = "x86_64", test))]
+use crate::spatial::{F4, F8};
 
 /// Calls `$run::<TAU, DAMP, SPRING, ARM>(g, args…)` for the group's feature set.
 macro_rules! dispatch_features {
@@ -95,10 +98,16 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     a_base: Motion,
     h: f64,
 ) {
+    debug_assert!(
+        g.layout.simd <= Simd::detected(),
+        "a group built for a path this CPU lacks"
+    );
     #[cfg(target_arch = "x86_64")]
     match g.layout.simd {
         // SAFETY: a group's path is never wider than what `Simd::detected` found on
-        // this CPU (`World` clamps it), so the CPU has the features each was built with.
+        // this CPU (`World::new` and `World::set_simd` clamp it, and the test-only
+        // `World::forward_portable` puts it back), so the CPU has the features each
+        // build was compiled with.
         Simd::Avx512 => return unsafe { passes_avx512::<TAU, DAMP, SPRING, ARM>(g, a_base, h) },
         // SAFETY: as above.
         Simd::Avx2 | Simd::Scalar => {

@@ -5,8 +5,9 @@
 //! whatever this CPU has and run them through the portable lane types with fused
 //! multiply-adds, so they prove on any machine that the one source gives every lane
 //! exactly the single-member result. The *hardware* tests step through `World` on
-//! each path this CPU runs and compare q, q̇, q̈ after many steps; a path the CPU lacks
-//! is reported as skipped.
+//! each fused path this CPU runs (`scalar`, `avx2`, `avx512`) and compare q, q̇, q̈
+//! after many steps; a path the CPU lacks is reported as skipped (or fails, where
+//! `PLUME_TEST_REQUIRE_SIMD` requires it). The baseline path is checked to rounding.
 
 use crate::simd::Simd;
 use crate::{ArticulationSpec, Body, Joint, LinkSpec, World};
@@ -21,40 +22,14 @@ struct Components {
     armature: bool,
 }
 
-/// Every combination worth telling apart: none, each alone, all together.
-const COMPONENT_SETS: [Components; 6] = [
-    Components::NONE,
-    Components {
-        tau: true,
-        ..Components::NONE
-    },
-    Components {
-        damping: true,
-        ..Components::NONE
-    },
-    Components {
-        spring: true,
-        ..Components::NONE
-    },
-    Components {
-        armature: true,
-        ..Components::NONE
-    },
-    Components {
-        tau: true,
-        damping: true,
-        spring: true,
-        armature: true,
-    },
-];
-
-impl Components {
-    const NONE: Self = Self {
-        tau: false,
-        damping: false,
-        spring: false,
-        armature: false,
-    };
+/// All sixteen combinations of the four components.
+fn component_sets() -> impl Iterator<Item = Components> {
+    (0..16u8).map(|bits| Components {
+        tau: bits & 1 != 0,
+        damping: bits & 2 != 0,
+        spring: bits & 4 != 0,
+        armature: bits & 8 != 0,
+    })
 }
 
 /// A branching tree with every joint kind the passes tell apart: z-aligned and
@@ -154,15 +129,19 @@ fn together(with: Components) -> World {
     w
 }
 
+/// One member in a world of its own, on the fused one-at-a-time path (whatever
+/// `PLUME_SIMD` says; on a CPU without FMA that is the baseline, and the tests that
+/// compare with it skip).
 fn alone(seed: usize, with: Components) -> World {
     let mut w = World::new(GRAVITY);
+    w.set_simd(Simd::Scalar);
     w.add_articulation(&tree(seed, with)).unwrap();
     w
 }
 
 #[test]
 fn every_lane_width_gives_each_member_its_single_member_bits() {
-    for with in COMPONENT_SETS {
+    for with in component_sets() {
         // h > 0: the implicit spring and damper terms as semi-implicit Euler uses them.
         for h in [0.0, 1e-2] {
             for (simd, lanes) in [(Simd::Avx512, [8, 4]), (Simd::Avx2, [0, 12])] {
@@ -194,8 +173,12 @@ fn steps_match_alone(simd: Simd, with: Components) {
             w.step(1e-3).unwrap();
         }
     }
-    let lanes = all.members_in_lanes();
-    assert_eq!(lanes, [8 * (simd.lanes() / 8), 12 - 8 * (simd.lanes() / 8)]);
+    let lanes = match simd {
+        Simd::Avx512 => [8, 4],
+        Simd::Avx2 => [0, 12],
+        _ => [0, 0],
+    };
+    assert_eq!(all.members_in_lanes(), lanes, "{simd}");
     for ((id, w), q0) in all.articulation_ids().zip(&singles).zip(start) {
         let one = w.articulation_ids().next().unwrap();
         assert_eq!(
@@ -220,27 +203,51 @@ fn steps_match_alone(simd: Simd, with: Components) {
     }
 }
 
+/// Whether this CPU runs `simd`; if not, says so, or fails where
+/// `PLUME_TEST_REQUIRE_SIMD` names `simd` or a wider path (for CI machines that must
+/// run it).
+fn runs(simd: Simd) -> bool {
+    if Simd::detected() >= simd {
+        return true;
+    }
+    let required = std::env::var("PLUME_TEST_REQUIRE_SIMD").ok();
+    if let Some(need) = required.as_deref().and_then(Simd::from_name) {
+        assert!(
+            need < simd,
+            "PLUME_TEST_REQUIRE_SIMD={need}, but this CPU lacks {simd}"
+        );
+    }
+    println!(
+        "skipped: this CPU lacks {simd} (it has {})",
+        Simd::detected()
+    );
+    false
+}
+
 #[test]
 fn hardware_lanes_step_bit_for_bit_as_each_member_alone() {
-    for simd in [Simd::Avx2, Simd::Avx512] {
-        if Simd::detected() < simd {
-            println!("skipped: this CPU lacks {simd} (has {})", Simd::detected());
-            continue;
-        }
-        for with in COMPONENT_SETS {
-            steps_match_alone(simd, with);
+    for simd in [Simd::Scalar, Simd::Avx2, Simd::Avx512] {
+        if runs(simd) {
+            for with in component_sets() {
+                steps_match_alone(simd, with);
+            }
         }
     }
 }
 
 #[test]
 fn baseline_differs_from_the_fused_paths_only_by_rounding() {
-    if Simd::detected() < Simd::Scalar {
-        println!("skipped: this CPU has no FMA, so every path is the baseline");
+    if !runs(Simd::Scalar) {
         return;
     }
-    let with = COMPONENT_SETS[5];
+    let with = Components {
+        tau: true,
+        damping: true,
+        spring: true,
+        armature: true,
+    };
     let (mut fused, mut plain) = (together(with), together(with));
+    fused.set_simd(Simd::detected());
     plain.set_simd(Simd::Baseline);
     fused.forward().unwrap();
     plain.forward().unwrap();

@@ -75,6 +75,7 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     } else {
         apply_x_up::<M, L>(kind, &x_up, scratch[parent].v)
     };
+    // v = X_up·v_λ + S·q̇, c = v ×m S·q̇
     let (v, c) = add_joint_velocity(kind, v_parent, L::load(qd, k));
     let s = &mut scratch[i + 1];
     s.x_up = x_up;
@@ -83,5 +84,6 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     if !blk.layout.has_children[i] {
         s.ia = link.inertia.into();
     }
+    // pᴬ = v ×* I·v
     s.pa = v.cross_force_m::<M>(link.inertia.mul_motion_m::<M>(v));
 }

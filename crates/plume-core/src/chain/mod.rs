@@ -53,7 +53,8 @@ pub(crate) struct Layout {
     pub lanes: usize,
     /// The code path the group runs (never wider than the CPU allows).
     pub simd: Simd,
-    /// Per link: parent row block, `parent + 1`, or 0 for the world.
+    /// Per link: the parent's scratch row, `parent + 1`, or 0 for the world (the
+    /// parent's own state rows are block `parent`, its constants link `parent`).
     pub parent_block: Vec<usize>,
     /// Per link: how the passes treat it.
     pub kind: Vec<LinkKind>,

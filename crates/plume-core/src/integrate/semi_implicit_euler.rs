@@ -4,7 +4,7 @@ use crate::aba::forward_dynamics_implicit;
 use crate::chain::ChainGroup;
 use crate::spatial::Motion;
 
-/// `q̇ ← q̇ + dt·q̈(q, q̇)`, then `q ← q + dt·q̇`. World and fixed rows have q̈ = 0
+/// `q̇ ← q̇ + dt·q̈(q, q̇)`, then `q ← q + dt·q̇`. Fixed rows have q̈ = 0
 /// and stay at 0, so the loop needs no branch. With `implicit_joints`, joint springs
 /// and dampers are evaluated at the end of the step (see
 /// [`crate::aba::forward_dynamics_implicit`]).

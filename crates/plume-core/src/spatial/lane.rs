@@ -229,6 +229,16 @@ mod tests {
         bits(a / b, &|i| la(i) / lb(i));
         bits(-a, &|i| -la(i));
         bits(a.fma(b, c), &|i| la(i).mul_add(lb(i), lc(i)));
+        bits(a.zip_bits(b, c, |x, y, z| x ^ (y & z)), &|i| {
+            f64::from_bits(la(i).to_bits() ^ (lb(i).to_bits() & lc(i).to_bits()))
+        });
+        for lane in 0..L::WIDTH {
+            let one = L::from_fn(|i| if i == lane { 1.0 } else { 0.0 });
+            assert!(
+                one.any(|x| x == 1.0) && !one.any(|x| x == 2.0),
+                "lane {lane}"
+            );
+        }
         let mut values = vec![0.0; L::WIDTH + 3];
         a.store(&mut values, 2);
         assert_eq!(L::load(&values, 2), a);

@@ -93,20 +93,6 @@ impl<L: Lane> Sym3<L> {
         }
     }
 
-    /// Each lane the same `f64` matrix `s`.
-    #[inline(always)]
-    pub fn splat(s: &Sym3) -> Self {
-        let f = L::splat;
-        Self {
-            xx: f(s.xx),
-            yy: f(s.yy),
-            zz: f(s.zz),
-            xy: f(s.xy),
-            xz: f(s.xz),
-            yz: f(s.yz),
-        }
-    }
-
     /// Column 0.
     #[inline(always)]
     pub fn col_x(&self) -> V3<L> {

@@ -3,6 +3,7 @@
 //! They do what glam's `DVec3` and `DMat3` do, in the same order of operations, for
 //! any lane type; glam stays at the public boundary (`From` both ways for `f64`).
 
+use super::fma::{self, Separate};
 use super::Lane;
 use glam::{DMat3, DVec3};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
@@ -44,20 +45,16 @@ impl<L: Lane> V3<L> {
         Self::new(L::splat(v.x), L::splat(v.y), L::splat(v.z))
     }
 
-    /// `(x·x' + y·y') + z·z'`, unfused (glam's `dot`).
+    /// `(x·x' + y·y') + z·z'`, unfused (glam's `dot`, to the bit).
     #[inline(always)]
     pub fn dot(self, o: Self) -> L {
-        self.x * o.x + self.y * o.y + self.z * o.z
+        fma::dot::<Separate, L>(self, o)
     }
 
-    /// The cross product `self × o`, unfused (glam's `cross`).
+    /// The cross product `self × o`, unfused (glam's `cross`, to the bit).
     #[inline(always)]
     pub fn cross(self, o: Self) -> Self {
-        Self::new(
-            self.y * o.z - o.y * self.z,
-            self.z * o.x - o.z * self.x,
-            self.x * o.y - o.x * self.y,
-        )
+        fma::cross::<Separate, L>(self, o)
     }
 
     /// Component `i` (0, 1, 2).
@@ -168,16 +165,6 @@ impl<L: Lane> M3<L> {
         Self::from_cols(V3::new(l, o, o), V3::new(o, l, o), V3::new(o, o, l))
     }
 
-    /// Each lane the same `f64` matrix `m`.
-    #[inline(always)]
-    pub fn splat_mat(m: &M3<f64>) -> Self {
-        Self::from_cols(
-            V3::splat_vec(m.x_axis),
-            V3::splat_vec(m.y_axis),
-            V3::splat_vec(m.z_axis),
-        )
-    }
-
     /// Row `i` as a vector.
     #[inline(always)]
     pub fn row(&self, i: usize) -> V3<L> {
@@ -190,16 +177,10 @@ impl<L: Lane> M3<L> {
         Self::from_cols(self.row(0), self.row(1), self.row(2))
     }
 
-    /// `M·v = (c₀ v.x + c₁ v.y) + c₂ v.z`, unfused (glam's order).
+    /// `M·v = (c₀ v.x + c₁ v.y) + c₂ v.z`, unfused (glam's, to the bit).
     #[inline(always)]
     pub fn mul_vec(&self, v: V3<L>) -> V3<L> {
-        self.x_axis * v.x + self.y_axis * v.y + self.z_axis * v.z
-    }
-
-    /// `Mᵀ·v`: the columns dotted with `v`, unfused.
-    #[inline(always)]
-    pub fn mul_t_vec(&self, v: V3<L>) -> V3<L> {
-        V3::new(self.x_axis.dot(v), self.y_axis.dot(v), self.z_axis.dot(v))
+        fma::mat_vec::<Separate, L>(self.x_axis, self.y_axis, self.z_axis, v)
     }
 
     /// The product `self·o`, column by column.

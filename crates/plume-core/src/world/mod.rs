@@ -148,7 +148,8 @@ impl World {
     /// Run the passes on `simd`, or on the widest path this CPU has if it lacks
     /// `simd`'s instructions; returns the path taken. Results are bit for bit the same
     /// on every path but [`Simd::Baseline`] (see [`crate::simd`]); the chain buffers are
-    /// rebuilt for the new lane width before the next step.
+    /// rebuilt for the new lane width before the next step, which also restarts what
+    /// the integrators carry between steps (dopri5's adaptive step size).
     ///
     /// ```
     /// use plume_core::{Simd, World};
@@ -180,7 +181,8 @@ impl World {
 
     /// How many times the flattened chain buffers have been built: once before the
     /// first step, then once after each structural change (adding an articulation,
-    /// adding or removing an optional joint component) — never per step.
+    /// adding or removing an optional joint component) or change of [`World::set_simd`]
+    /// path — never per step.
     pub fn chain_builds(&self) -> u64 {
         self.chain_builds
     }
@@ -559,7 +561,7 @@ impl World {
     #[cfg(test)]
     pub(crate) fn forward_portable(&mut self, simd: Simd, h: f64) {
         self.sync();
-        self.simd = simd;
+        let path = std::mem::replace(&mut self.simd, simd);
         self.built_version = None;
         self.prepare();
         let a_base = self.base_acceleration();
@@ -567,6 +569,11 @@ impl World {
             crate::aba::forward_dynamics_portable(g, a_base, h);
         }
         self.ecs_stale = true;
+        // Never leave groups built for a path this CPU may lack: the next step
+        // rebuilds them for the world's own path (after syncing this result).
+        self.sync();
+        self.simd = path;
+        self.built_version = None;
     }
 
     /// Advance every articulation by `dt` seconds with the world's integrator.

@@ -24,18 +24,6 @@ pub struct Force<L = f64> {
 }
 
 impl<L: Lane> Motion<L> {
-    /// A motion from its angular and linear parts.
-    #[inline(always)]
-    pub fn new(ang: V3<L>, lin: V3<L>) -> Self {
-        Self { ang, lin }
-    }
-
-    /// The zero motion.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self::new(V3::zero(), V3::zero())
-    }
-
     /// Each lane the same `f64` motion `m`.
     #[inline(always)]
     pub fn splat(m: Motion) -> Self {
@@ -96,18 +84,6 @@ impl Motion {
 }
 
 impl<L: Lane> Force<L> {
-    /// A force from its moment and linear parts.
-    #[inline(always)]
-    pub fn new(ang: V3<L>, lin: V3<L>) -> Self {
-        Self { ang, lin }
-    }
-
-    /// The zero force.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self::new(V3::zero(), V3::zero())
-    }
-
     /// `self + s·f` with the multiply-adds of `M`.
     #[inline(always)]
     pub(crate) fn axpy_m<M: MulAdd>(self, f: Force<L>, s: L) -> Force<L> {
@@ -120,6 +96,19 @@ impl<L: Lane> Force<L> {
 
 macro_rules! vector_ops {
     ($t:ident) => {
+        impl<L: Lane> $t<L> {
+            /// From its angular and linear parts.
+            #[inline(always)]
+            pub fn new(ang: V3<L>, lin: V3<L>) -> Self {
+                Self { ang, lin }
+            }
+
+            /// All zero.
+            #[inline(always)]
+            pub fn zero() -> Self {
+                Self::new(V3::zero(), V3::zero())
+            }
+        }
         impl<L: Lane> Add for $t<L> {
             type Output = Self;
             #[inline(always)]

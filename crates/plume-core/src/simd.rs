@@ -59,18 +59,21 @@ impl Simd {
     }
 
     /// The path a new [`crate::World`] starts with: `PLUME_SIMD` if it is set (and no
-    /// wider than the CPU allows), else [`Simd::detected`].
-    ///
-    /// # Panics
-    /// If `PLUME_SIMD` is set to something other than the four names: a typo in an A/B
-    /// run must not silently measure the default path.
+    /// wider than the CPU allows), else [`Simd::detected`]. A value that names no path
+    /// is reported once on stderr and ignored, so that a typo in an A/B run is seen
+    /// rather than silently measuring the default path.
     pub fn default_for_process() -> Simd {
         static DEFAULT: OnceLock<Simd> = OnceLock::new();
         *DEFAULT.get_or_init(|| match std::env::var("PLUME_SIMD") {
             Ok(name) => match Simd::from_name(name.trim()) {
                 Some(s) => s.min(Simd::detected()),
                 None => {
-                    panic!("PLUME_SIMD={name:?}: expected one of baseline, scalar, avx2, avx512")
+                    eprintln!(
+                        "plume: PLUME_SIMD={name:?} names no path (baseline, scalar, avx2, \
+                         avx512); using {}",
+                        Simd::detected()
+                    );
+                    Simd::detected()
                 }
             },
             Err(_) => Simd::detected(),
@@ -105,4 +108,25 @@ fn detect() -> Simd {
         }
     }
     Simd::Baseline
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_paths_widen_in_order() {
+        for s in Simd::ALL {
+            assert_eq!(Simd::from_name(s.name()), Some(s));
+        }
+        assert_eq!(Simd::from_name("avx1024"), None);
+        let lanes: Vec<usize> = Simd::ALL.iter().map(|s| s.lanes()).collect();
+        assert_eq!(lanes, [1, 1, 4, 8]);
+        // A world never runs wider than the CPU, whatever it asks for.
+        let mut world = crate::World::new(glam::DVec3::ZERO);
+        for s in Simd::ALL {
+            assert_eq!(world.set_simd(s), s.min(Simd::detected()));
+        }
+        assert!(Simd::default_for_process() <= Simd::detected());
+    }
 }

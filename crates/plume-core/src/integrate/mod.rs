@@ -167,9 +167,11 @@ impl Scratch {
             return;
         }
         self.rows = rows;
-        self.q0 = vec![0.0; rows];
-        self.qd0 = vec![0.0; rows];
-        self.qdd0 = vec![0.0; rows];
+        // The Euler schemes (no stages) keep nothing: no start state to hold.
+        let start = if stages > 0 { rows } else { 0 };
+        self.q0 = vec![0.0; start];
+        self.qd0 = vec![0.0; start];
+        self.qdd0 = vec![0.0; start];
         self.kq = vec![vec![0.0; rows]; stages];
         self.kqd = vec![vec![0.0; rows]; stages];
         self.h = 0.0;

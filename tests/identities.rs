@@ -58,7 +58,7 @@ fn mass_matrix_times_qdd_plus_bias_is_tau() {
             let model = world.model(id);
             let (q, qd, tau) = (world.q(id), world.qd(id), world.tau(id));
             let m = crba(&model, &q);
-            let h = rnea(&model, world.gravity(), &q, &qd, &vec![0.0; model.dof]);
+            let h = rnea(&model, world.gravity(), &q, &qd, &vec![0.0; model.nv]);
             let passive = model.passive_forces(&q, &qd);
             let lhs: Vec<f64> = mat_vec(&m, &qdd)
                 .iter()
@@ -155,8 +155,8 @@ fn several_articulations_in_one_world_do_not_interact() {
     let gravity = random_gravity(&mut rng);
     let a = random_tree(&mut Rng::new(11), 6, Extras::default());
     let mut b = a.clone();
-    b.links[2].q += 0.5;
-    b.links[4].qd -= 1.0;
+    b.links[2].q[0] += 0.5;
+    b.links[4].qd[0] -= 1.0;
     let c = random_tree(&mut Rng::new(12), 9, all_extras()[2]);
     let mut together = World::new(gravity);
     let ids: Vec<_> = [&a, &b, &c]

@@ -5,7 +5,7 @@
 use crate::EXIT_BAD_INPUT;
 use plume_core::components::{
     Body, ChainSlot, JointAcceleration, JointArmature, JointDamping, JointForce, JointPosition,
-    JointSpring, JointVelocity, LinkName, Member, ParentLink,
+    JointSpring, JointVelocity, LinkName, Member, MultiJointState, ParentLink,
 };
 use plume_core::ecs::Component;
 use plume_core::{ArticulationId, Joint, JointKind, LinkSpec, World};
@@ -90,26 +90,50 @@ fn tree(out: &mut String, scene: &Scene, parent: Option<&str>, indent: &str) {
     }
 }
 
+/// A coordinate list as the scene wrote it: one number, or `[a, b, …]`.
+fn coords(v: &[f64], default: &str) -> String {
+    match v {
+        [] => default.to_owned(),
+        [x] => x.to_string(),
+        v => format!(
+            "[{}]",
+            v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
 fn describe(l: &LinkSpec) -> String {
     let Joint { kind, axis, .. } = l.joint;
     let mut s = match kind {
         JointKind::Fixed => "fixed".to_owned(),
+        JointKind::Spherical | JointKind::Free => format!(
+            "{}, q = {}, qd = {}",
+            kind.name(),
+            coords(&l.q, "identity"),
+            coords(&l.qd, "0")
+        ),
         k => format!(
             "{} about [{}, {}, {}], q = {}, qd = {}",
             k.name(),
             axis.x,
             axis.y,
             axis.z,
-            l.q,
-            l.qd
+            coords(&l.q, "0"),
+            coords(&l.qd, "0")
         ),
     };
     s += &format!(", mass {} kg", l.body.mass);
-    if let Some(t) = l.tau {
-        s += &format!(", tau {t}");
+    if let Some(t) = &l.tau {
+        s += &format!(", tau {}", coords(t, "0"));
     }
-    if let Some(c) = l.damping {
-        s += &format!(", damping {c}");
+    if let Some(c) = &l.damping {
+        s += &format!(", damping {}", coords(c, "0"));
+    }
+    if let Some(e) = &l.external {
+        s += &format!(
+            ", external force {} N, torque {} N·m at {} m",
+            e.force, e.torque, e.point
+        );
     }
     if let Some(sp) = l.spring {
         s += &format!(", spring {} about {}", sp.stiffness, sp.rest);
@@ -132,6 +156,7 @@ fn components(world: &mut World, id: ArticulationId) -> String {
         ("JointPosition", holders::<JointPosition>(world, id)),
         ("JointVelocity", holders::<JointVelocity>(world, id)),
         ("JointAcceleration", holders::<JointAcceleration>(world, id)),
+        ("MultiJointState", holders::<MultiJointState>(world, id)),
         ("JointForce", holders::<JointForce>(world, id)),
         ("JointDamping", holders::<JointDamping>(world, id)),
         ("JointSpring", holders::<JointSpring>(world, id)),

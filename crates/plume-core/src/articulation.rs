@@ -1,17 +1,52 @@
-//! Describing an articulation: a tree of links hanging from the fixed world.
+//! Describing an articulation: a tree of links hanging from the fixed world (through
+//! any joint, a free one included).
 //!
 //! An [`ArticulationSpec`] lists links parent-before-child; each [`LinkSpec`] names its
 //! parent (or none for a root), its body, its inboard joint, the initial state and the
 //! optional joint components. [`crate::World::add_articulation`] validates the whole
 //! spec before anything is stored, so a bad spec leaves the world untouched.
 
-use crate::components::{Body, JointSpring};
+use crate::components::{Body, ExternalForce, JointSpring};
 use crate::error::BuildError;
-use crate::joint::{Joint, JointKind};
+use crate::joint::{lie, Joint, JointKind};
 use glam::{DMat3, DVec3};
 use std::collections::HashSet;
 
+/// Joint coordinates as a builder takes them: one number for a 1-dof joint, an
+/// array or slice for a multi-dof one.
+pub trait IntoCoords {
+    /// The coordinates as a vector.
+    fn into_coords(self) -> Vec<f64>;
+}
+
+impl IntoCoords for f64 {
+    fn into_coords(self) -> Vec<f64> {
+        vec![self]
+    }
+}
+
+impl<const N: usize> IntoCoords for [f64; N] {
+    fn into_coords(self) -> Vec<f64> {
+        self.to_vec()
+    }
+}
+
+impl IntoCoords for &[f64] {
+    fn into_coords(self) -> Vec<f64> {
+        self.to_vec()
+    }
+}
+
+impl IntoCoords for Vec<f64> {
+    fn into_coords(self) -> Vec<f64> {
+        self
+    }
+}
+
 /// One link of an articulation, with its inboard joint.
+///
+/// Coordinates follow [`crate::joint`]: `q` has the joint's [`JointKind::nq`]
+/// entries, `qd`, `tau` and `damping` its [`JointKind::nv`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinkSpec {
     /// Unique name within the articulation.
@@ -22,22 +57,26 @@ pub struct LinkSpec {
     pub body: Body,
     /// The inboard joint.
     pub joint: Joint,
-    /// Initial joint position (must be 0 for a fixed joint).
-    pub q: f64,
-    /// Initial joint velocity (must be 0 for a fixed joint).
-    pub qd: f64,
-    /// Applied joint force; `None` stores no force component.
-    pub tau: Option<f64>,
-    /// Viscous damping; `None` stores no damping component.
-    pub damping: Option<f64>,
-    /// Joint spring; `None` stores no spring component.
+    /// Initial configuration (nq entries); empty for the neutral one (zeros, identity
+    /// quaternion). A quaternion must have unit norm to 1e-6; it is normalised.
+    pub q: Vec<f64>,
+    /// Initial velocity (nv entries); empty for rest.
+    pub qd: Vec<f64>,
+    /// Applied joint force (nv entries); `None` stores no force component.
+    pub tau: Option<Vec<f64>>,
+    /// Viscous damping (nv entries, or one for every dof); `None` stores no damping
+    /// component.
+    pub damping: Option<Vec<f64>>,
+    /// Joint spring (1-dof joints); `None` stores no spring component.
     pub spring: Option<JointSpring>,
-    /// Armature; `None` stores no armature component.
+    /// Armature (1-dof joints); `None` stores no armature component.
     pub armature: Option<f64>,
+    /// External force held on the link; `None` stores no component.
+    pub external: Option<ExternalForce>,
 }
 
 impl LinkSpec {
-    /// A root link (hanging from the world) at rest at `q = 0`.
+    /// A root link (hanging from the world) at rest in its neutral configuration.
     #[must_use]
     pub fn new(name: impl Into<String>, body: Body, joint: Joint) -> Self {
         Self {
@@ -45,12 +84,13 @@ impl LinkSpec {
             parent: None,
             body,
             joint,
-            q: 0.0,
-            qd: 0.0,
+            q: Vec::new(),
+            qd: Vec::new(),
             tau: None,
             damping: None,
             spring: None,
             armature: None,
+            external: None,
         }
     }
 
@@ -61,47 +101,77 @@ impl LinkSpec {
         self
     }
 
-    /// Set the initial joint position.
+    /// Set the initial configuration: a number for a 1-dof joint, `[qx, qy, qz, qw]`
+    /// for a spherical one, `[x, y, z, qx, qy, qz, qw]` for a free one.
     #[must_use]
-    pub fn q(mut self, q: f64) -> Self {
-        self.q = q;
+    pub fn q(mut self, q: impl IntoCoords) -> Self {
+        self.q = q.into_coords();
         self
     }
 
-    /// Set the initial joint velocity.
+    /// Set the initial velocity (nv entries).
     #[must_use]
-    pub fn qd(mut self, qd: f64) -> Self {
-        self.qd = qd;
+    pub fn qd(mut self, qd: impl IntoCoords) -> Self {
+        self.qd = qd.into_coords();
         self
     }
 
-    /// Apply a constant joint force τ.
+    /// Apply a constant joint force τ (nv entries).
     #[must_use]
-    pub fn tau(mut self, tau: f64) -> Self {
-        self.tau = Some(tau);
+    pub fn tau(mut self, tau: impl IntoCoords) -> Self {
+        self.tau = Some(tau.into_coords());
         self
     }
 
-    /// Add viscous joint damping `c`.
+    /// Add viscous joint damping: one coefficient for every dof, or one per dof.
     #[must_use]
-    pub fn damping(mut self, c: f64) -> Self {
-        self.damping = Some(c);
+    pub fn damping(mut self, c: impl IntoCoords) -> Self {
+        self.damping = Some(c.into_coords());
         self
     }
 
-    /// Add a joint spring of `stiffness` about `rest`.
+    /// Add a joint spring of `stiffness` about `rest` (1-dof joints).
     #[must_use]
     pub fn spring(mut self, stiffness: f64, rest: f64) -> Self {
         self.spring = Some(JointSpring { stiffness, rest });
         self
     }
 
-    /// Add armature (rotor inertia).
+    /// Add armature (rotor inertia; 1-dof joints).
     #[must_use]
     pub fn armature(mut self, armature: f64) -> Self {
         self.armature = Some(armature);
         self
     }
+
+    /// Hold a force and torque (world frame) on the link, the force acting at
+    /// `point` in the link frame (`None`: the centre of mass).
+    #[must_use]
+    pub fn external(mut self, force: DVec3, torque: DVec3, point: Option<DVec3>) -> Self {
+        let point = point.unwrap_or(self.body.com);
+        self.external = Some(ExternalForce {
+            force,
+            torque,
+            point,
+        });
+        self
+    }
+}
+
+/// A link that passed validation: everything in the form the world stores.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct CheckedLink {
+    pub parent: Option<usize>,
+    /// The joint with its axis normalised.
+    pub joint: Joint,
+    /// nq entries, quaternions normalised.
+    pub q: Vec<f64>,
+    /// nv entries.
+    pub qd: Vec<f64>,
+    /// nv entries, if any.
+    pub tau: Option<Vec<f64>>,
+    /// nv entries, if any.
+    pub damping: Option<Vec<f64>>,
 }
 
 /// An articulation: links listed parent-before-child.
@@ -124,14 +194,19 @@ impl ArticulationSpec {
         self
     }
 
-    /// Check every link. On success returns, per link, the index of its parent and its
-    /// joint with the axis normalised.
-    pub fn validate(&self) -> Result<Vec<(Option<usize>, Joint)>, BuildError> {
+    /// Check every link, as [`crate::World::add_articulation`] does, without adding
+    /// it anywhere.
+    pub fn validate(&self) -> Result<(), BuildError> {
+        self.check().map(|_| ())
+    }
+
+    /// Check every link. On success returns each link in the form the world stores.
+    pub(crate) fn check(&self) -> Result<Vec<CheckedLink>, BuildError> {
         if self.links.is_empty() {
             return Err(BuildError::Empty);
         }
         let mut seen = HashSet::new();
-        let mut out = Vec::with_capacity(self.links.len());
+        let mut out: Vec<CheckedLink> = Vec::with_capacity(self.links.len());
         for (i, l) in self.links.iter().enumerate() {
             let err = |field, reason: String| BuildError::field(&l.name, field, reason);
             if l.name.is_empty() {
@@ -154,38 +229,153 @@ impl ArticulationSpec {
             };
             validate_body(&l.body).map_err(|(f, r)| err(f, r))?;
             let joint = validate_joint(&l.joint).map_err(|(f, r)| err(f, r))?;
-            check_finite("q", l.q).map_err(|(f, r)| err(f, r))?;
-            check_finite("qd", l.qd).map_err(|(f, r)| err(f, r))?;
-            if joint.kind == JointKind::Fixed {
-                let has_state = l.q != 0.0 || l.qd != 0.0;
-                let has_parts = l.tau.is_some()
-                    || l.damping.is_some()
-                    || l.spring.is_some()
-                    || l.armature.is_some();
-                if has_state || has_parts {
-                    return Err(err(
-                        "joint.type",
-                        "a fixed joint has no q, qd, tau, damping, spring or armature".into(),
-                    ));
-                }
-            }
-            if let Some(t) = l.tau {
-                check_finite("tau", t).map_err(|(f, r)| err(f, r))?;
-            }
-            if let Some(c) = l.damping {
-                check_non_negative("damping", c).map_err(|(f, r)| err(f, r))?;
-            }
-            if let Some(s) = l.spring {
-                check_non_negative("stiffness", s.stiffness).map_err(|(f, r)| err(f, r))?;
-                check_finite("rest", s.rest).map_err(|(f, r)| err(f, r))?;
-            }
-            if let Some(a) = l.armature {
-                check_non_negative("armature", a).map_err(|(f, r)| err(f, r))?;
-            }
-            out.push((parent, joint));
+            let checked = validate_coords(l, joint).map_err(|(f, r)| err(f, r))?;
+            out.push(CheckedLink { parent, ..checked });
         }
+        check_subtree_masses(&self.links, &out)?;
         Ok(out)
     }
+}
+
+/// A moving joint must carry some mass, or its `D` is singular: a link whose subtree
+/// (itself and every descendant) is massless is refused, naming its joint.
+fn check_subtree_masses(links: &[LinkSpec], checked: &[CheckedLink]) -> Result<(), BuildError> {
+    let mut mass: Vec<f64> = links.iter().map(|l| l.body.mass).collect();
+    for i in (0..links.len()).rev() {
+        if let Some(p) = checked[i].parent {
+            mass[p] += mass[i];
+        }
+    }
+    for (i, l) in links.iter().enumerate() {
+        if checked[i].joint.kind != JointKind::Fixed && mass[i] == 0.0 {
+            return Err(BuildError::field(
+                &l.name,
+                "mass",
+                "the joint moves only massless links (its articulated inertia D would be \
+                 singular): give the link or a descendant a mass",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A per-dof list of `nv` entries, or one entry broadcast to every dof (`broadcast`).
+fn dof_list(
+    field: &'static str,
+    v: &[f64],
+    nv: usize,
+    broadcast: bool,
+) -> Result<Vec<f64>, FieldError> {
+    let v = if broadcast && v.len() == 1 {
+        vec![v[0]; nv]
+    } else {
+        v.to_vec()
+    };
+    if v.len() != nv {
+        return Err((field, format!("needs {nv} entries (got {})", v.len())));
+    }
+    for &x in &v {
+        check_finite(field, x)?;
+    }
+    Ok(v)
+}
+
+/// The link's state and joint components, checked against its joint kind.
+fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError> {
+    let kind = joint.kind;
+    let (nq, nv) = (kind.nq(), kind.nv());
+    let name = kind.name();
+    if kind == JointKind::Fixed
+        && !(l.q.iter().all(|&x| x == 0.0) && l.qd.iter().all(|&x| x == 0.0))
+    {
+        return Err((
+            "joint.type",
+            "a fixed joint has no q, qd, tau, damping, spring or armature".into(),
+        ));
+    }
+    if kind == JointKind::Fixed {
+        let has_parts =
+            l.tau.is_some() || l.damping.is_some() || l.spring.is_some() || l.armature.is_some();
+        if has_parts {
+            return Err((
+                "joint.type",
+                "a fixed joint has no q, qd, tau, damping, spring or armature".into(),
+            ));
+        }
+        return Ok(CheckedLink {
+            parent: None,
+            joint,
+            q: Vec::new(),
+            qd: Vec::new(),
+            tau: None,
+            damping: None,
+        });
+    }
+    let mut q = if l.q.is_empty() {
+        kind.neutral()
+    } else {
+        dof_list("q", &l.q, nq, false)?
+    };
+    if kind.is_multi() {
+        lie::normalize_input(&mut q[nq - 4..]).map_err(|norm| {
+            (
+                "q",
+                format!("the quaternion [qx, qy, qz, qw] has norm {norm}, not 1 (to 1e-6)"),
+            )
+        })?;
+        if l.spring.is_some() {
+            return Err((
+                "spring",
+                format!("a {name} joint takes no spring (not supported yet)"),
+            ));
+        }
+        if l.armature.is_some() {
+            return Err((
+                "armature",
+                format!("a {name} joint takes no armature (not supported yet)"),
+            ));
+        }
+    }
+    let qd = if l.qd.is_empty() {
+        vec![0.0; nv]
+    } else {
+        dof_list("qd", &l.qd, nv, false)?
+    };
+    let tau = l
+        .tau
+        .as_deref()
+        .map(|t| dof_list("tau", t, nv, false))
+        .transpose()?;
+    let damping = l
+        .damping
+        .as_deref()
+        .map(|c| {
+            let c = dof_list("damping", c, nv, true)?;
+            c.iter()
+                .try_for_each(|&x| check_non_negative("damping", x))?;
+            Ok::<_, FieldError>(c)
+        })
+        .transpose()?;
+    if let Some(s) = l.spring {
+        check_non_negative("stiffness", s.stiffness)?;
+        check_finite("rest", s.rest)?;
+    }
+    if let Some(a) = l.armature {
+        check_non_negative("armature", a)?;
+    }
+    if let Some(e) = l.external {
+        check_vec("external.force", e.force)?;
+        check_vec("external.torque", e.torque)?;
+        check_vec("external.point", e.point)?;
+    }
+    Ok(CheckedLink {
+        parent: None,
+        joint,
+        q,
+        qd,
+        tau,
+        damping,
+    })
 }
 
 type FieldError = (&'static str, String);
@@ -215,16 +405,26 @@ fn check_vec(field: &'static str, v: DVec3) -> Result<(), FieldError> {
 }
 
 /// Mass > 0; com finite; inertia symmetric, positive definite and obeying the triangle
-/// inequality on its principal moments (a real body's `I₁ + I₂ ≥ I₃`).
+/// inequality on its principal moments (a real body's `I₁ + I₂ ≥ I₃`). Or a massless
+/// link: mass 0 and inertia exactly 0 (a frame that only joins joints).
 pub(crate) fn validate_body(b: &Body) -> Result<(), FieldError> {
-    if !b.mass.is_finite() || b.mass <= 0.0 {
-        return Err(("mass", format!("must be finite and > 0 (got {})", b.mass)));
+    if !b.mass.is_finite() || b.mass < 0.0 {
+        return Err(("mass", format!("must be finite and ≥ 0 (got {})", b.mass)));
     }
     check_vec("com", b.com)?;
     let m = b.inertia;
     let cols = [m.x_axis, m.y_axis, m.z_axis];
     if !cols.iter().all(|c| c.is_finite()) {
         return Err(("inertia", "not finite".into()));
+    }
+    if b.mass == 0.0 {
+        if m != DMat3::ZERO {
+            return Err((
+                "mass",
+                "is 0 but the inertia is not: a massless link has zero inertia too".into(),
+            ));
+        }
+        return Ok(());
     }
     let scale = cols
         .iter()
@@ -274,7 +474,7 @@ fn validate_joint(j: &Joint) -> Result<Joint, FieldError> {
         return Err(("joint.origin", "rotation is not orthonormal".into()));
     }
     let mut out = *j;
-    if j.kind != JointKind::Fixed {
+    if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) {
         check_vec("joint.axis", j.axis)?;
         let n = j.axis.length();
         if n < 1e-12 {

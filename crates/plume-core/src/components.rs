@@ -1,10 +1,12 @@
 //! The components a link entity carries in the ECS.
 //!
 //! Every link has [`LinkName`], [`Body`], [`Joint`], [`ParentLink`], [`Member`] and
-//! [`ChainSlot`]; a link whose joint moves (revolute, prismatic) also has
-//! [`JointPosition`], [`JointVelocity`] and [`JointAcceleration`]. The rest are optional
-//! and exist only where a scene uses them: [`JointForce`], [`JointDamping`],
-//! [`JointSpring`], [`JointArmature`]. A world without damping stores no damping column
+//! [`ChainSlot`]; a link whose 1-dof joint moves (revolute, prismatic) also has
+//! [`JointPosition`], [`JointVelocity`] and [`JointAcceleration`], and a spherical or
+//! free link has [`MultiJointState`] instead. The rest are optional and exist only
+//! where a scene uses them: [`JointForce`], [`JointDamping`], [`JointSpring`],
+//! [`JointArmature`] (1-dof), [`MultiJointForce`], [`MultiJointDamping`] (multi-dof)
+//! and [`ExternalForce`] (any link). A world without damping stores no damping column
 //! and runs no damping code.
 
 use crate::ecs::Entity;
@@ -97,12 +99,63 @@ pub struct JointSpring {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct JointArmature(pub f64);
 
+/// The state of a spherical or free joint: `q` holds [`crate::JointKind::nq`]
+/// entries (the rest 0), `qd` and `qdd` [`crate::JointKind::nv`] (see
+/// [`crate::joint`] for the coordinates).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MultiJointState {
+    /// Configuration: `[qx, qy, qz, qw]` or `[x, y, z, qx, qy, qz, qw]`.
+    pub q: [f64; 7],
+    /// Velocity: `[ωx, ωy, ωz]` or `[vx, vy, vz, ωx, ωy, ωz]`, child frame.
+    pub qd: [f64; 6],
+    /// Acceleration from the last forward-dynamics evaluation, as `qd`.
+    pub qdd: [f64; 6],
+}
+
+/// Applied joint wrench of a spherical or free joint, in its velocity coordinates
+/// (torque `[τx, τy, τz]`, or force then torque `[fx, fy, fz, τx, τy, τz]`, child
+/// frame).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MultiJointForce(pub [f64; 6]);
+
+/// Viscous damping per velocity coordinate of a spherical or free joint (each ≥ 0):
+/// adds `−cᵢ·q̇ᵢ` to the joint wrench.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MultiJointDamping(pub [f64; 6]);
+
+/// A force and torque on a link, held fixed in the world frame: `force` (N) acts at
+/// `point` (the link frame), `torque` (N·m) is added as is. Both are world-frame
+/// vectors.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExternalForce {
+    /// Force in world coordinates.
+    pub force: DVec3,
+    /// Torque in world coordinates.
+    pub torque: DVec3,
+    /// Where the force acts, in the link frame.
+    pub point: DVec3,
+}
+
+impl ExternalForce {
+    /// The wrench about the link frame's origin in link coordinates, `[n; f]` with
+    /// `f = Eᵀ·force`, `n = Eᵀ·torque + point × f`, for a link whose world rotation is
+    /// `rotation` (its columns the link axes in the world).
+    pub fn in_link_frame(&self, rotation: DMat3) -> (DVec3, DVec3) {
+        let f = rotation.transpose() * self.force;
+        let n = rotation.transpose() * self.torque + self.point.cross(f);
+        (n, f)
+    }
+}
+
 /// Where a link's row lives in the flattened chain buffers (written by the world each
 /// time it rebuilds the chain groups; stale after any structural change until then).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ChainSlot {
     /// Index of the chain group.
     pub group: u32,
-    /// Row within the group's per-link arrays.
-    pub slot: u32,
+    /// Row of the joint's first configuration coordinate in the group's `q` array
+    /// (coordinate `j` is `lanes·j` rows further).
+    pub q: u32,
+    /// Row of its first velocity coordinate in the `q̇`, `q̈`, `τ` arrays.
+    pub v: u32,
 }

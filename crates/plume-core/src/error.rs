@@ -93,8 +93,9 @@ pub enum StepError {
 /// A state assignment that does not fit the articulation.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum StateError {
-    /// The slice length does not match the articulation's degrees of freedom.
-    #[error("{quantity}: expected {expected} values (one per degree of freedom), got {got}")]
+    /// The slice length does not match the articulation's coordinates (nq for `q`,
+    /// nv for the others).
+    #[error("{quantity}: expected {expected} values, got {got}")]
     Length {
         /// Which quantity was being set.
         quantity: &'static str,
@@ -120,6 +121,18 @@ pub enum StateError {
         quantity: &'static str,
         /// The value.
         value: f64,
+    },
+    /// A joint's quaternion is not of unit norm (to 1e-6).
+    #[error("{quantity}[{index}..{}]: the quaternion [qx, qy, qz, qw] of joint \"{link}\" has norm {norm}, not 1", index + 4)]
+    NotUnit {
+        /// Which quantity was being set.
+        quantity: &'static str,
+        /// The joint's link.
+        link: String,
+        /// Index of the quaternion's first entry.
+        index: usize,
+        /// Its norm.
+        norm: f64,
     },
     /// An id that names no articulation, or an entity that is not a moving link.
     #[error("{0}")]

@@ -25,13 +25,15 @@ impl EnergyMeter {
             .model
             .links
             .iter()
-            .filter_map(|l| l.dof.map(|j| (l, j)))
-            .map(|(l, j)| {
+            // 1-dof joints: a constant wrench on a multi-dof joint has no potential.
+            .filter(|l| l.joint.kind.nv() == 1)
+            .filter_map(|l| Some((l, l.q_index?, l.v_index?)))
+            .map(|(l, i, j)| {
                 let armature = l.armature.map_or(0.0, |a| 0.5 * a * qd[j] * qd[j]);
                 let spring = l
                     .spring
-                    .map_or(0.0, |s| 0.5 * s.stiffness * (q[j] - s.rest).powi(2));
-                let force = l.tau.map_or(0.0, |t| -t * q[j]);
+                    .map_or(0.0, |s| 0.5 * s.stiffness * (q[i] - s.rest).powi(2));
+                let force = l.tau.as_ref().map_or(0.0, |t| -t[0] * q[i]);
                 armature + spring + force
             })
             .sum();

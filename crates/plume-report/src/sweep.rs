@@ -117,7 +117,7 @@ pub fn accuracy(
         dissipative: spec
             .links
             .iter()
-            .any(|l| l.damping.is_some_and(|c| c > 0.0)),
+            .any(|l| l.damping.iter().flatten().any(|&c| c > 0.0)),
         reference: check,
         rows,
     })

@@ -45,6 +45,19 @@ struct RawLink {
     inertia: [f64; 6],
     joint: RawJoint,
     shape: Option<RawShape>,
+    external: Option<RawExternal>,
+}
+
+/// `[link.external]`: a force and torque held in the world frame, the force acting at
+/// `point` in the link frame (default: the centre of mass).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawExternal {
+    #[serde(default)]
+    force: [f64; 3],
+    #[serde(default)]
+    torque: [f64; 3],
+    point: Option<[f64; 3]>,
 }
 
 #[derive(Clone, Copy, Deserialize, PartialEq, Eq)]
@@ -53,6 +66,26 @@ enum RawKind {
     Revolute,
     Prismatic,
     Fixed,
+    Spherical,
+    Free,
+}
+
+/// A joint coordinate list: one number (1-dof joints, or a damping for every dof)
+/// or an array.
+#[derive(Clone, Deserialize)]
+#[serde(untagged)]
+enum RawCoords {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+impl RawCoords {
+    fn to_vec(&self) -> Vec<f64> {
+        match self {
+            RawCoords::One(x) => vec![*x],
+            RawCoords::Many(v) => v.clone(),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -65,12 +98,10 @@ struct RawJoint {
     xyz: [f64; 3],
     #[serde(default)]
     rpy: [f64; 3],
-    #[serde(default)]
-    q: f64,
-    #[serde(default)]
-    qd: f64,
-    tau: Option<f64>,
-    damping: Option<f64>,
+    q: Option<RawCoords>,
+    qd: Option<RawCoords>,
+    tau: Option<RawCoords>,
+    damping: Option<RawCoords>,
     stiffness: Option<f64>,
     rest: Option<f64>,
     armature: Option<f64>,
@@ -225,6 +256,10 @@ fn toml_path(field: &str, l: &RawLink) -> Vec<Seg> {
         "q" | "qd" | "tau" | "damping" | "stiffness" | "rest" | "armature" => {
             vec![key("joint"), key(field)]
         }
+        "spring" => vec![key("joint"), key("stiffness")],
+        "external.force" | "external.torque" | "external.point" => {
+            field.split('.').map(key).collect()
+        }
         "joint.origin" => {
             let k = if l.joint.rpy != [0.0; 3] {
                 "rpy"
@@ -247,6 +282,14 @@ fn link_spec(l: &RawLink, index: usize) -> Result<(LinkSpec, Shape), FieldErr> {
         (RawKind::Fixed, Some(_)) => {
             return Err((vec!["joint", "axis"], "a fixed joint has no axis".into()))
         }
+        (RawKind::Spherical, None) => Joint::spherical(),
+        (RawKind::Free, None) => Joint::free(),
+        (RawKind::Spherical | RawKind::Free, Some(_)) => {
+            return Err((
+                vec!["joint", "axis"],
+                "a spherical or free joint has no axis".into(),
+            ))
+        }
         (_, None) => return Err((vec!["joint"], "missing field `axis`".into())),
         (RawKind::Revolute, Some(a)) => Joint::revolute(DVec3::from(a)),
         (RawKind::Prismatic, Some(a)) => Joint::prismatic(DVec3::from(a)),
@@ -256,12 +299,17 @@ fn link_spec(l: &RawLink, index: usize) -> Result<(LinkSpec, Shape), FieldErr> {
         ..joint
     };
     let body = Body::from_entries(l.mass, DVec3::from(l.com), l.inertia);
-    let mut link = LinkSpec::new(&l.name, body, joint).q(j.q).qd(j.qd);
+    let mut link = LinkSpec::new(&l.name, body, joint);
+    link.q = j.q.as_ref().map_or(Vec::new(), RawCoords::to_vec);
+    link.qd = j.qd.as_ref().map_or(Vec::new(), RawCoords::to_vec);
     if l.parent != WORLD {
         link = link.parent(&l.parent);
     }
-    link.tau = j.tau;
-    link.damping = j.damping;
+    link.tau = j.tau.as_ref().map(RawCoords::to_vec);
+    link.damping = j.damping.as_ref().map(RawCoords::to_vec);
+    if let Some(e) = &l.external {
+        link = link.external(e.force.into(), e.torque.into(), e.point.map(DVec3::from));
+    }
     link.armature = j.armature;
     link.spring = match (j.stiffness, j.rest) {
         (Some(stiffness), rest) => Some(JointSpring {

@@ -218,7 +218,7 @@ impl TraceWriter {
             .links
             .iter()
             .map(|l| {
-                let (rotation, translation) = l.joint.transform(l.dof.map_or(0.0, |j| q[j])).pose();
+                let (rotation, translation) = l.joint.transform(&q[l.q_range()]).pose();
                 Placement {
                     rotation,
                     translation,

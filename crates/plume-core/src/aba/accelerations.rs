@@ -1,7 +1,8 @@
 //! Pass 3 (outward): link accelerations and joint accelerations q̈.
 
 use super::Block;
-use crate::chain::{LinkKind, LinkScratch};
+use crate::chain::{LaneScratch, LinkKind, MultiScratch};
+use crate::joint::multi;
 use crate::joint::z_aligned::{add_s, apply_x_up, ia_s, with_kind};
 use crate::spatial::fma::MulAdd;
 use crate::spatial::{Lane, Motion};
@@ -12,10 +13,11 @@ use crate::spatial::{Lane, Motion};
 pub(crate) fn run<M: MulAdd, L: Lane>(
     blk: &Block<L>,
     a_base: Motion,
-    scratch: &mut [LinkScratch<L>],
+    scratch: &mut LaneScratch<L>,
     qdd: &mut [f64],
 ) {
     let layout = blk.layout;
+    let (scratch, factors) = (&mut scratch.links[..], &scratch.multi[..]);
     let a_base = Motion::<L>::splat(a_base);
     scratch[0].a = a_base;
     // The previous link's acceleration, kept in registers: in a chain it is the
@@ -23,7 +25,8 @@ pub(crate) fn run<M: MulAdd, L: Lane>(
     // the store.
     let mut a_prev = a_base;
     for i in 0..layout.n {
-        a_prev = with_kind!(layout.kind[i], K => link::<M, L, K>(blk, i, a_prev, scratch, qdd));
+        a_prev =
+            with_kind!(layout.kind[i], K => link::<M, L, K>(blk, i, a_prev, scratch, factors, qdd));
     }
 }
 
@@ -33,11 +36,12 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     blk: &Block<L>,
     i: usize,
     a_prev: Motion<L>,
-    scratch: &mut [LinkScratch<L>],
+    scratch: &mut [crate::chain::LinkScratch<L>],
+    factors: &[MultiScratch<L>],
     qdd: &mut [f64],
 ) -> Motion<L> {
     let kind = LinkKind::from_index(K);
-    let (parent, k) = (blk.layout.parent_block[i], blk.row(i));
+    let (parent, k) = (blk.layout.parent_block[i], blk.v_row(i));
     let a_parent = if parent == i {
         a_prev
     } else {
@@ -46,7 +50,25 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     let s = &mut scratch[i + 1];
     // a' = X_up·a_λ + c; q̈ = (u − Uᵀ·a')/D; a = a' + S·q̈
     let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent) + s.c;
-    if kind != LinkKind::Fixed {
+    if kind.is_multi() {
+        let f = &factors[blk.layout.multi_at[i]];
+        let (x, nv) = if kind == LinkKind::Free {
+            (
+                multi::accelerate::<L, 6>(a, &multi::u_cols::<L, 6>(&s.ia), f),
+                6,
+            )
+        } else {
+            (
+                multi::accelerate::<L, 3>(a, &multi::u_cols::<L, 3>(&s.ia), f),
+                3,
+            )
+        };
+        let (qdd_j, a_new) = x;
+        for (j, q) in qdd_j.iter().take(nv).enumerate() {
+            q.store(qdd, k + j * blk.layout.lanes);
+        }
+        a = a_new;
+    } else if kind != LinkKind::Fixed {
         let qdd_i = (s.u - a.dot(ia_s(kind, &s.ia))) * s.d_inv;
         qdd_i.store(qdd, k);
         a = add_s(kind, a, qdd_i);

@@ -1,10 +1,11 @@
 //! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
 
 use super::Block;
-use crate::chain::{ChainState, JointInputs, LinkKind, LinkScratch};
+use crate::chain::{ChainState, JointInputs, LaneScratch, LinkKind, LinkScratch, MultiScratch};
+use crate::joint::multi;
 use crate::joint::z_aligned::{ia_s, project_to_parent, s_t, with_kind};
 use crate::spatial::fma::MulAdd;
-use crate::spatial::Lane;
+use crate::spatial::{ArticulatedInertia, Force, Lane};
 
 /// For each link, children first: `U = Iᴬ·S`, `D = Sᵀ·U`, `u = τ − Sᵀ·pᴬ`, then hand
 /// the articulated inertia and bias force, with this joint's freedom removed, to the
@@ -25,15 +26,16 @@ pub(crate) fn run<
     inputs: &JointInputs,
     state: &ChainState,
     h: f64,
-    scratch: &mut [LinkScratch<L>],
+    scratch: &mut LaneScratch<L>,
 ) {
     let layout = blk.layout;
+    let (scratch, factors) = (&mut scratch.links[..], &mut scratch.multi[..]);
     // Without armature or implicit joint terms D = Sᵀ·Iᴬ·S exactly, and a revolute
     // link's projected inertia has a zero row and column to exploit.
     let exact_d = !ARM && !DAMP && !SPRING;
     for i in (0..layout.n).rev() {
         with_kind!(layout.kind[i], K => link::<M, L, K, TAU, DAMP, SPRING, ARM>(
-            blk, i, inputs, state, h, exact_d, scratch,
+            blk, i, inputs, state, h, exact_d, scratch, factors,
         ));
     }
 }
@@ -56,11 +58,25 @@ fn link<
     h: f64,
     exact_d: bool,
     scratch: &mut [LinkScratch<L>],
+    factors: &mut [MultiScratch<L>],
 ) {
     let kind = LinkKind::from_index(K);
     let layout = blk.layout;
-    let (parent, k) = (layout.parent_block[i], blk.row(i));
-    let (tau, armature, d_implicit) = joint_terms::<L, TAU, DAMP, SPRING, ARM>(inputs, state, k, h);
+    let (parent, k) = (layout.parent_block[i], blk.v_row(i));
+    if kind.is_multi() {
+        let factor = &mut factors[layout.multi_at[i]];
+        let (ia, pa) = if kind == LinkKind::Free {
+            multi_link::<M, L, 6, TAU, DAMP>(blk, i, inputs, state, h, scratch, factor)
+        } else {
+            multi_link::<M, L, 3, TAU, DAMP>(blk, i, inputs, state, h, scratch, factor)
+        };
+        if parent != 0 {
+            hand_to_parent(blk, i, ia, pa, scratch);
+        }
+        return;
+    }
+    let (tau, armature, d_implicit) =
+        joint_terms::<L, TAU, DAMP, SPRING, ARM>(inputs, state, k, blk.q_row(i), h);
     let s = &mut scratch[i + 1];
     // U = Iᴬ·S; D = Sᵀ·U (+ armature and implicit joint terms); u = τ − Sᵀ·pᴬ.
     let u_col = ia_s(kind, &s.ia);
@@ -91,23 +107,83 @@ fn link<
         d_inv,
     );
     let pa_to_parent = x_up.apply_transpose_force_m::<M>(pa);
-    let p = &mut scratch[parent];
-    if layout.first_child[i] {
-        p.ia = ia_to_parent.plus_rigid(&blk.link(parent - 1).inertia);
-    } else {
-        p.ia.add_assign(&ia_to_parent);
-    }
-    p.pa += pa_to_parent;
+    hand_to_parent(blk, i, ia_to_parent, pa_to_parent, scratch);
 }
 
-/// The joint force `τ − b·q̇ − k·(q + h·q̇ − rest)` at row `k`, and what the joint adds
-/// to `D`: its armature, and `h·b + h²·k` from taking the spring and damper implicitly.
-/// Each term is there only if its switch is on (else zero).
+/// `Iᴬ_λ += Iᵃ`, `pᴬ_λ += pᵃ` (both already in the parent's frame); the first child
+/// to arrive starts the parent's sum from its rigid inertia.
+#[inline(always)]
+fn hand_to_parent<L: Lane>(
+    blk: &Block<L>,
+    i: usize,
+    ia: ArticulatedInertia<L>,
+    pa: Force<L>,
+    scratch: &mut [LinkScratch<L>],
+) {
+    let parent = blk.layout.parent_block[i];
+    let p = &mut scratch[parent];
+    if blk.layout.first_child[i] {
+        p.ia = ia.plus_rigid(&blk.link(parent - 1).inertia);
+    } else {
+        p.ia.add_assign(&ia);
+    }
+    p.pa += pa;
+}
+
+/// A spherical (`N = 3`) or free (`N = 6`) link: `U`, `D = Sᵀ·U + h·diag(b)`,
+/// `u = τ − b∘q̇ − Sᵀ·pᴬ`, `D`'s factor into `factor`; returns what the parent gets,
+/// `Xᵀ·Iᵃ·X` and `Xᵀ·pᵃ` (meaningful only below a link: a root hands nothing on).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // the pass's inputs, each distinct
+fn multi_link<M: MulAdd, L: Lane, const N: usize, const TAU: bool, const DAMP: bool>(
+    blk: &Block<L>,
+    i: usize,
+    inputs: &JointInputs,
+    state: &ChainState,
+    h: f64,
+    scratch: &[LinkScratch<L>],
+    factor: &mut MultiScratch<L>,
+) -> (ArticulatedInertia<L>, Force<L>) {
+    let k = blk.v_row(i);
+    let s = &scratch[i + 1];
+    let u = multi::u_cols::<L, N>(&s.ia);
+    let mut tau: [L; N] = if TAU {
+        blk.load_coords::<N>(&inputs.tau, k, N)
+    } else {
+        [L::splat(0.0); N]
+    };
+    let mut extra = [L::splat(0.0); N];
+    if DAMP {
+        let b = blk.load_coords::<N>(&inputs.damping, k, N);
+        let qd = blk.load_coords::<N>(&state.qd, k, N);
+        for j in 0..N {
+            tau[j] -= b[j] * qd[j];
+            extra[j] += L::splat(h) * b[j];
+        }
+    }
+    let s_pa = multi::s_t_all::<L, N>(s.pa);
+    let u_vec: [L; N] = std::array::from_fn(|j| tau[j] - s_pa[j]);
+    multi::factor::<L, N>(&u, &extra, u_vec, factor);
+    if blk.layout.parent_block[i] == 0 {
+        return (ArticulatedInertia::default(), Force::zero());
+    }
+    let (ia_a, pa_a) = multi::remove_freedoms::<M, L, N>(&s.ia, s.pa, s.c, &u, factor);
+    (
+        ia_a.congruence_to_parent_m::<M>(&s.x_up),
+        s.x_up.apply_transpose_force_m::<M>(pa_a),
+    )
+}
+
+/// The joint force `τ − b·q̇ − k·(q + h·q̇ − rest)` at velocity row `k` (configuration
+/// row `kq`), and what the joint adds to `D`: its armature, and `h·b + h²·k` from
+/// taking the spring and damper implicitly. Each term is there only if its switch is
+/// on (else zero).
 #[inline(always)]
 fn joint_terms<L: Lane, const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
     inputs: &JointInputs,
     state: &ChainState,
     k: usize,
+    kq: usize,
     h: f64,
 ) -> (L, L, L) {
     let (q, qd) = (&state.q, &state.qd);
@@ -124,7 +200,7 @@ fn joint_terms<L: Lane, const TAU: bool, const DAMP: bool, const SPRING: bool, c
     }
     if SPRING {
         let stiffness = L::load(&inputs.stiffness, k);
-        let stretch = L::load(q, k) + h * L::load(qd, k) - L::load(&inputs.rest, k);
+        let stretch = L::load(q, kq) + h * L::load(qd, k) - L::load(&inputs.rest, k);
         tau -= stiffness * stretch;
         d_implicit += h * h * stiffness;
     }

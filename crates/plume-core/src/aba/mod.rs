@@ -26,10 +26,18 @@
 //!
 //! The optional joint components (force, damping, spring, armature) are const
 //! generic switches, so a group without them compiles to passes without them.
+//! External forces ([`external`]) are one more outward loop between the first two
+//! passes, run only by groups that have them.
+//!
+//! **Multi-dof joints.** Spherical and free joints (`joint::multi`) run in the same
+//! three passes: their `U` has three or six columns, `D` is factored per step, and
+//! their parents receive `Iᴬ` minus as many rank-one terms. A group without them
+//! never reaches that code (the link kind selects it at compile time).
 //!
 //! [`ChainGroup`]: crate::chain::ChainGroup
 
 pub(crate) mod accelerations;
+pub(crate) mod external;
 pub(crate) mod inertias;
 pub(crate) mod velocities;
 
@@ -176,8 +184,11 @@ fn passes<
             b,
             member: segment.first + b * L::WIDTH,
         };
-        velocities::joint_sin_cos(&blk, &state.q, scratch);
-        velocities::run::<M, L>(&blk, &state.q, &state.qd, scratch);
+        velocities::joint_sin_cos(&blk, &state.q, &mut scratch.links);
+        velocities::run::<M, L>(&blk, &state.q, &state.qd, &mut scratch.links);
+        if layout.features.external {
+            external::run::<M, L>(&blk, &inputs.external, scratch);
+        }
         inertias::run::<M, L, TAU, DAMP, SPRING, ARM>(&blk, inputs, state, h, scratch);
         accelerations::run::<M, L>(&blk, a_base, scratch, &mut state.qdd);
     }
@@ -196,10 +207,37 @@ pub(crate) struct Block<'a, L: Lane> {
 }
 
 impl<L: Lane> Block<'_, L> {
-    /// Row of link `i`'s first lane in the state and input arrays.
+    /// Row of the first lane of link `i`'s first configuration coordinate in `q`
+    /// (coordinate `c` is `c·lanes` further).
     #[inline(always)]
-    pub fn row(&self, i: usize) -> usize {
-        i * self.layout.lanes + self.member
+    pub fn q_row(&self, i: usize) -> usize {
+        self.layout.q_at[i] * self.layout.lanes + self.member
+    }
+
+    /// Row of the first lane of link `i`'s first velocity coordinate in `q̇`, `q̈` and
+    /// the joint inputs.
+    #[inline(always)]
+    pub fn v_row(&self, i: usize) -> usize {
+        self.layout.v_at[i] * self.layout.lanes + self.member
+    }
+
+    /// Row of the first lane of link `i` in a link-indexed array of `per_link`
+    /// components per link, component `c`.
+    #[inline(always)]
+    pub fn link_row(&self, i: usize, per_link: usize, c: usize) -> usize {
+        (i * per_link + c) * self.layout.lanes + self.member
+    }
+
+    /// Coordinates `at, at + lanes, …` (`n` of them, the rest 0) of `values`.
+    #[inline(always)]
+    pub fn load_coords<const N: usize>(&self, values: &[f64], at: usize, n: usize) -> [L; N] {
+        std::array::from_fn(|c| {
+            if c < n {
+                L::load(values, at + c * self.layout.lanes)
+            } else {
+                L::splat(0.0)
+            }
+        })
     }
 
     /// Constants of link `i`.

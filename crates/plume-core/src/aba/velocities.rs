@@ -2,6 +2,7 @@
 
 use super::Block;
 use crate::chain::{LinkKind, LinkScratch};
+use crate::joint::multi;
 use crate::joint::z_aligned::{add_joint_velocity, apply_x_up, with_kind, x_up};
 use crate::spatial::fma::MulAdd;
 use crate::spatial::trig::sin_cos;
@@ -17,7 +18,7 @@ pub(crate) fn joint_sin_cos<L: Lane>(blk: &Block<L>, q: &[f64], scratch: &mut [L
     let n = blk.layout.n;
     if L::WIDTH >= 4 || n < 4 {
         for i in 0..n {
-            let (sin_q, cos_q) = sin_cos(L::load(q, blk.row(i)));
+            let (sin_q, cos_q) = sin_cos(L::load(q, blk.q_row(i)));
             scratch[i + 1].sin_q = sin_q;
             scratch[i + 1].cos_q = cos_q;
         }
@@ -26,7 +27,7 @@ pub(crate) fn joint_sin_cos<L: Lane>(blk: &Block<L>, q: &[f64], scratch: &mut [L
     for first in (0..n).step_by(4) {
         let at = |j: usize| {
             if first + j < n {
-                q[blk.row(first + j)]
+                q[blk.q_row(first + j)]
             } else {
                 0.0
             }
@@ -65,10 +66,25 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     scratch: &mut [LinkScratch<L>],
 ) {
     let kind = LinkKind::from_index(K);
-    let (parent, k) = (blk.layout.parent_block[i], blk.row(i));
+    let parent = blk.layout.parent_block[i];
     let link = blk.link(i);
     let s = &scratch[i + 1];
-    let x_up = x_up::<M, L>(kind, &link.x_tree, L::load(q, k), s.sin_q, s.cos_q);
+    let x_up = if kind.is_multi() {
+        let q = blk.load_coords::<7>(q, blk.q_row(i), kind.q_rows());
+        if kind == LinkKind::Free {
+            multi::x_up::<M, L, true>(&link.x_tree, &q)
+        } else {
+            multi::x_up::<M, L, false>(&link.x_tree, &q)
+        }
+    } else {
+        x_up::<M, L>(
+            kind,
+            &link.x_tree,
+            L::load(q, blk.q_row(i)),
+            s.sin_q,
+            s.cos_q,
+        )
+    };
     // A root's parent is the world, at rest: nothing to carry over.
     let v_parent = if parent == 0 {
         Motion::zero()
@@ -76,7 +92,17 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
         apply_x_up::<M, L>(kind, &x_up, scratch[parent].v)
     };
     // v = X_up·v_λ + S·q̇, c = v ×m S·q̇
-    let (v, c) = add_joint_velocity(kind, v_parent, L::load(qd, k));
+    let (v, c) = match kind {
+        LinkKind::Free => {
+            let qd = blk.load_coords::<6>(qd, blk.v_row(i), 6);
+            multi::add_joint_velocity::<L, true>(v_parent, &qd)
+        }
+        LinkKind::Spherical => {
+            let qd = blk.load_coords::<6>(qd, blk.v_row(i), 3);
+            multi::add_joint_velocity::<L, false>(v_parent, &qd)
+        }
+        _ => add_joint_velocity(kind, v_parent, L::load(qd, blk.v_row(i))),
+    };
     let s = &mut scratch[i + 1];
     s.x_up = x_up;
     s.v = v;

@@ -1,8 +1,8 @@
 //! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
 
 use super::{
-    ChainGroup, ChainState, Features, JointInputs, Layout, LinkConst, LinkKind, ScratchRows,
-    Segment, Segments,
+    ChainGroup, ChainState, Features, JointInputs, LaneScratch, Layout, LinkConst, LinkKind,
+    ScratchRows, Segment, Segments, EXTERNAL,
 };
 use crate::ecs::Entity;
 use crate::joint::{JointKind, Placement};
@@ -15,10 +15,12 @@ use std::collections::HashMap;
 /// What grouping needs of one articulation: its parents, link kinds and features.
 type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features);
 
-/// One articulation on its way into a group: its link entities and constants.
+/// One articulation on its way into a group: its link entities, constants and
+/// re-basing rotations.
 struct Member {
     entities: Vec<Entity>,
     consts: Vec<LinkConst>,
+    rebases: Vec<DMat3>,
 }
 
 /// Group the articulations by (topology, features) and build each group to run on
@@ -32,7 +34,8 @@ pub(crate) fn build_groups(
     let mut index: HashMap<Key, usize> = HashMap::new();
     let mut groups: Vec<(Key, Vec<Member>)> = Vec::new();
     for model in models {
-        let consts = link_consts(&model);
+        let rebases = rebases(&model);
+        let consts = link_consts(&model, &rebases);
         let key = (
             model.links.iter().map(|l| l.parent).collect(),
             model
@@ -46,6 +49,7 @@ pub(crate) fn build_groups(
         let member = Member {
             entities: model.links.iter().map(|l| l.entity).collect(),
             consts,
+            rebases,
         };
         match index.get(&key) {
             Some(&g) => groups[g].1.push(member),
@@ -68,13 +72,14 @@ fn features_of(model: &ArticulationModel) -> Features {
         damping: any(|l| l.damping.is_some()),
         spring: any(|l| l.spring.is_some()),
         armature: any(|l| l.armature.is_some()),
+        external: any(|l| l.external.is_some()),
     }
 }
 
 /// The rotation that re-bases a link frame so its joint axis becomes +z (the identity
-/// when the axis already is +z, and for fixed joints).
+/// when the axis already is +z, and for fixed, spherical and free joints).
 fn rebase(kind: JointKind, axis: DVec3) -> DMat3 {
-    if kind == JointKind::Fixed || axis == DVec3::Z {
+    if !matches!(kind, JointKind::Revolute | JointKind::Prismatic) || axis == DVec3::Z {
         DMat3::IDENTITY
     } else {
         DMat3::from_quat(DQuat::from_rotation_arc(DVec3::Z, axis))
@@ -88,21 +93,26 @@ fn link_kind(kind: JointKind, c: &LinkConst) -> LinkKind {
         JointKind::Revolute => LinkKind::Revolute,
         JointKind::Prismatic => LinkKind::Prismatic,
         JointKind::Fixed => LinkKind::Fixed,
+        JointKind::Spherical => LinkKind::Spherical,
+        JointKind::Free => LinkKind::Free,
     }
+}
+
+fn rebases(model: &ArticulationModel) -> Vec<DMat3> {
+    model
+        .links
+        .iter()
+        .map(|l| rebase(l.joint.kind, l.joint.axis))
+        .collect()
 }
 
 /// Each link's constants in re-based frames: `X_tree` from the parent's re-based
 /// frame and the body's inertia in its own.
-fn link_consts(model: &ArticulationModel) -> Vec<LinkConst> {
-    let rebases: Vec<DMat3> = model
-        .links
-        .iter()
-        .map(|l| rebase(l.joint.kind, l.joint.axis))
-        .collect();
+fn link_consts(model: &ArticulationModel, rebases: &[DMat3]) -> Vec<LinkConst> {
     model
         .links
         .iter()
-        .zip(&rebases)
+        .zip(rebases)
         .map(|(link, &r_a)| {
             let r_ap = link.parent.map_or(DMat3::IDENTITY, |p| rebases[p]);
             let Placement {
@@ -124,14 +134,34 @@ fn link_consts(model: &ArticulationModel) -> Vec<LinkConst> {
 fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd) -> ChainGroup {
     let n = parents.len();
     let lanes = members.len();
-    let rows = n * lanes;
-    let mut entity = vec![members[0].entities[0]; rows];
+    let link_rows = n * lanes;
+    let mut entity = vec![members[0].entities[0]; link_rows];
+    let mut rebase = Vec::new();
+    if features.external {
+        rebase = vec![DMat3::IDENTITY; link_rows];
+    }
     for (lane, member) in members.iter().enumerate() {
         for (i, &e) in member.entities.iter().enumerate() {
             entity[i * lanes + lane] = e;
+            if features.external {
+                rebase[i * lanes + lane] = member.rebases[i];
+            }
         }
     }
-    let on = |f: bool| if f { vec![0.0; rows] } else { Vec::new() };
+    // Coordinates: each link's first configuration and velocity row.
+    let (mut q_at, mut v_at, mut multi_at) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut q_link, mut v_link) = (Vec::new(), Vec::new());
+    let mut multi = 0;
+    for (i, k) in kind.iter().enumerate() {
+        q_at.push(q_link.len());
+        v_at.push(v_link.len());
+        q_link.extend(std::iter::repeat(i).take(k.q_rows()));
+        v_link.extend(std::iter::repeat(i).take(k.v_rows()));
+        multi_at.push(multi);
+        multi += usize::from(k.is_multi());
+    }
+    let (nq, nv) = (q_link.len(), v_link.len());
+    let on = |f: bool| if f { vec![0.0; nv * lanes] } else { Vec::new() };
     let mut has_children = vec![false; n];
     let mut first_child = vec![false; n];
     // Walking children first (as the inward pass does), the first child seen of each
@@ -146,16 +176,15 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
     let segments = segments(&consts, simd);
     drop(consts);
     drop(members);
-    let rows_if = |blocks: usize| if blocks > 0 { n + 1 } else { 0 };
     let scratch = ScratchRows {
-        eight: vec![Default::default(); rows_if(segments.eight.blocks)],
-        four: vec![Default::default(); rows_if(segments.four.blocks)],
-        one: vec![Default::default(); rows_if(segments.one.blocks)],
+        eight: LaneScratch::new(n, multi, features.external, segments.eight.blocks > 0),
+        four: LaneScratch::new(n, multi, features.external, segments.four.blocks > 0),
+        one: LaneScratch::new(n, multi, features.external, segments.one.blocks > 0),
     };
     let state = || ChainState {
-        q: vec![0.0; rows],
-        qd: vec![0.0; rows],
-        qdd: vec![0.0; rows],
+        q: vec![0.0; nq * lanes],
+        qd: vec![0.0; nv * lanes],
+        qdd: vec![0.0; nv * lanes],
     };
     ChainGroup {
         layout: Layout {
@@ -167,7 +196,15 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
             has_children,
             first_child,
             features,
+            q_at,
+            v_at,
+            nv,
+            multi_at,
+            multi,
+            v_link,
+            q_link,
             entity,
+            rebase,
         },
         segments,
         inputs: JointInputs {
@@ -176,6 +213,11 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
             stiffness: on(features.spring),
             rest: on(features.spring),
             armature: on(features.armature),
+            external: if features.external {
+                vec![0.0; link_rows * EXTERNAL]
+            } else {
+                Vec::new()
+            },
         },
         state: state(),
         scratch,

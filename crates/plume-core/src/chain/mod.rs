@@ -5,9 +5,13 @@
 //! world (never per step). Articulations with the same topology (same parent array,
 //! same joint kinds) and the same optional components share one [`ChainGroup`].
 //!
-//! Joint state and inputs are laid out *link-major*: row `k = i·lanes + member` holds
-//! link `i` of a member, so the same link of every member sits side by side and one
-//! 256-bit (512-bit) load fetches it for four (eight) members.
+//! Joint state and inputs are laid out *coordinate-major*: row `k = c·lanes + member`
+//! holds coordinate `c` of a member, so the same coordinate of every member sits side
+//! by side and one 256-bit (512-bit) load fetches it for four (eight) members. Link
+//! `i`'s configuration starts at coordinate `q_at[i]` and its velocity at `v_at[i]`;
+//! 1-dof and fixed links take one coordinate each (a fixed one stays 0), spherical
+//! ones 4 and 3, free ones 7 and 6. In a group without multi-dof joints both are
+//! `i`: row `i·lanes + member` is link `i`, as the passes read it.
 //!
 //! The link constants are kept once, in the lane layout the passes read: the members
 //! are split into [`Segments`] — blocks of eight, then of four, then single members,
@@ -26,9 +30,13 @@ mod build;
 pub(crate) use build::build_groups;
 
 use crate::ecs::Entity;
+pub(crate) use crate::joint::multi::MultiScratch;
 pub(crate) use crate::joint::z_aligned::LinkKind;
 use crate::simd::Simd;
-use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, RigidInertia, Transform, F4, F8};
+use crate::spatial::{
+    ArticulatedInertia, Force, Lane, Motion, RigidInertia, Transform, F4, F8, M3,
+};
+use glam::DMat3;
 
 /// Which optional joint components a group carries. Each selects a specialised
 /// instance of the passes, so an absent component costs nothing.
@@ -42,6 +50,8 @@ pub struct Features {
     pub spring: bool,
     /// Some link has armature.
     pub armature: bool,
+    /// Some link has an external force.
+    pub external: bool,
 }
 
 /// Topology and membership of a group, shared by all its members.
@@ -67,14 +77,120 @@ pub(crate) struct Layout {
     pub first_child: Vec<bool>,
     /// Optional components present.
     pub features: Features,
-    /// Link entity at row `k`.
+    /// Per link: its first configuration coordinate.
+    pub q_at: Vec<usize>,
+    /// Per link: its first velocity coordinate.
+    pub v_at: Vec<usize>,
+    /// Velocity coordinates per member.
+    pub nv: usize,
+    /// Per link: its index among the multi-dof links (their factor's scratch row);
+    /// unused for other links.
+    pub multi_at: Vec<usize>,
+    /// Number of multi-dof links per member (0: the group has none).
+    pub multi: usize,
+    /// Per velocity coordinate: its link.
+    pub v_link: Vec<usize>,
+    /// Per configuration coordinate: its link.
+    pub q_link: Vec<usize>,
+    /// Link entity of link `i` of member `m`, at `i·lanes + m`.
     pub entity: Vec<Entity>,
+    /// Per link and member (`i·lanes + m`), the rotation that re-based its frame
+    /// (link axes = re-based axes · `rebaseᵀ`); kept only with external forces, whose
+    /// points are given in the link's own frame.
+    pub rebase: Vec<DMat3>,
 }
 
 impl Layout {
-    /// Rows in every per-link array: one block of `lanes` per link.
-    pub fn rows(&self) -> usize {
-        self.n * self.lanes
+    /// The entity whose configuration is at row `k` of `q`.
+    pub fn entity_of_q_row(&self, k: usize) -> Entity {
+        self.entity[self.q_link[k / self.lanes] * self.lanes + k % self.lanes]
+    }
+
+    /// The entity whose velocity is at row `k` of `q̇` (and `q̈`, `τ`).
+    pub fn entity_of_v_row(&self, k: usize) -> Entity {
+        self.entity[self.v_link[k / self.lanes] * self.lanes + k % self.lanes]
+    }
+
+    /// `q ← base ⊕ h·v` (see [`crate::joint::lie::integrate`]) for every member, with
+    /// `base` the current `q` when `None`: plain sums in a group without multi-dof
+    /// joints.
+    pub fn integrate(&self, q: &mut [f64], base: Option<&[f64]>, v: &[f64], h: f64) {
+        if self.multi == 0 {
+            match base {
+                None => q.iter_mut().zip(v).for_each(|(q, v)| *q += h * v),
+                Some(b) => {
+                    for ((q, b), v) in q.iter_mut().zip(b).zip(v) {
+                        *q = b + h * v;
+                    }
+                }
+            }
+            return;
+        }
+        let lanes = self.lanes;
+        let (mut qi, mut vi) = ([0.0; 7], [0.0; 6]);
+        for (i, &kind) in self.kind.iter().enumerate() {
+            let (q0, v0) = (self.q_at[i] * lanes, self.v_at[i] * lanes);
+            let (nq, nv) = (kind.q_rows(), kind.v_rows());
+            for m in 0..lanes {
+                for c in 0..nq {
+                    let k = q0 + c * lanes + m;
+                    qi[c] = base.map_or(q[k], |b| b[k]);
+                }
+                if !kind.is_multi() {
+                    q[q0 + m] = qi[0] + h * v[v0 + m];
+                    continue;
+                }
+                for c in 0..nv {
+                    vi[c] = h * v[v0 + c * lanes + m];
+                }
+                let mut res = [0.0; 7];
+                crate::joint::lie::integrate(
+                    multi_kind(kind),
+                    &qi[..nq],
+                    &vi[..nv],
+                    &mut res[..nq],
+                );
+                for c in 0..nq {
+                    q[q0 + c * lanes + m] = res[c];
+                }
+            }
+        }
+    }
+
+    /// `ξ ← dexp⁻¹_{−Θ}(ξ)` per multi-dof joint of every member (the tangent rate that
+    /// Runge–Kutta stages combine; see [`crate::joint::lie::dexpinv`]); nothing in a
+    /// group without multi-dof joints.
+    pub fn dexpinv(&self, theta: &[f64], xi: &mut [f64]) {
+        if self.multi == 0 {
+            return;
+        }
+        let lanes = self.lanes;
+        let (mut t, mut x) = ([0.0; 6], [0.0; 6]);
+        for (i, &kind) in self.kind.iter().enumerate() {
+            if !kind.is_multi() {
+                continue;
+            }
+            let (v0, nv) = (self.v_at[i] * lanes, kind.v_rows());
+            for m in 0..lanes {
+                for c in 0..nv {
+                    t[c] = theta[v0 + c * lanes + m];
+                    x[c] = xi[v0 + c * lanes + m];
+                }
+                crate::joint::lie::dexpinv(multi_kind(kind), &t[..nv], &mut x[..nv]);
+                for c in 0..nv {
+                    xi[v0 + c * lanes + m] = x[c];
+                }
+            }
+        }
+    }
+}
+
+/// The joint kind of a multi-dof link kind.
+fn multi_kind(kind: LinkKind) -> crate::joint::JointKind {
+    if kind == LinkKind::Free {
+        crate::joint::JointKind::Free
+    } else {
+        crate::joint::JointKind::Spherical
     }
 }
 
@@ -212,21 +328,49 @@ pub(crate) struct Segments {
     pub one: Segment<f64>,
 }
 
-/// The scratch rows of each lane width (each sized `n + 1` where its segment has
-/// members, else empty).
+/// The per-step scratch of one lane width: `n + 1` link rows, a factor row per
+/// multi-dof link, and `n + 1` world rotations where external forces need them (each
+/// empty where unused).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LaneScratch<L: Lane> {
+    pub links: Vec<LinkScratch<L>>,
+    pub multi: Vec<MultiScratch<L>>,
+    /// `E` from world to link coordinates, row 0 the world's.
+    pub world_rot: Vec<M3<L>>,
+}
+
+impl<L: Lane> LaneScratch<L> {
+    /// Scratch for a group of `layout`'s shape, or nothing when `used` is false.
+    pub fn new(layout_n: usize, multi: usize, external: bool, used: bool) -> Self {
+        if !used {
+            return Self::default();
+        }
+        Self {
+            links: vec![Default::default(); layout_n + 1],
+            multi: vec![Default::default(); multi],
+            world_rot: if external {
+                vec![M3::identity(); layout_n + 1]
+            } else {
+                Vec::new()
+            },
+        }
+    }
+}
+
+/// The scratch of each lane width (each empty where its segment has no members).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ScratchRows {
-    pub eight: Vec<LinkScratch<F8>>,
-    pub four: Vec<LinkScratch<F4>>,
-    pub one: Vec<LinkScratch<f64>>,
+    pub eight: LaneScratch<F8>,
+    pub four: LaneScratch<F4>,
+    pub one: LaneScratch<f64>,
 }
 
 /// A lane type the passes run with: where its segment and scratch live in a group.
 pub(crate) trait GroupLane: Lane {
     /// The group's segment of this width.
     fn segment(s: &Segments) -> &Segment<Self>;
-    /// The group's scratch rows of this width.
-    fn scratch(s: &mut ScratchRows) -> &mut [LinkScratch<Self>];
+    /// The group's scratch of this width.
+    fn scratch(s: &mut ScratchRows) -> &mut LaneScratch<Self>;
 }
 
 macro_rules! group_lane {
@@ -237,7 +381,7 @@ macro_rules! group_lane {
                 &s.$field
             }
             #[inline(always)]
-            fn scratch(s: &mut ScratchRows) -> &mut [LinkScratch<Self>] {
+            fn scratch(s: &mut ScratchRows) -> &mut LaneScratch<Self> {
                 &mut s.$field
             }
         }
@@ -247,7 +391,8 @@ group_lane!(F8, eight);
 group_lane!(F4, four);
 group_lane!(f64, one);
 
-/// Joint state by row (fixed rows stay 0).
+/// Joint state by row: `q` has `nq·lanes` rows, `qd` and `qdd` `nv·lanes` (fixed
+/// rows stay 0).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ChainState {
     pub q: Vec<f64>,
@@ -255,7 +400,7 @@ pub(crate) struct ChainState {
     pub qdd: Vec<f64>,
 }
 
-/// Optional joint inputs by row; each is empty unless its feature is on.
+/// Optional joint inputs by velocity row; each is empty unless its feature is on.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct JointInputs {
     pub tau: Vec<f64>,
@@ -263,7 +408,14 @@ pub(crate) struct JointInputs {
     pub stiffness: Vec<f64>,
     pub rest: Vec<f64>,
     pub armature: Vec<f64>,
+    /// External forces: component `c` of link `i` of member `m` at
+    /// `(i·EXTERNAL + c)·lanes + m`, the components being the world-frame force and
+    /// torque and the point in the re-based link frame.
+    pub external: Vec<f64>,
 }
+
+/// Components per link of [`JointInputs::external`]: force, torque, point.
+pub(crate) const EXTERNAL: usize = 9;
 
 /// One group of same-topology articulations and everything the passes need.
 #[derive(Clone, Debug)]

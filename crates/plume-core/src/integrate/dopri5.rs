@@ -58,7 +58,8 @@ pub(super) fn step(
     dt: f64,
     tol: f64,
 ) -> Result<(), IntegrateError> {
-    let rows = g.state.q.len();
+    let rows = g.state.qd.len();
+    let multi = g.layout.multi > 0;
     forward_dynamics(g, a_base);
     s.qdd0.copy_from_slice(&g.state.qdd);
     s.kq[0].copy_from_slice(&g.state.qd);
@@ -80,10 +81,14 @@ pub(super) fn step(
                     dq += a * s.kq[j][r];
                     dqd += a * s.kqd[j][r];
                 }
-                st.q[r] = s.q0[r] + h_step * dq;
+                // Θ: the stage's tangent offset from q₀ (for 1-dof rows, q − q₀).
+                s.theta[r] = h_step * dq;
                 st.qd[r] = s.qd0[r] + h_step * dqd;
             }
+            g.layout.integrate(&mut st.q, Some(&s.q0), &s.theta, 1.0);
             s.kq[stage].copy_from_slice(&g.state.qd);
+            // Multi-dof joints: the rate of Θ (see the Runge–Kutta note in `rk4`).
+            g.layout.dexpinv(&s.theta, &mut s.kq[stage]);
             forward_dynamics(g, a_base);
             s.kqd[stage].copy_from_slice(&g.state.qdd);
         }
@@ -96,7 +101,12 @@ pub(super) fn step(
                 eq += e * s.kq[j][r];
                 eqd += e * s.kqd[j][r];
             }
-            let sq = tol * (1.0 + s.q0[r].abs().max(g.state.q[r].abs()));
+            // A multi-dof group's q and q̇ rows differ: its q error is absolute.
+            let sq = if multi {
+                tol
+            } else {
+                tol * (1.0 + s.q0[r].abs().max(g.state.q[r].abs()))
+            };
             let sqd = tol * (1.0 + s.qd0[r].abs().max(g.state.qd[r].abs()));
             sum += (h_step * eq / sq).powi(2) + (h_step * eqd / sqd).powi(2);
             count += 2;
@@ -114,9 +124,9 @@ pub(super) fn step(
         };
         if err <= 1.0 {
             t += h_step;
-            // First same as last: the last stage is the next substep's first.
-            let (first, rest) = s.kq.split_at_mut(1);
-            first[0].copy_from_slice(&rest[5]);
+            // First same as last: the last stage is the next substep's first (its
+            // velocity as it is: at the new q₀, Θ = 0).
+            s.kq[0].copy_from_slice(&g.state.qd);
             let (first, rest) = s.kqd.split_at_mut(1);
             first[0].copy_from_slice(&rest[5]);
             if !last {

@@ -10,11 +10,12 @@ const TOL: f64 = 1e-12;
 const MAX_ITERATIONS: usize = 50;
 
 /// `y₁ = y₀ + h·f((y₀ + y₁)/2)`. With the midpoint velocity `w = (q̇₀ + q̇₁)/2` as
-/// unknown, `q₁ = q₀ + h·w`, `q̇₁ = 2w − q̇₀` and `w` solves
-/// `R(w) = w − q̇₀ − h/2·q̈(q₀ + h/2·w, w) = 0`.
+/// unknown, `q₁ = q₀ ⊕ h·w`, `q̇₁ = 2w − q̇₀` and `w` solves
+/// `R(w) = w − q̇₀ − h/2·q̈(q₀ ⊕ h/2·w, w) = 0` (`⊕` a sum for 1-dof joints; for
+/// multi-dof ones the midpoint lies halfway along the step's geodesic).
 ///
 /// The Jacobian `J = 1 − h/2·∂q̈/∂w` is formed once per step by forward differences
-/// (one evaluation per link; the articulations of a group are independent, so one
+/// (one evaluation per velocity coordinate; the articulations of a group are independent, so one
 /// perturbed evaluation fills a column for every lane at once), LU-factorised per
 /// articulation, and reused by every iteration.
 pub(super) fn step(
@@ -23,8 +24,8 @@ pub(super) fn step(
     a_base: Motion,
     h: f64,
 ) -> Result<(), IntegrateError> {
-    let (n, lanes) = (g.layout.n, g.layout.lanes);
-    let rows = g.state.q.len();
+    let (n, lanes) = (g.layout.nv, g.layout.lanes);
+    let rows = g.state.qd.len();
     if s.jac.len() != lanes * n * n {
         s.jac = vec![0.0; lanes * n * n];
         s.pivots = vec![0; lanes * n];
@@ -36,7 +37,7 @@ pub(super) fn step(
     // from the solution (hundreds of rad/s for a spring with ω·dt ≈ 40), where the
     // frozen Jacobian no longer describes the residual.
     s.kq[0][..rows].copy_from_slice(&s.qd0[..rows]);
-    // a(w) at the predictor, then one perturbed evaluation per link.
+    // a(w) at the predictor, then one perturbed evaluation per coordinate.
     eval_at(g, s, a_base, h, None);
     s.kqd[0].copy_from_slice(&g.state.qdd);
     for j in 0..n {
@@ -93,8 +94,8 @@ pub(super) fn step(
         }
         if max_step <= TOL * (1.0 + max_w) {
             let st = &mut g.state;
+            g.layout.integrate(&mut st.q, Some(&s.q0), &s.kq[0], h);
             for r in 0..rows {
-                st.q[r] = s.q0[r] + h * s.kq[0][r];
                 st.qd[r] = 2.0 * s.kq[0][r] - s.qd0[r];
             }
             st.qdd.copy_from_slice(&s.qdd0);
@@ -112,21 +113,21 @@ fn perturbation(w: f64) -> f64 {
     1.5e-8 * (1.0 + w.abs())
 }
 
-/// Evaluate q̈ at `(q₀ + h/2·w, w)`, with `w` in `s.kq[0]`; with `Some(j)`, link `j`'s
-/// `w` is perturbed (in every lane).
+/// Evaluate q̈ at `(q₀ ⊕ h/2·w, w)`, with `w` in `s.kq[0]`; with `Some(j)`,
+/// coordinate `j`'s `w` is perturbed (in every lane).
 fn eval_at(g: &mut ChainGroup, s: &Scratch, a_base: Motion, h: f64, perturb: Option<usize>) {
     let lanes = g.layout.lanes;
     let st = &mut g.state;
-    for r in 0..st.q.len() {
+    for r in 0..st.qd.len() {
         let mut w = s.kq[0][r];
         if let Some(j) = perturb {
             if r / lanes == j {
                 w += perturbation(w);
             }
         }
-        st.q[r] = s.q0[r] + 0.5 * h * w;
         st.qd[r] = w;
     }
+    g.layout.integrate(&mut st.q, Some(&s.q0), &st.qd, 0.5 * h);
     forward_dynamics(g, a_base);
 }
 

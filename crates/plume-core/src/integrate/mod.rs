@@ -84,7 +84,7 @@ impl Integrator {
         dt: f64,
         implicit_joints: bool,
     ) -> Result<(), IntegrateError> {
-        scratch.fit(group.state.q.len(), self);
+        scratch.fit(group.state.q.len(), group.state.qd.len(), self);
         match self {
             Integrator::SemiImplicitEuler => {
                 semi_implicit_euler::step(group, a_base, dt, implicit_joints)
@@ -126,16 +126,20 @@ pub(crate) enum IntegrateError {
 }
 
 /// Work buffers of the integrators for one chain group, one `Vec` per quantity,
-/// each `rows` long. Sized on first use after a rebuild, never per step.
+/// each as long as the state array it mirrors (`q0`: the configuration rows; the
+/// others: the velocity rows). Sized on first use after a rebuild, never per step.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
-    rows: usize,
+    rows: (usize, usize),
     pub q0: Vec<f64>,
     pub qd0: Vec<f64>,
     pub qdd0: Vec<f64>,
-    /// Stage values: `kq[s]` (q̇ at stage s) and `kqd[s]` (q̈ at stage s).
+    /// Stage values: `kq[s]` (the tangent rate of q at stage s: q̇ for 1-dof joints)
+    /// and `kqd[s]` (q̈ at stage s).
     pub kq: Vec<Vec<f64>>,
     pub kqd: Vec<Vec<f64>>,
+    /// A stage's tangent offset `Θ` from `q0` (Runge–Kutta schemes).
+    pub theta: Vec<f64>,
     /// Adaptive step size carried between world steps (0 = not yet chosen).
     pub h: f64,
     /// `h` before the world step in progress, to put back if the step fails.
@@ -156,24 +160,25 @@ impl Scratch {
         self.h = self.h_saved;
     }
 
-    fn fit(&mut self, rows: usize, integrator: Integrator) {
+    fn fit(&mut self, q_rows: usize, v_rows: usize, integrator: Integrator) {
         let stages = match integrator {
             Integrator::Rk4 => 4,
             Integrator::DormandPrince { .. } => 7,
             Integrator::ImplicitMidpoint => 2,
             _ => 0,
         };
-        if self.rows == rows && self.kq.len() >= stages {
+        if self.rows == (q_rows, v_rows) && self.kq.len() >= stages {
             return;
         }
-        self.rows = rows;
+        self.rows = (q_rows, v_rows);
         // The Euler schemes (no stages) keep nothing: no start state to hold.
-        let start = if stages > 0 { rows } else { 0 };
-        self.q0 = vec![0.0; start];
-        self.qd0 = vec![0.0; start];
-        self.qdd0 = vec![0.0; start];
-        self.kq = vec![vec![0.0; rows]; stages];
-        self.kqd = vec![vec![0.0; rows]; stages];
+        let on = |rows: usize| if stages > 0 { rows } else { 0 };
+        self.q0 = vec![0.0; on(q_rows)];
+        self.qd0 = vec![0.0; on(v_rows)];
+        self.qdd0 = vec![0.0; on(v_rows)];
+        self.theta = vec![0.0; on(v_rows)];
+        self.kq = vec![vec![0.0; v_rows]; stages];
+        self.kqd = vec![vec![0.0; v_rows]; stages];
         self.h = 0.0;
     }
 

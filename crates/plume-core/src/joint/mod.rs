@@ -5,6 +5,18 @@
 //! semantics: a revolute child frame is `J·Rot(axis, q)`, a prismatic one
 //! `J·Trans(q·axis)`; at `q = 0` the child link frame equals J.
 //!
+//! Multi-dof joints follow Pinocchio's `JointModelSpherical` and
+//! `JointModelFreeFlyer`, so that states move between the two unchanged:
+//! - `spherical`: `q = [qx, qy, qz, qw]`, a unit quaternion (x, y, z, w order); the
+//!   child frame is `J·Rot(q)`; `q̇ = ω`, the child's angular velocity relative to its
+//!   parent in the child frame (3 dof).
+//! - `free`: `q = [x, y, z, qx, qy, qz, qw]`, the child origin in J and its
+//!   orientation; `q̇ = [vx, vy, vz, ωx, ωy, ωz]`, the child's velocity relative to its
+//!   parent in the child frame, linear first (6 dof).
+//!
+//! So `q` has [`JointKind::nq`] entries and `q̇`, `q̈`, `τ` have [`JointKind::nv`];
+//! configurations are advanced with [`lie::integrate`] (`q ⊕ δ`), never by adding.
+//!
 //! Two forms live here. The *general* form ([`Joint::transform`],
 //! [`Joint::motion_subspace`]) works for any axis and serves the reference algorithms.
 //! The *z-aligned* form (`z_aligned`, internal) serves the fast passes: the chain
@@ -12,6 +24,8 @@
 //! unit column, the joint rotation a 12-multiply product and `D = Sᵀ·Iᴬ·S` a single
 //! entry.
 
+pub mod lie;
+pub(crate) mod multi;
 pub(crate) mod z_aligned;
 
 use crate::spatial::{Motion, Transform};
@@ -26,15 +40,63 @@ pub enum JointKind {
     Prismatic,
     /// No degree of freedom: the link is welded to its parent.
     Fixed,
+    /// A ball joint: three rotational degrees of freedom (q is a unit quaternion).
+    Spherical,
+    /// A free (floating) joint: six degrees of freedom (q is a position and a unit
+    /// quaternion).
+    Free,
 }
 
 impl JointKind {
-    /// Degrees of freedom of this kind (0 or 1).
+    /// Degrees of freedom of this kind: the length of its q̇, q̈ and τ (0, 1, 3 or 6).
     #[inline]
-    pub fn dof(self) -> usize {
+    pub fn nv(self) -> usize {
         match self {
             JointKind::Fixed => 0,
-            _ => 1,
+            JointKind::Revolute | JointKind::Prismatic => 1,
+            JointKind::Spherical => 3,
+            JointKind::Free => 6,
+        }
+    }
+
+    /// The length of this kind's configuration q (0, 1, 4 or 7).
+    #[inline]
+    pub fn nq(self) -> usize {
+        match self {
+            JointKind::Spherical => 4,
+            JointKind::Free => 7,
+            kind => kind.nv(),
+        }
+    }
+
+    /// Degrees of freedom ([`JointKind::nv`]).
+    #[inline]
+    pub fn dof(self) -> usize {
+        self.nv()
+    }
+
+    /// More than one degree of freedom (spherical, free).
+    #[inline]
+    pub fn is_multi(self) -> bool {
+        self.nv() > 1
+    }
+
+    /// The joint's neutral configuration: zeros, with the quaternion at identity.
+    pub fn neutral(self) -> Vec<f64> {
+        let mut q = vec![0.0; self.nq()];
+        if self.is_multi() {
+            q[self.nq() - 1] = 1.0;
+        }
+        q
+    }
+
+    /// The names of the velocity coordinates, appended to the link's name with a dot
+    /// (`pelvis.vx`); empty for 1-dof joints (the coordinate is the joint itself).
+    pub fn dof_suffixes(self) -> &'static [&'static str] {
+        match self {
+            JointKind::Spherical => &["wx", "wy", "wz"],
+            JointKind::Free => &["vx", "vy", "vz", "wx", "wy", "wz"],
+            _ => &[],
         }
     }
 
@@ -44,6 +106,8 @@ impl JointKind {
             JointKind::Revolute => "revolute",
             JointKind::Prismatic => "prismatic",
             JointKind::Fixed => "fixed",
+            JointKind::Spherical => "spherical",
+            JointKind::Free => "free",
         }
     }
 }
@@ -131,6 +195,24 @@ impl Joint {
         }
     }
 
+    /// A ball joint (3 dof) at the parent's origin.
+    pub fn spherical() -> Self {
+        Self {
+            kind: JointKind::Spherical,
+            axis: DVec3::Z,
+            origin: Placement::IDENTITY,
+        }
+    }
+
+    /// A free joint (6 dof): the child moves freely relative to the joint frame.
+    pub fn free() -> Self {
+        Self {
+            kind: JointKind::Free,
+            axis: DVec3::Z,
+            origin: Placement::IDENTITY,
+        }
+    }
+
     /// The same joint with its frame J at `xyz` (parent frame), rotated by URDF `rpy`.
     #[must_use]
     pub fn at(mut self, xyz: DVec3, rpy: DVec3) -> Self {
@@ -139,28 +221,38 @@ impl Joint {
     }
 
     /// General form: the transform from the parent link frame to the child link frame
-    /// at joint position `q`.
-    pub fn transform(&self, q: f64) -> Transform {
+    /// at joint configuration `q` ([`JointKind::nq`] entries, unit quaternions).
+    pub fn transform(&self, q: &[f64]) -> Transform {
+        let o = &self.origin;
         let (rotation, translation) = match self.kind {
             JointKind::Revolute => (
-                self.origin.rotation * DMat3::from_axis_angle(self.axis, q),
-                self.origin.translation,
+                o.rotation * DMat3::from_axis_angle(self.axis, q[0]),
+                o.translation,
             ),
-            JointKind::Prismatic => (
-                self.origin.rotation,
-                self.origin.translation + self.origin.rotation * (self.axis * q),
+            JointKind::Prismatic => (o.rotation, o.translation + o.rotation * (self.axis * q[0])),
+            JointKind::Fixed => (o.rotation, o.translation),
+            JointKind::Spherical => (o.rotation * lie::rotation(&q[..4]), o.translation),
+            JointKind::Free => (
+                o.rotation * lie::rotation(&q[3..7]),
+                o.translation + o.rotation * DVec3::new(q[0], q[1], q[2]),
             ),
-            JointKind::Fixed => (self.origin.rotation, self.origin.translation),
         };
         Transform::from_pose(rotation, translation)
     }
 
-    /// General form: the motion subspace `S` in the child link frame (zero for fixed).
-    pub fn motion_subspace(&self) -> Motion {
+    /// General form: the motion subspace `S` in the child link frame, one column per
+    /// degree of freedom (none for fixed).
+    pub fn motion_subspace(&self) -> Vec<Motion> {
+        let unit =
+            |i: usize| DVec3::from_array(std::array::from_fn(|k| f64::from(u8::from(k == i))));
+        let angular = |i| Motion::new(unit(i).into(), DVec3::ZERO.into());
+        let linear = |i| Motion::new(DVec3::ZERO.into(), unit(i).into());
         match self.kind {
-            JointKind::Revolute => Motion::new(self.axis.into(), DVec3::ZERO.into()),
-            JointKind::Prismatic => Motion::new(DVec3::ZERO.into(), self.axis.into()),
-            JointKind::Fixed => Motion::ZERO,
+            JointKind::Revolute => vec![Motion::new(self.axis.into(), DVec3::ZERO.into())],
+            JointKind::Prismatic => vec![Motion::new(DVec3::ZERO.into(), self.axis.into())],
+            JointKind::Fixed => Vec::new(),
+            JointKind::Spherical => (0..3).map(angular).collect(),
+            JointKind::Free => (0..3).map(linear).chain((0..3).map(angular)).collect(),
         }
     }
 }

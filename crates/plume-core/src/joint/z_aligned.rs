@@ -25,6 +25,10 @@ pub(crate) enum LinkKind {
     Prismatic,
     /// Fixed.
     Fixed,
+    /// Spherical (3 dof; its arithmetic is in `joint::multi`).
+    Spherical,
+    /// Free (6 dof; its arithmetic is in `joint::multi`).
+    Free,
 }
 
 impl LinkKind {
@@ -35,7 +39,34 @@ impl LinkKind {
             0 => LinkKind::RevoluteAligned,
             1 => LinkKind::Revolute,
             2 => LinkKind::Prismatic,
-            _ => LinkKind::Fixed,
+            3 => LinkKind::Fixed,
+            4 => LinkKind::Spherical,
+            _ => LinkKind::Free,
+        }
+    }
+
+    /// A spherical or free joint.
+    #[inline(always)]
+    pub const fn is_multi(self) -> bool {
+        matches!(self, LinkKind::Spherical | LinkKind::Free)
+    }
+
+    /// Configuration rows per member in the chain buffers (a fixed joint keeps one,
+    /// always 0, so that 1-dof chains need no index table).
+    pub const fn q_rows(self) -> usize {
+        match self {
+            LinkKind::Spherical => 4,
+            LinkKind::Free => 7,
+            _ => 1,
+        }
+    }
+
+    /// Velocity rows per member (as [`Self::q_rows`]).
+    pub const fn v_rows(self) -> usize {
+        match self {
+            LinkKind::Spherical => 3,
+            LinkKind::Free => 6,
+            _ => 1,
         }
     }
 }
@@ -63,6 +94,14 @@ macro_rules! with_kind {
             }
             $crate::joint::z_aligned::LinkKind::Fixed => {
                 const $k: u8 = 3;
+                $body
+            }
+            $crate::joint::z_aligned::LinkKind::Spherical => {
+                const $k: u8 = 4;
+                $body
+            }
+            $crate::joint::z_aligned::LinkKind::Free => {
+                const $k: u8 = 5;
                 $body
             }
         }
@@ -101,7 +140,8 @@ pub(crate) fn x_up<M: MulAdd, L: Lane>(
             e: *e,
             r: r + e.row(2) * q,
         },
-        LinkKind::Fixed => *x_tree,
+        // Multi-dof joints go through `joint::multi`.
+        LinkKind::Fixed | LinkKind::Spherical | LinkKind::Free => *x_tree,
     }
 }
 
@@ -141,7 +181,7 @@ pub(crate) fn add_joint_velocity<L: Lane>(
             v.lin.z += qd;
             c
         }
-        LinkKind::Fixed => Motion::zero(),
+        LinkKind::Fixed | LinkKind::Spherical | LinkKind::Free => Motion::zero(),
     };
     (v, c)
 }
@@ -153,7 +193,7 @@ pub(crate) fn ia_s<L: Lane>(kind: LinkKind, ia: &ArticulatedInertia<L>) -> Force
     match kind {
         LinkKind::RevoluteAligned | LinkKind::Revolute => Force::new(ia.a.col_z(), ia.b.row(2)),
         LinkKind::Prismatic => Force::new(ia.b.z_axis, ia.c.col_z()),
-        LinkKind::Fixed => Force::zero(),
+        LinkKind::Fixed | LinkKind::Spherical | LinkKind::Free => Force::zero(),
     }
 }
 
@@ -163,7 +203,7 @@ pub(crate) fn s_t<L: Lane>(kind: LinkKind, f: Force<L>) -> L {
     match kind {
         LinkKind::RevoluteAligned | LinkKind::Revolute => f.ang.z,
         LinkKind::Prismatic => f.lin.z,
-        LinkKind::Fixed => L::splat(0.0),
+        LinkKind::Fixed | LinkKind::Spherical | LinkKind::Free => L::splat(0.0),
     }
 }
 
@@ -173,7 +213,7 @@ pub(crate) fn add_s<L: Lane>(kind: LinkKind, mut a: Motion<L>, qdd: L) -> Motion
     match kind {
         LinkKind::RevoluteAligned | LinkKind::Revolute => a.ang.z += qdd,
         LinkKind::Prismatic => a.lin.z += qdd,
-        LinkKind::Fixed => {}
+        LinkKind::Fixed | LinkKind::Spherical | LinkKind::Free => {}
     }
     a
 }
@@ -201,7 +241,9 @@ pub(crate) fn project_to_parent<M: MulAdd, L: Lane>(
 ) -> (ArticulatedInertia<L>, Force<L>) {
     let aligned = kind == LinkKind::RevoluteAligned;
     match kind {
-        LinkKind::Fixed => (ia.congruence_to_parent_m::<M>(x_up), pa),
+        LinkKind::Fixed | LinkKind::Spherical | LinkKind::Free => {
+            (ia.congruence_to_parent_m::<M>(x_up), pa)
+        }
         LinkKind::RevoluteAligned | LinkKind::Revolute if exact_d => {
             let ia_a = ia.project_revolute_z::<M>(u_col, d_inv);
             let pa_a = (pa + ia_a.mul_motion_xy::<M>(c)).axpy_m::<M>(u_col, u_over_d);

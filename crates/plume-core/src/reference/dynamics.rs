@@ -4,28 +4,29 @@ use super::dense::{self, Mat6, Vec6};
 use super::ArticulationModel;
 use glam::DVec3;
 
-/// Per link: `X_up` (parent → link), `S`, rigid inertia, all dense.
+/// Per link: `X_up` (parent → link), the columns of `S`, rigid inertia, all dense.
 pub(super) struct DenseLinks {
     pub x_up: Vec<Mat6>,
-    pub s: Vec<Vec6>,
+    pub s: Vec<Vec<Vec6>>,
     pub inertia: Vec<Mat6>,
 }
 
 impl DenseLinks {
     pub fn new(model: &ArticulationModel, q: &[f64]) -> Self {
-        let qi = |l: &crate::model::ModelLink| l.dof.map_or(0.0, |j| q[j]);
         Self {
             x_up: model
                 .links
                 .iter()
-                .map(|l| dense::motion_transform(&l.joint.transform(qi(l))))
+                .map(|l| dense::motion_transform(&l.joint.transform(&q[l.q_range()])))
                 .collect(),
             s: model
                 .links
                 .iter()
                 .map(|l| {
-                    let s = l.joint.motion_subspace();
-                    dense::vec6(s.ang.into(), s.lin.into())
+                    let cols = l.joint.motion_subspace();
+                    cols.iter()
+                        .map(|s| dense::vec6(s.ang.into(), s.lin.into()))
+                        .collect()
                 })
                 .collect(),
             inertia: model
@@ -35,15 +36,39 @@ impl DenseLinks {
                 .collect(),
         }
     }
+
+    /// `S·x` for link `i`, with `x` its slice of a velocity-sized vector.
+    pub fn s_times(&self, i: usize, x: &[f64]) -> Vec6 {
+        self.s[i].iter().zip(x).fold([0.0; 6], |acc, (s, &xj)| {
+            dense::add(&acc, &dense::scale(s, xj))
+        })
+    }
 }
 
-fn dof_value(v: &[f64], dof: Option<usize>) -> f64 {
-    dof.map_or(0.0, |j| v[j])
+/// Every link's external force as a wrench in its own frame (`[n; f]` about the link
+/// origin), zero where it has none.
+pub(super) fn external_wrenches(model: &ArticulationModel, q: &[f64]) -> Vec<Vec6> {
+    if !model.has_external_forces() {
+        return vec![[0.0; 6]; model.links.len()];
+    }
+    let poses = super::forward_kinematics(model, q);
+    model
+        .links
+        .iter()
+        .zip(&poses)
+        .map(|(l, pose)| {
+            l.external.map_or([0.0; 6], |e| {
+                let (n, f) = e.in_link_frame(pose.rotation);
+                dense::vec6(n, f)
+            })
+        })
+        .collect()
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm (Featherstone Table 5.1):
-/// the joint forces τ that produce `qdd` at `(q, qd)` under `gravity`, including
-/// armature·q̈ and excluding passive joint forces.
+/// the joint forces τ that produce `qdd` at `(q, qd)` under `gravity` and the links'
+/// external forces (so `τ = M·q̈ + h − Jᵀ·f_ext`), including armature·q̈ and excluding
+/// passive joint forces.
 pub fn rnea(
     model: &ArticulationModel,
     gravity: DVec3,
@@ -52,6 +77,7 @@ pub fn rnea(
     qdd: &[f64],
 ) -> Vec<f64> {
     let d = DenseLinks::new(model, q);
+    let ext = external_wrenches(model, q);
     let n = model.links.len();
     let a0 = dense::vec6(DVec3::ZERO, -gravity);
     let mut v = vec![[0.0; 6]; n];
@@ -59,25 +85,31 @@ pub fn rnea(
     let mut f = vec![[0.0; 6]; n];
     for (i, l) in model.links.iter().enumerate() {
         let (vp, ap) = l.parent.map_or(([0.0; 6], a0), |p| (v[p], a[p]));
-        let vj = dense::scale(&d.s[i], dof_value(qd, l.dof));
+        let vj = d.s_times(i, &qd[l.v_range()]);
         v[i] = dense::add(&dense::mul_vec(&d.x_up[i], &vp), &vj);
         a[i] = dense::add(
             &dense::add(
                 &dense::mul_vec(&d.x_up[i], &ap),
-                &dense::scale(&d.s[i], dof_value(qdd, l.dof)),
+                &d.s_times(i, &qdd[l.v_range()]),
             ),
             &dense::mul_vec(&dense::crm(&v[i]), &vj),
         );
         let iv = dense::mul_vec(&d.inertia[i], &v[i]);
         f[i] = dense::add(
-            &dense::mul_vec(&d.inertia[i], &a[i]),
-            &dense::mul_vec(&dense::crf(&v[i]), &iv),
+            &dense::add(
+                &dense::mul_vec(&d.inertia[i], &a[i]),
+                &dense::mul_vec(&dense::crf(&v[i]), &iv),
+            ),
+            &dense::scale(&ext[i], -1.0),
         );
     }
-    let mut tau = vec![0.0; model.dof];
+    let mut tau = vec![0.0; model.nv];
     for (i, l) in model.links.iter().enumerate().rev() {
-        if let Some(j) = l.dof {
-            tau[j] = dense::dot(&d.s[i], &f[i]) + l.armature.unwrap_or(0.0) * qdd[j];
+        if let Some(j) = l.v_index {
+            for (k, s) in d.s[i].iter().enumerate() {
+                tau[j + k] = dense::dot(s, &f[i]);
+            }
+            tau[j] += l.armature.unwrap_or(0.0) * qdd[j];
         }
         if let Some(p) = l.parent {
             let fp = dense::mul_t_vec(&d.x_up[i], &f[i]);
@@ -88,11 +120,11 @@ pub fn rnea(
 }
 
 /// The joint-space mass matrix `M(q)` by the composite rigid body algorithm
-/// (Featherstone Table 6.2), with armature on the diagonal. Row-major, dof × dof.
+/// (Featherstone Table 6.2), with armature on the diagonal. Row-major, nv × nv.
 pub fn crba(model: &ArticulationModel, q: &[f64]) -> Vec<Vec<f64>> {
     let d = DenseLinks::new(model, q);
     let mut ic = d.inertia.clone();
-    let mut m = vec![vec![0.0; model.dof]; model.dof];
+    let mut m = vec![vec![0.0; model.nv]; model.nv];
     for (i, l) in model.links.iter().enumerate().rev() {
         if let Some(p) = l.parent {
             let add = dense::congruence(&d.x_up[i], &ic[i]);
@@ -102,25 +134,34 @@ pub fn crba(model: &ArticulationModel, q: &[f64]) -> Vec<Vec<f64>> {
                 }
             }
         }
-        let Some(di) = l.dof else { continue };
-        let mut force = dense::mul_vec(&ic[i], &d.s[i]);
-        m[di][di] = dense::dot(&d.s[i], &force) + l.armature.unwrap_or(0.0);
-        let mut j = i;
-        while let Some(p) = model.links[j].parent {
-            force = dense::mul_t_vec(&d.x_up[j], &force);
-            j = p;
-            if let Some(dj) = model.links[j].dof {
-                let h = dense::dot(&force, &d.s[j]);
-                m[di][dj] = h;
-                m[dj][di] = h;
+        let Some(vi) = l.v_index else { continue };
+        for (a, sa) in d.s[i].iter().enumerate() {
+            let mut force = dense::mul_vec(&ic[i], sa);
+            for (b, sb) in d.s[i].iter().enumerate() {
+                m[vi + a][vi + b] = dense::dot(sb, &force);
+            }
+            let mut j = i;
+            while let Some(p) = model.links[j].parent {
+                force = dense::mul_t_vec(&d.x_up[j], &force);
+                j = p;
+                let Some(vj) = model.links[j].v_index else {
+                    continue;
+                };
+                for (b, sb) in d.s[j].iter().enumerate() {
+                    let h = dense::dot(&force, sb);
+                    m[vi + a][vj + b] = h;
+                    m[vj + b][vi + a] = h;
+                }
             }
         }
+        m[vi][vi] += l.armature.unwrap_or(0.0);
     }
     m
 }
 
 /// Forward dynamics by the dense route: `M(q)·q̈ = τ + passive(q, q̇) − h(q, q̇)` with M
-/// from [`crba`], `h = rnea(q, q̇, 0)` and a Cholesky solve. O(n³); an oracle for ABA.
+/// from [`crba`], `h = rnea(q, q̇, 0)` (external forces included) and a Cholesky
+/// solve. O(n³); an oracle for ABA.
 pub fn forward_dynamics_crba(
     model: &ArticulationModel,
     gravity: DVec3,
@@ -128,7 +169,7 @@ pub fn forward_dynamics_crba(
     qd: &[f64],
     tau: &[f64],
 ) -> Vec<f64> {
-    let n = model.dof;
+    let n = model.nv;
     let h = rnea(model, gravity, q, qd, &vec![0.0; n]);
     let passive = model.passive_forces(q, qd);
     let rhs: Vec<f64> = (0..n).map(|i| tau[i] + passive[i] - h[i]).collect();

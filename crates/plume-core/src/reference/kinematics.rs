@@ -26,7 +26,7 @@ impl Energy {
 pub fn forward_kinematics(model: &ArticulationModel, q: &[f64]) -> Vec<Placement> {
     let mut out: Vec<Placement> = Vec::with_capacity(model.links.len());
     for l in &model.links {
-        let (r_local, p_local) = l.joint.transform(l.dof.map_or(0.0, |j| q[j])).pose();
+        let (r_local, p_local) = l.joint.transform(&q[l.q_range()]).pose();
         let pose = match l.parent {
             None => Placement {
                 rotation: r_local,
@@ -54,13 +54,14 @@ pub fn com_positions(model: &ArticulationModel, q: &[f64]) -> Vec<DVec3> {
         .collect()
 }
 
-/// Every link's spatial velocity in its own frame, `vᵢ = X_up·v_λ + Sᵢ q̇ᵢ`.
+/// Every link's spatial velocity in its own frame, `vᵢ = X_up·v_λ + Sᵢ q̇ᵢ`
+/// (`[ω; v]`, angular first).
 pub fn link_velocities(model: &ArticulationModel, q: &[f64], qd: &[f64]) -> Vec<dense::Vec6> {
     let d = DenseLinks::new(model, q);
     let mut v: Vec<dense::Vec6> = Vec::with_capacity(model.links.len());
     for (i, l) in model.links.iter().enumerate() {
         let vp = l.parent.map_or([0.0; 6], |p| v[p]);
-        let vj = dense::scale(&d.s[i], l.dof.map_or(0.0, |j| qd[j]));
+        let vj = d.s_times(i, &qd[l.v_range()]);
         v.push(dense::add(&dense::mul_vec(&d.x_up[i], &vp), &vj));
     }
     v
@@ -80,4 +81,26 @@ pub fn energy(model: &ArticulationModel, gravity: DVec3, q: &[f64], qd: &[f64]) 
         .map(|(c, l)| -l.body.mass * gravity.dot(*c))
         .sum();
     Energy { kinetic, potential }
+}
+
+/// Total momentum of an articulation in world coordinates about the world origin:
+/// `(linear, angular)`, in kg·m/s and kg·m²/s.
+pub fn momentum(model: &ArticulationModel, q: &[f64], qd: &[f64]) -> (DVec3, DVec3) {
+    let d = DenseLinks::new(model, q);
+    let poses = forward_kinematics(model, q);
+    let mut linear = DVec3::ZERO;
+    let mut angular = DVec3::ZERO;
+    for ((v, i), pose) in link_velocities(model, q, qd)
+        .iter()
+        .zip(&d.inertia)
+        .zip(&poses)
+    {
+        // h = I·v in the link frame, [angular about the link origin; linear].
+        let h = dense::mul_vec(i, v);
+        let lin = pose.rotation * DVec3::new(h[3], h[4], h[5]);
+        let ang = pose.rotation * DVec3::new(h[0], h[1], h[2]);
+        linear += lin;
+        angular += ang + pose.translation.cross(lin);
+    }
+    (linear, angular)
 }

@@ -7,7 +7,8 @@
 //! with dense 6×6 matrices built from the textbook definitions ([`dense`]), and they
 //! allocate freely.
 //!
-//! Conventions: `q`, `qd`, `qdd`, `tau` are in dof order; gravity is a world-frame
+//! Conventions: `q` has `nq` entries, `qd`, `qdd`, `tau` have `nv` (see
+//! [`crate::joint`] for the coordinates of multi-dof joints); gravity is a world-frame
 //! vector; armature is part of the joint-space inertia (`M + diag(armature)`);
 //! passive joint forces (damping, springs) are *not* included in RNEA — add
 //! [`ArticulationModel::passive_forces`] yourself.
@@ -17,6 +18,8 @@ mod dynamics;
 mod kinematics;
 
 pub use dynamics::{crba, forward_dynamics_crba, rnea};
-pub use kinematics::{com_positions, energy, forward_kinematics, link_velocities, Energy};
+pub use kinematics::{
+    com_positions, energy, forward_kinematics, link_velocities, momentum, Energy,
+};
 
 use crate::model::ArticulationModel;

@@ -20,7 +20,7 @@ use crate::components::*;
 use crate::ecs::{Entity, Registry};
 use crate::error::{BuildError, StateError, StepError};
 use crate::integrate::{IntegrateError, Integrator, Scratch};
-use crate::joint::{JointKind, Placement};
+use crate::joint::{lie, Joint, JointKind, Placement};
 use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
 use crate::simd::Simd;
@@ -201,45 +201,68 @@ impl World {
         &mut self,
         spec: &ArticulationSpec,
     ) -> Result<ArticulationId, BuildError> {
-        let checked = spec.validate()?;
+        let checked = spec.check()?;
         self.sync();
         let id = ArticulationId(self.articulations.len() as u32);
         let mut entities: Vec<Entity> = Vec::with_capacity(spec.links.len());
-        for (link, (parent, joint)) in spec.links.iter().zip(checked) {
+        for (link, c) in spec.links.iter().zip(checked) {
             let common = (
                 LinkName(link.name.clone()),
                 link.body,
-                joint,
-                ParentLink(parent.map(|p| entities[p])),
+                c.joint,
+                ParentLink(c.parent.map(|p| entities[p])),
                 Member(id),
                 ChainSlot::default(),
             );
             // One bundle per kind of link, so that a plain link lands in its final
             // archetype at once; only the optional components move it afterwards.
-            let e = if joint.kind == JointKind::Fixed {
-                self.registry.spawn(common)
-            } else {
-                let (name, body, joint, parent, member, slot) = common;
-                let state = (
-                    JointPosition(link.q),
-                    JointVelocity(link.qd),
-                    JointAcceleration(0.0),
-                );
-                self.registry.spawn((
-                    name, body, joint, parent, member, slot, state.0, state.1, state.2,
-                ))
+            let (name, body, joint, parent, member, slot) = common;
+            let e = match c.joint.kind {
+                JointKind::Fixed => self
+                    .registry
+                    .spawn((name, body, joint, parent, member, slot)),
+                JointKind::Revolute | JointKind::Prismatic => {
+                    let state = (
+                        JointPosition(c.q[0]),
+                        JointVelocity(c.qd[0]),
+                        JointAcceleration(0.0),
+                    );
+                    self.registry.spawn((
+                        name, body, joint, parent, member, slot, state.0, state.1, state.2,
+                    ))
+                }
+                JointKind::Spherical | JointKind::Free => {
+                    let mut state = MultiJointState::default();
+                    state.q[..c.q.len()].copy_from_slice(&c.q);
+                    state.qd[..c.qd.len()].copy_from_slice(&c.qd);
+                    self.registry
+                        .spawn((name, body, joint, parent, member, slot, state))
+                }
             };
-            if let Some(t) = link.tau {
-                self.insert(e, JointForce(t));
+            let multi = c.joint.kind.is_multi();
+            let six = |v: &[f64]| {
+                let mut a = [0.0; 6];
+                a[..v.len()].copy_from_slice(v);
+                a
+            };
+            match (c.tau, multi) {
+                (Some(t), false) => self.insert(e, JointForce(t[0])),
+                (Some(t), true) => self.insert(e, MultiJointForce(six(&t))),
+                (None, _) => {}
             }
-            if let Some(c) = link.damping {
-                self.insert(e, JointDamping(c));
+            match (c.damping, multi) {
+                (Some(d), false) => self.insert(e, JointDamping(d[0])),
+                (Some(d), true) => self.insert(e, MultiJointDamping(six(&d))),
+                (None, _) => {}
             }
             if let Some(s) = link.spring {
                 self.insert(e, s);
             }
             if let Some(a) = link.armature {
                 self.insert(e, JointArmature(a));
+            }
+            if let Some(x) = link.external {
+                self.insert(e, x);
             }
             entities.push(e);
         }
@@ -284,74 +307,133 @@ impl World {
             .find(|&e| reg.get::<LinkName>(e).is_some_and(|n| n.0 == name))
     }
 
+    /// The joint kind of a link entity of this world.
+    fn kind(&self, e: Entity) -> JointKind {
+        self.registry
+            .get::<Joint>(e)
+            .map_or(JointKind::Fixed, |j| j.kind)
+    }
+
     fn moving_links(&self, id: ArticulationId) -> impl Iterator<Item = Entity> + '_ {
         self.links(id)
             .iter()
             .copied()
-            .filter(|&e| self.registry.has::<JointPosition>(e))
+            .filter(|&e| self.kind(e) != JointKind::Fixed)
     }
 
-    /// Degrees of freedom of an articulation.
+    /// Degrees of freedom of an articulation: the length of q̇, q̈ and τ ([`World::nv`]).
     pub fn dof(&self, id: ArticulationId) -> usize {
-        self.moving_links(id).count()
+        self.nv(id)
     }
 
-    /// Names of the moving joints' links, in dof order.
+    /// The length of an articulation's configuration q (a spherical joint has 4
+    /// coordinates, a free one 7, a 1-dof one 1).
+    pub fn nq(&self, id: ArticulationId) -> usize {
+        self.moving_links(id).map(|e| self.kind(e).nq()).sum()
+    }
+
+    /// The length of an articulation's q̇, q̈ and τ (its degrees of freedom: a
+    /// spherical joint has 3, a free one 6).
+    pub fn nv(&self, id: ArticulationId) -> usize {
+        self.moving_links(id).map(|e| self.kind(e).nv()).sum()
+    }
+
+    fn name_of(&self, e: Entity) -> String {
+        self.registry
+            .get::<LinkName>(e)
+            .map_or(String::new(), |n| n.0.clone())
+    }
+
+    /// Names of the moving joints' links, one per joint, in the order of q.
     pub fn joint_names(&self, id: ArticulationId) -> Vec<String> {
-        self.moving_links(id)
-            .map(|e| {
-                self.registry
-                    .get::<LinkName>(e)
-                    .map_or(String::new(), |n| n.0.clone())
-            })
-            .collect()
+        self.moving_links(id).map(|e| self.name_of(e)).collect()
     }
 
-    fn read<T: crate::ecs::Component>(
-        &self,
-        id: ArticulationId,
-        f: impl Fn(&T) -> f64,
-    ) -> Vec<f64> {
-        self.moving_links(id)
-            .map(|e| self.registry.get::<T>(e).map_or(0.0, &f))
-            .collect()
-    }
-
-    /// A state array of an articulation in dof order: from the groups while they are
-    /// ahead of the ECS, from the ECS otherwise.
-    fn read_state<T: crate::ecs::Component>(
-        &self,
-        id: ArticulationId,
-        from_groups: impl Fn(&ChainState) -> &[f64],
-        from_ecs: impl Fn(&T) -> f64,
-    ) -> Vec<f64> {
-        if !self.ecs_stale {
-            return self.read::<T>(id, from_ecs);
+    /// Names of the velocity coordinates, one per entry of q̇, q̈ and τ: a 1-dof
+    /// joint's link name, or the name with a suffix per coordinate for a multi-dof
+    /// joint (`pelvis.vx` … `pelvis.wz`, `hip.wx` … `hip.wz`).
+    pub fn dof_names(&self, id: ArticulationId) -> Vec<String> {
+        let mut out = Vec::new();
+        for e in self.moving_links(id) {
+            let (name, kind) = (self.name_of(e), self.kind(e));
+            if kind.is_multi() {
+                out.extend(kind.dof_suffixes().iter().map(|s| format!("{name}.{s}")));
+            } else {
+                out.push(name);
+            }
         }
-        self.moving_links(id)
-            .map(|e| {
+        out
+    }
+
+    /// One state array of an articulation: per moving link, `count(kind)` values
+    /// from the groups (while they are ahead of the ECS: `rows` picks the array and
+    /// `first` the link's first row) or from its components (`one` for 1-dof joints,
+    /// `multi` for multi-dof ones).
+    fn read_state(
+        &self,
+        id: ArticulationId,
+        count: fn(JointKind) -> usize,
+        rows: fn(&ChainState) -> &[f64],
+        first: fn(&ChainSlot) -> u32,
+        one: fn(&Registry, Entity) -> f64,
+        multi: fn(&MultiJointState) -> &[f64],
+    ) -> Vec<f64> {
+        let mut out = Vec::new();
+        for e in self.moving_links(id) {
+            let n = count(self.kind(e));
+            if self.ecs_stale {
                 let slot = self
                     .registry
                     .get::<ChainSlot>(e)
                     .expect("a link has a slot");
-                from_groups(&self.groups[slot.group as usize].state)[slot.slot as usize]
-            })
-            .collect()
+                let g = &self.groups[slot.group as usize];
+                let lanes = g.layout.lanes;
+                let values = rows(&g.state);
+                out.extend((0..n).map(|c| values[first(slot) as usize + c * lanes]));
+            } else if let Some(m) = self.registry.get::<MultiJointState>(e) {
+                out.extend_from_slice(&multi(m)[..n]);
+            } else {
+                out.push(one(&self.registry, e));
+            }
+        }
+        out
     }
 
-    /// Joint positions q in dof order.
+    /// Joint configuration q (nq entries, joint after joint; quaternions
+    /// `[qx, qy, qz, qw]`).
     pub fn q(&self, id: ArticulationId) -> Vec<f64> {
-        self.read_state::<JointPosition>(id, |s| &s.q, |c| c.0)
+        self.read_state(
+            id,
+            JointKind::nq,
+            |s| &s.q,
+            |s| s.q,
+            |r, e| r.get::<JointPosition>(e).map_or(0.0, |c| c.0),
+            |m| &m.q,
+        )
     }
 
-    /// Joint velocities q̇ in dof order.
+    /// Joint velocities q̇ (nv entries).
     pub fn qd(&self, id: ArticulationId) -> Vec<f64> {
-        self.read_state::<JointVelocity>(id, |s| &s.qd, |c| c.0)
+        self.read_state(
+            id,
+            JointKind::nv,
+            |s| &s.qd,
+            |s| s.v,
+            |r, e| r.get::<JointVelocity>(e).map_or(0.0, |c| c.0),
+            |m| &m.qd,
+        )
     }
 
-    /// Joint accelerations q̈ from the last step or [`World::forward`], in dof order.
+    /// Joint accelerations q̈ from the last step or [`World::forward`] (nv entries).
     pub fn qdd(&self, id: ArticulationId) -> Vec<f64> {
-        self.read_state::<JointAcceleration>(id, |s| &s.qdd, |c| c.0)
+        self.read_state(
+            id,
+            JointKind::nv,
+            |s| &s.qdd,
+            |s| s.v,
+            |r, e| r.get::<JointAcceleration>(e).map_or(0.0, |c| c.0),
+            |m| &m.qdd,
+        )
     }
 
     /// Write the groups' q, q̇, q̈ back into the ECS components if they are ahead of
@@ -365,28 +447,46 @@ impl World {
         }
     }
 
-    /// Applied joint forces τ in dof order (0 where a joint has no force component).
+    /// Applied joint forces τ (nv entries; 0 where a joint has no force component).
     pub fn tau(&self, id: ArticulationId) -> Vec<f64> {
-        self.read::<JointForce>(id, |c| c.0)
+        let mut out = Vec::new();
+        for e in self.moving_links(id) {
+            let nv = self.kind(e).nv();
+            if let Some(t) = self.registry.get::<MultiJointForce>(e) {
+                out.extend_from_slice(&t.0[..nv]);
+            } else {
+                out.push(self.registry.get::<JointForce>(e).map_or(0.0, |c| c.0));
+            }
+        }
+        out
     }
 
+    /// Check `v` against the articulation (`nq` or `nv` entries, all finite) and
+    /// split it per moving link.
     fn check_values(
         &self,
         id: ArticulationId,
         quantity: &'static str,
         v: &[f64],
-    ) -> Result<Vec<Entity>, StateError> {
+        count: fn(JointKind) -> usize,
+    ) -> Result<Vec<(Entity, std::ops::Range<usize>)>, StateError> {
         if id.index() >= self.articulations.len() {
             return Err(StateError::NotFound(format!(
                 "no articulation {}",
                 id.index()
             )));
         }
-        let links: Vec<Entity> = self.moving_links(id).collect();
-        if v.len() != links.len() {
+        let mut links = Vec::new();
+        let mut at = 0;
+        for e in self.moving_links(id) {
+            let n = count(self.kind(e));
+            links.push((e, at..at + n));
+            at += n;
+        }
+        if v.len() != at {
             return Err(StateError::Length {
                 quantity,
-                expected: links.len(),
+                expected: at,
                 got: v.len(),
             });
         }
@@ -400,29 +500,137 @@ impl World {
         Ok(links)
     }
 
-    /// Set joint positions (dof order).
+    /// The multi-dof state of `e`, for an update.
+    fn multi_state(&self, e: Entity) -> MultiJointState {
+        self.registry
+            .get::<MultiJointState>(e)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Set the joint configuration (nq entries). Each quaternion must have unit norm
+    /// to 1e-6 and is normalised; the world is unchanged on error.
     pub fn set_q(&mut self, id: ArticulationId, q: &[f64]) -> Result<(), StateError> {
-        for (e, &x) in self.check_values(id, "q", q)?.into_iter().zip(q) {
-            self.insert(e, JointPosition(x));
+        let links = self.check_values(id, "q", q, JointKind::nq)?;
+        let mut values = q.to_vec();
+        for (e, r) in &links {
+            if self.kind(*e).is_multi() {
+                let quat = &mut values[r.end - 4..r.end];
+                lie::normalize_input(quat).map_err(|norm| StateError::NotUnit {
+                    quantity: "q",
+                    link: self.name_of(*e),
+                    index: r.end - 4,
+                    norm,
+                })?;
+            }
+        }
+        for (e, r) in links {
+            if self.kind(e).is_multi() {
+                let mut m = self.multi_state(e);
+                m.q[..r.len()].copy_from_slice(&values[r]);
+                self.insert(e, m);
+            } else {
+                self.insert(e, JointPosition(values[r.start]));
+            }
         }
         Ok(())
     }
 
-    /// Set joint velocities (dof order).
+    /// Set joint velocities (nv entries).
     pub fn set_qd(&mut self, id: ArticulationId, qd: &[f64]) -> Result<(), StateError> {
-        for (e, &x) in self.check_values(id, "qd", qd)?.into_iter().zip(qd) {
-            self.insert(e, JointVelocity(x));
+        for (e, r) in self.check_values(id, "qd", qd, JointKind::nv)? {
+            if self.kind(e).is_multi() {
+                let mut m = self.multi_state(e);
+                m.qd[..r.len()].copy_from_slice(&qd[r]);
+                self.insert(e, m);
+            } else {
+                self.insert(e, JointVelocity(qd[r.start]));
+            }
         }
         Ok(())
     }
 
-    /// Set applied joint forces (dof order). Joints without a force component get
+    /// Set applied joint forces (nv entries). Joints without a force component get
     /// one (a structural change: the chains are rebuilt at the next step).
     pub fn set_tau(&mut self, id: ArticulationId, tau: &[f64]) -> Result<(), StateError> {
-        for (e, &x) in self.check_values(id, "tau", tau)?.into_iter().zip(tau) {
-            self.insert(e, JointForce(x));
+        for (e, r) in self.check_values(id, "tau", tau, JointKind::nv)? {
+            if self.kind(e).is_multi() {
+                let mut t = [0.0; 6];
+                t[..r.len()].copy_from_slice(&tau[r]);
+                self.insert(e, MultiJointForce(t));
+            } else {
+                self.insert(e, JointForce(tau[r.start]));
+            }
         }
         Ok(())
+    }
+
+    /// Hold a force and torque on `link`, both world-frame vectors, the force acting
+    /// at `point` in the link frame (`None`: the link's centre of mass), until changed
+    /// or cleared. Adding the first external force to an articulation is a structural
+    /// change (its chains are rebuilt at the next step); changing one is not.
+    ///
+    /// ```
+    /// use plume_core::{ArticulationSpec, Body, Joint, LinkSpec, World};
+    /// use glam::{DMat3, DVec3};
+    ///
+    /// let mut world = World::new(DVec3::ZERO);
+    /// let body = Body::new(2.0, DVec3::ZERO, DMat3::from_diagonal(DVec3::splat(0.1)));
+    /// let id = world
+    ///     .add_articulation(&ArticulationSpec::new().link(LinkSpec::new("box", body, Joint::free())))
+    ///     .unwrap();
+    /// let link = world.link_by_name(id, "box").unwrap();
+    /// world.set_external_force(link, DVec3::new(4.0, 0.0, 0.0), DVec3::ZERO, None).unwrap();
+    /// world.forward().unwrap();
+    /// assert!((world.qdd(id)[0] - 2.0).abs() < 1e-12); // a = F/m
+    /// ```
+    pub fn set_external_force(
+        &mut self,
+        link: Entity,
+        force: DVec3,
+        torque: DVec3,
+        point: Option<DVec3>,
+    ) -> Result<(), StateError> {
+        let Some(body) = self.registry.get::<Body>(link).copied() else {
+            return Err(StateError::NotFound(format!("{link:?} is not a link")));
+        };
+        for (quantity, v) in [
+            ("force", force),
+            ("torque", torque),
+            ("point", point.unwrap_or_default()),
+        ] {
+            if let Some(index) = v.to_array().iter().position(|x| !x.is_finite()) {
+                return Err(StateError::NonFinite {
+                    quantity,
+                    index,
+                    value: v[index],
+                });
+            }
+        }
+        let point = point.unwrap_or(body.com);
+        self.insert(
+            link,
+            ExternalForce {
+                force,
+                torque,
+                point,
+            },
+        );
+        Ok(())
+    }
+
+    /// Remove every external force of the world.
+    pub fn clear_external_forces(&mut self) {
+        let links: Vec<Entity> = self
+            .articulations
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|&e| self.registry.has::<ExternalForce>(e))
+            .collect();
+        for e in links {
+            self.set_optional::<ExternalForce>(e, None);
+        }
     }
 
     fn moving_link(&self, link: Entity) -> Result<(), StateError> {
@@ -430,7 +638,7 @@ impl World {
             Ok(())
         } else {
             Err(StateError::NotFound(format!(
-                "{link:?} is not a link with a moving joint"
+                "{link:?} is not a link with a moving 1-dof joint"
             )))
         }
     }
@@ -495,6 +703,14 @@ impl World {
         reference::energy(&self.model(id), self.gravity, &self.q(id), &self.qd(id))
     }
 
+    /// Total linear and angular momentum of an articulation at its current state, in
+    /// world coordinates about the world origin: `(linear, angular)`. Constant in
+    /// time without gravity, joint forces on a root joint bolted to the world, or
+    /// external forces.
+    pub fn momentum(&self, id: ArticulationId) -> (DVec3, DVec3) {
+        reference::momentum(&self.model(id), &self.q(id), &self.qd(id))
+    }
+
     /// World poses of every link frame of an articulation (parent-before-child).
     pub fn link_poses(&self, id: ArticulationId) -> Vec<Placement> {
         reference::forward_kinematics(&self.model(id), &self.q(id))
@@ -543,10 +759,10 @@ impl World {
         let ran = |d_inv: &[f64]| d_inv.iter().any(|&d| d != 0.0);
         let (mut eight, mut four) = (0, 0);
         for g in &self.groups {
-            if g.scratch.eight.iter().any(|s| ran(&s.d_inv.0)) {
+            if g.scratch.eight.links.iter().any(|s| ran(&s.d_inv.0)) {
                 eight += 8 * g.segments.eight.blocks;
             }
-            if g.scratch.four.iter().any(|s| ran(&s.d_inv.0)) {
+            if g.scratch.four.links.iter().any(|s| ran(&s.d_inv.0)) {
                 four += 4 * g.segments.four.blocks;
             }
         }
@@ -662,15 +878,20 @@ impl World {
             self.features.damping |= f.damping;
             self.features.spring |= f.spring;
             self.features.armature |= f.armature;
-            for k in 0..g.layout.rows() {
-                let slot = ChainSlot {
-                    group: gi as u32,
-                    slot: k as u32,
-                };
-                *self
-                    .registry
-                    .get_mut::<ChainSlot>(g.layout.entity[k])
-                    .expect("live link") = slot;
+            self.features.external |= f.external;
+            let l = &g.layout;
+            for i in 0..l.n {
+                for m in 0..l.lanes {
+                    let slot = ChainSlot {
+                        group: gi as u32,
+                        q: (l.q_at[i] * l.lanes + m) as u32,
+                        v: (l.v_at[i] * l.lanes + m) as u32,
+                    };
+                    *self
+                        .registry
+                        .get_mut::<ChainSlot>(l.entity[i * l.lanes + m])
+                        .expect("live link") = slot;
+                }
             }
         }
         self.built_version = Some(self.registry.structure_version());

@@ -5,10 +5,11 @@
 //! [`ChainSlot`]); *scatter* copies q, q̇, q̈ back (when the world syncs). An optional
 //! input whose component no link carries is not even queried.
 
-use crate::chain::{ChainGroup, Features};
+use crate::chain::{ChainGroup, Features, EXTERNAL};
 use crate::components::*;
 use crate::ecs::{QueryState, Registry};
 use crate::error::StepError;
+use crate::joint::Joint;
 
 /// The cached queries of the per-step systems.
 #[derive(Debug, Default)]
@@ -18,19 +19,32 @@ pub(super) struct Systems {
         &'static JointPosition,
         &'static JointVelocity,
     )>,
+    multi_state: QueryState<(&'static ChainSlot, &'static Joint, &'static MultiJointState)>,
     tau: QueryState<(&'static ChainSlot, &'static JointForce)>,
+    multi_tau: QueryState<(&'static ChainSlot, &'static Joint, &'static MultiJointForce)>,
     damping: QueryState<(&'static ChainSlot, &'static JointDamping)>,
+    multi_damping: QueryState<(
+        &'static ChainSlot,
+        &'static Joint,
+        &'static MultiJointDamping,
+    )>,
     spring: QueryState<(&'static ChainSlot, &'static JointSpring)>,
     armature: QueryState<(&'static ChainSlot, &'static JointArmature)>,
+    external: QueryState<(&'static ChainSlot, &'static ExternalForce)>,
     write_state: QueryState<(
         &'static ChainSlot,
         &'static mut JointPosition,
         &'static mut JointVelocity,
         &'static mut JointAcceleration,
     )>,
+    write_multi: QueryState<(
+        &'static ChainSlot,
+        &'static Joint,
+        &'static mut MultiJointState,
+    )>,
 }
 
-/// Copy one input component into its row of every group.
+/// Copy one input component into its velocity row of every group.
 fn gather_input<T: crate::ecs::Component>(
     query: &mut QueryState<(&'static ChainSlot, &'static T)>,
     reg: &Registry,
@@ -39,7 +53,27 @@ fn gather_input<T: crate::ecs::Component>(
 ) {
     query.for_each(reg, |_, (slots, values)| {
         for (s, v) in slots.iter().zip(values) {
-            write(&mut groups[s.group as usize], s.slot as usize, v);
+            write(&mut groups[s.group as usize], s.v as usize, v);
+        }
+    });
+}
+
+/// Copy one multi-dof input component's `nv` entries into their rows.
+fn gather_multi<T: crate::ecs::Component>(
+    query: &mut QueryState<(&'static ChainSlot, &'static Joint, &'static T)>,
+    reg: &Registry,
+    groups: &mut [ChainGroup],
+    values: impl Fn(&T) -> &[f64; 6],
+    rows: impl Fn(&mut ChainGroup) -> &mut Vec<f64>,
+) {
+    query.for_each(reg, |_, (slots, joints, items)| {
+        for ((s, j), item) in slots.iter().zip(joints).zip(items) {
+            let g = &mut groups[s.group as usize];
+            let lanes = g.layout.lanes;
+            let out = rows(g);
+            for (c, &x) in values(item)[..j.kind.nv()].iter().enumerate() {
+                out[s.v as usize + c * lanes] = x;
+            }
         }
     });
 }
@@ -50,17 +84,44 @@ impl Systems {
         self.state.for_each(reg, |_, (slots, q, qd)| {
             for ((s, q), qd) in slots.iter().zip(q).zip(qd) {
                 let st = &mut groups[s.group as usize].state;
-                st.q[s.slot as usize] = q.0;
-                st.qd[s.slot as usize] = qd.0;
+                st.q[s.q as usize] = q.0;
+                st.qd[s.v as usize] = qd.0;
             }
         });
+        self.multi_state
+            .for_each(reg, |_, (slots, joints, states)| {
+                for ((s, j), m) in slots.iter().zip(joints).zip(states) {
+                    let g = &mut groups[s.group as usize];
+                    let lanes = g.layout.lanes;
+                    for (c, &x) in m.q[..j.kind.nq()].iter().enumerate() {
+                        g.state.q[s.q as usize + c * lanes] = x;
+                    }
+                    for (c, &x) in m.qd[..j.kind.nv()].iter().enumerate() {
+                        g.state.qd[s.v as usize + c * lanes] = x;
+                    }
+                }
+            });
         if features.tau {
             gather_input(&mut self.tau, reg, groups, |g, k, t| g.inputs.tau[k] = t.0);
+            gather_multi(
+                &mut self.multi_tau,
+                reg,
+                groups,
+                |t| &t.0,
+                |g| &mut g.inputs.tau,
+            );
         }
         if features.damping {
             gather_input(&mut self.damping, reg, groups, |g, k, c| {
                 g.inputs.damping[k] = c.0
             });
+            gather_multi(
+                &mut self.multi_damping,
+                reg,
+                groups,
+                |c| &c.0,
+                |g| &mut g.inputs.damping,
+            );
         }
         if features.spring {
             gather_input(&mut self.spring, reg, groups, |g, k, s| {
@@ -73,6 +134,22 @@ impl Systems {
                 g.inputs.armature[k] = a.0
             });
         }
+        if features.external {
+            self.external.for_each(reg, |_, (slots, forces)| {
+                for (s, f) in slots.iter().zip(forces) {
+                    let g = &mut groups[s.group as usize];
+                    let lanes = g.layout.lanes;
+                    let (coord, m) = (s.q as usize / lanes, s.q as usize % lanes);
+                    let i = g.layout.q_link[coord];
+                    // The point in the re-based frame the passes work in.
+                    let point = g.layout.rebase[i * lanes + m].transpose() * f.point;
+                    let values = [f.force.to_array(), f.torque.to_array(), point.to_array()];
+                    for (c, &x) in values.iter().flatten().enumerate() {
+                        g.inputs.external[(i * EXTERNAL + c) * lanes + m] = x;
+                    }
+                }
+            });
+        }
     }
 
     /// Groups → ECS: q, q̇, q̈.
@@ -81,9 +158,23 @@ impl Systems {
             .for_each_mut(reg, |_, (slots, q, qd, qdd)| {
                 for (((s, q), qd), qdd) in slots.iter().zip(q).zip(qd).zip(qdd) {
                     let st = &groups[s.group as usize].state;
-                    q.0 = st.q[s.slot as usize];
-                    qd.0 = st.qd[s.slot as usize];
-                    qdd.0 = st.qdd[s.slot as usize];
+                    q.0 = st.q[s.q as usize];
+                    qd.0 = st.qd[s.v as usize];
+                    qdd.0 = st.qdd[s.v as usize];
+                }
+            });
+        self.write_multi
+            .for_each_mut(reg, |_, (slots, joints, states)| {
+                for ((s, j), m) in slots.iter().zip(joints).zip(states) {
+                    let g = &groups[s.group as usize];
+                    let lanes = g.layout.lanes;
+                    for c in 0..j.kind.nq() {
+                        m.q[c] = g.state.q[s.q as usize + c * lanes];
+                    }
+                    for c in 0..j.kind.nv() {
+                        m.qd[c] = g.state.qd[s.v as usize + c * lanes];
+                        m.qdd[c] = g.state.qdd[s.v as usize + c * lanes];
+                    }
                 }
             });
     }
@@ -151,8 +242,12 @@ pub(super) fn check(
     step: u64,
     time: f64,
 ) -> Result<(), StepError> {
-    let name = |g: &ChainGroup, k: usize| {
-        let e = g.layout.entity[k];
+    let name = |g: &ChainGroup, quantity: Quantity, k: usize| {
+        let e = if quantity == Quantity::Q {
+            g.layout.entity_of_q_row(k)
+        } else {
+            g.layout.entity_of_v_row(k)
+        };
         reg.get::<LinkName>(e)
             .map_or(String::new(), |n| n.0.clone())
     };
@@ -170,9 +265,10 @@ pub(super) fn check(
                 Quantity::Qd => limits.max_qd,
                 Quantity::Q => f64::INFINITY,
             };
+            let which = quantity;
             let quantity = quantity.name();
             if let Some(k) = ChainGroup::first_non_finite(values) {
-                let link = name(g, k);
+                let link = name(g, which, k);
                 return Err(StepError::NonFinite {
                     step,
                     time,
@@ -183,7 +279,7 @@ pub(super) fn check(
             }
             if limit.is_finite() {
                 if let Some(k) = values.iter().position(|v| v.abs() > limit) {
-                    let (link, value) = (name(g, k), values[k]);
+                    let (link, value) = (name(g, which, k), values[k]);
                     return Err(StepError::LimitExceeded {
                         step,
                         time,

@@ -17,6 +17,7 @@ impl RapierWorld {
     /// articulation refers to them.
     pub fn add_articulation(&mut self, spec: &ArticulationSpec) -> Result<RapierId, RapierError> {
         let model = plume_model(spec, self.gravity)?;
+        check_supported(&model)?;
         check_representable(&model, spec)?;
         let physics = &mut self.physics;
         let base = physics.bodies.insert(RigidBodyBuilder::fixed());
@@ -112,16 +113,16 @@ impl RapierWorld {
         // The root starts as a free 6-dof joint until the kinematics see that the base
         // is fixed; only then do the assembly ids below mean the link dofs.
         mb.forward_kinematics(&physics.bodies, true);
-        if mb.ndofs() != model.dof {
+        if mb.ndofs() != model.nv {
             return Err(rejected());
         }
-        let mut dofs = vec![0; model.dof];
+        let mut dofs = vec![0; model.nv];
         for (i, (link, l)) in links.iter_mut().zip(&model.links).enumerate() {
-            let Some(dof) = l.dof else { continue };
+            let Some(dof) = l.v_index else { continue };
             let a = mb.link(link.link_id).ok_or_else(rejected)?.assembly_id();
             link.assembly = Some(a);
             dofs[dof] = i;
-            mb.damping_mut()[a] = l.damping.unwrap_or(0.0) as Real;
+            mb.damping_mut()[a] = l.damping.as_ref().map_or(0.0, |d| d[0]) as Real;
             mb.armature_mut()[a] = l.armature.unwrap_or(0.0) as Real;
             if let Some(s) = l.spring {
                 let axis = spatial_axis(link.kind);
@@ -132,17 +133,18 @@ impl RapierWorld {
             }
         }
         let tau = model.applied_forces();
+        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
         let q: Vec<f64> = spec
             .links
             .iter()
             .filter(|l| l.joint.kind != JointKind::Fixed)
-            .map(|l| l.q)
+            .map(|l| first(&l.q))
             .collect();
         let qd: Vec<f64> = spec
             .links
             .iter()
             .filter(|l| l.joint.kind != JointKind::Fixed)
-            .map(|l| l.qd)
+            .map(|l| first(&l.qd))
             .collect();
         self.articulations.push(Articulation {
             multibody,
@@ -164,6 +166,25 @@ fn plume_model(spec: &ArticulationSpec, gravity: DVec3) -> Result<ArticulationMo
     Ok(world.model(id))
 }
 
+/// The comparison covers 1-dof and fixed joints on a fixed base, without external
+/// forces.
+fn check_supported(model: &ArticulationModel) -> Result<(), RapierError> {
+    for l in &model.links {
+        let reason = if l.joint.kind.is_multi() {
+            format!("{} joints are not built in rapier yet", l.joint.kind.name())
+        } else if l.external.is_some() {
+            "external forces are not applied in rapier yet".to_owned()
+        } else {
+            continue;
+        };
+        return Err(RapierError::Unsupported {
+            link: l.name.clone(),
+            reason,
+        });
+    }
+    Ok(())
+}
+
 /// Every number rapier will store must survive the conversion to `Real` (a no-op in
 /// f64; in f32, magnitudes beyond 3.4e38 or masses that round to 0 fail).
 fn check_representable(
@@ -172,12 +193,14 @@ fn check_representable(
 ) -> Result<(), RapierError> {
     for (l, s) in model.links.iter().zip(&spec.links) {
         let o = &l.joint.origin;
-        let mut values = vec![("mass", l.body.mass), ("q", s.q), ("qd", s.qd)];
+        let mut values = vec![("mass", l.body.mass)];
+        values.extend(s.q.iter().map(|&x| ("q", x)));
+        values.extend(s.qd.iter().map(|&x| ("qd", x)));
         values.extend(l.body.com.to_array().map(|x| ("com", x)));
         values.extend(l.body.inertia.to_cols_array().map(|x| ("inertia", x)));
         values.extend(o.translation.to_array().map(|x| ("joint.origin", x)));
-        values.extend(l.tau.map(|x| ("tau", x)));
-        values.extend(l.damping.map(|x| ("damping", x)));
+        values.extend(l.tau.iter().flatten().map(|&x| ("tau", x)));
+        values.extend(l.damping.iter().flatten().map(|&x| ("damping", x)));
         values.extend(l.armature.map(|x| ("armature", x)));
         values.extend(l.spring.map(|x| ("stiffness", x.stiffness)));
         values.extend(l.spring.map(|x| ("rest", x.rest)));

@@ -404,7 +404,8 @@ impl RapierWorld {
                             bodies[l.parent_body].add_force_at_point(-axis * t, point, true);
                         }
                     }
-                    JointKind::Fixed => {}
+                    // Refused when built (`check_supported`).
+                    JointKind::Fixed | JointKind::Spherical | JointKind::Free => {}
                 }
             }
         }

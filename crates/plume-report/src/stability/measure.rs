@@ -43,7 +43,7 @@ impl<'a> Plan<'a> {
                 .spec
                 .links
                 .iter()
-                .any(|l| l.damping.is_some_and(|c| c > 0.0)),
+                .any(|l| l.damping.iter().flatten().any(|&c| c > 0.0)),
             joint_names: world.joint_names(id),
             links: scene.spec.links.len(),
         })

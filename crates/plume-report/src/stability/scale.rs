@@ -32,7 +32,15 @@ pub struct EnergyScale {
 impl EnergyScale {
     /// The scale of `spec` under `gravity`.
     pub fn of(spec: &ArticulationSpec, gravity: DVec3) -> Result<Self, BuildError> {
-        let parents: Vec<Option<usize>> = spec.validate()?.into_iter().map(|(p, _)| p).collect();
+        spec.validate()?;
+        let parents: Vec<Option<usize>> = spec
+            .links
+            .iter()
+            .map(|l| {
+                let p = l.parent.as_ref()?;
+                spec.links.iter().position(|o| &o.name == p)
+            })
+            .collect();
         let g = gravity.length();
         let mut reach = vec![0.0; spec.links.len()];
         let mut grav = 0.0;
@@ -51,12 +59,15 @@ impl EnergyScale {
         let model = world.model(id);
         let mut kinetic = reference::energy(&model, gravity, &q, &qd).kinetic;
         let (mut spring, mut force) = (0.0, 0.0);
-        for (l, j) in model.links.iter().filter_map(|l| l.dof.map(|j| (l, j))) {
+        for l in &model.links {
+            let (Some(i), Some(j)) = (l.q_index, l.v_index) else {
+                continue;
+            };
             kinetic += l.armature.map_or(0.0, |a| 0.5 * a * qd[j] * qd[j]);
             spring += l
                 .spring
-                .map_or(0.0, |s| 0.5 * s.stiffness * (q[j] - s.rest).powi(2));
-            force += l.tau.map_or(0.0, f64::abs);
+                .map_or(0.0, |s| 0.5 * s.stiffness * (q[i] - s.rest).powi(2));
+            force += l.tau.iter().flatten().map(|t| t.abs()).sum::<f64>();
         }
         let sum = grav + kinetic + spring + force;
         Ok(Self {

@@ -33,8 +33,9 @@ fn component_sets() -> impl Iterator<Item = Components> {
 }
 
 /// A branching tree with every joint kind the passes tell apart: z-aligned and
-/// general revolute, prismatic, fixed. Bodies, angles, rates and inputs vary with
-/// `seed`, so no two members compute the same numbers.
+/// general revolute, prismatic, fixed, spherical, and a second root on a free joint.
+/// Bodies, angles, rates and inputs vary with `seed`, so no two members compute the
+/// same numbers. With `tau`, two links also carry external forces.
 fn tree(seed: usize, with: Components) -> ArticulationSpec {
     let t = seed as f64;
     let body = |i: f64| {
@@ -79,6 +80,26 @@ fn tree(seed: usize, with: Components) -> ArticulationSpec {
             Some("c"),
             Joint::revolute(DVec3::Z).at(DVec3::new(0.0, -0.3, 0.0), DVec3::ZERO),
         ),
+        (
+            "s",
+            Some("b"),
+            Joint::spherical().at(DVec3::new(0.1, -0.4, 0.0), tilt),
+        ),
+        (
+            "k",
+            Some("s"),
+            Joint::revolute(skew).at(DVec3::new(0.0, -0.3, 0.05), DVec3::ZERO),
+        ),
+        (
+            "fr",
+            None,
+            Joint::free().at(DVec3::new(1.0, 0.5, 0.0), tilt),
+        ),
+        (
+            "h",
+            Some("fr"),
+            Joint::spherical().at(DVec3::new(0.0, -0.2, 0.1), DVec3::ZERO),
+        ),
     ];
     let mut spec = ArticulationSpec::new();
     for (i, (name, parent, joint)) in links.into_iter().enumerate() {
@@ -91,19 +112,40 @@ fn tree(seed: usize, with: Components) -> ArticulationSpec {
             spec = spec.link(link); // a weld has no state and no joint components
             continue;
         }
-        link = link
-            .q(0.3 * (t + i).sin() + 0.1 * i)
-            .qd(1.5 * (0.5 * t - i).cos());
+        let nv = joint.kind.nv();
+        let per_dof =
+            |f: &dyn Fn(f64) -> f64| -> Vec<f64> { (0..nv).map(|j| f(j as f64)).collect() };
+        if joint.kind.is_multi() {
+            // A unit quaternion that varies with the seed, after the position.
+            let (half, axis) = (
+                0.2 + 0.1 * (t + i).sin(),
+                DVec3::new(0.3, 1.0, -0.5).normalize(),
+            );
+            let quat = axis * half.sin();
+            let mut q: Vec<f64> = (0..joint.kind.nq() - 4)
+                .map(|j| 0.1 * (t + j as f64).cos())
+                .collect();
+            q.extend([quat.x, quat.y, quat.z, half.cos()]);
+            link = link.q(q).qd(per_dof(&|j| 0.7 * (0.5 * t - i + j).cos()));
+        } else {
+            link = link
+                .q(0.3 * (t + i).sin() + 0.1 * i)
+                .qd(1.5 * (0.5 * t - i).cos());
+        }
         if with.tau {
-            link = link.tau(0.2 * (t * i).cos());
+            link = link.tau(per_dof(&|j| 0.2 * (t * i + j).cos()));
+            if name == "k" || name == "h" {
+                let f = DVec3::new(0.3 * t.cos(), -0.5, 0.2 * i);
+                link = link.external(f, DVec3::new(0.05, 0.1 * t.sin(), -0.02), None);
+            }
         }
         if with.damping {
-            link = link.damping(0.05 + 0.01 * i);
+            link = link.damping(per_dof(&|j| 0.05 + 0.01 * (i + j)));
         }
-        if with.spring {
+        if with.spring && !joint.kind.is_multi() {
             link = link.spring(2.0 + t, 0.1 * i);
         }
-        if with.armature {
+        if with.armature && !joint.kind.is_multi() {
             link = link.armature(0.01 * (1.0 + i));
         }
         spec = spec.link(link);

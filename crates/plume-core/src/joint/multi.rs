@@ -156,6 +156,22 @@ pub(crate) fn s_t_all<L: Lane, const N: usize>(f: Force<L>) -> [L; N] {
     })
 }
 
+/// `1/Δ`, or NaN where the pivot `Δ` is below 1e-12 of `D`'s diagonal entry `diag`:
+/// `D` is then singular to round-off (a spherical joint whose subtree is a point
+/// mass, say) and q̈ would be noise; the NaN makes the step fail with an error naming
+/// the joint's link instead. Lane by lane, so each lane's result is its own.
+#[inline(always)]
+fn pivot_inverse<L: Lane>(pivot: L, diag: L) -> L {
+    L::from_fn(|l| {
+        let (p, d) = (pivot.lane(l), diag.lane(l));
+        if p > 1e-12 * d {
+            1.0 / p
+        } else {
+            f64::NAN
+        }
+    })
+}
+
 /// Factor `D = Sᵀ·U + diag(extra)` as `L·Δ·Lᵀ` into `out` (with `out.u = u`).
 #[inline(always)]
 pub(crate) fn factor<L: Lane, const N: usize>(
@@ -174,7 +190,7 @@ pub(crate) fn factor<L: Lane, const N: usize>(
             dj -= out.l[j][k] * out.l[j][k] * d[k];
         }
         d[j] = dj;
-        let dj_inv = L::splat(1.0) / dj;
+        let dj_inv = pivot_inverse(dj, col[j] + extra[j]);
         out.d_inv[j] = dj_inv;
         for i in j + 1..N {
             let mut lij = col[i];

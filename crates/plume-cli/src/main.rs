@@ -135,6 +135,10 @@ pub struct RunArgs {
     /// The scene file (`.toml` or `.urdf`).
     pub scene: PathBuf,
     /// Trace file to write [default: the scene file's stem + .mcap, in the current directory].
+    /// For a URDF robot: put its root link on a free joint (6 dof, its inertial
+    /// simulated) instead of bolting it to the world.
+    #[arg(long)]
+    pub floating_base: bool,
     #[arg(long, short)]
     pub out: Option<PathBuf>,
     /// Number of steps to run [default: the scene's duration / dt].

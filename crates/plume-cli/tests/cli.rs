@@ -569,7 +569,7 @@ fn compare_prints_both_engines_and_traces_both_runs() {
         let first = trace.on(&joint_states).next().unwrap();
         assert_eq!(first["t"], 0.0);
         // Exact: both engines start from the scene's q, and JSON keeps every bit.
-        assert_eq!(floats(&first["position"]), [scene.links()[0].q], "{engine}");
+        assert_eq!(floats(&first["position"]), scene.links()[0].q, "{engine}");
         let tf = trace.on(&tf).next().unwrap();
         let frame = &tf["transforms"][0];
         assert_eq!(frame["parent_frame_id"], "world");

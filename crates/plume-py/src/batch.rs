@@ -28,7 +28,9 @@ pub struct Batch {
     ids: Vec<ArticulationId>,
     scene: Scene,
     dt: f64,
-    dof: usize,
+    /// Length of each copy's q, and of q̇, q̈, τ.
+    nq: usize,
+    nv: usize,
     joint_names: Vec<String>,
 }
 
@@ -40,26 +42,39 @@ impl Batch {
             .ok_or_else(|| PyValueError::new_err(format!("count: must be ≥ 1 (got {count})")))?;
         let (sim, ids) = scene::build(&scene, count)?;
         let joint_names = scene::joint_names(&scene);
+        let (nq, nv) = (sim.nq(ids[0]), sim.nv(ids[0]));
         Ok(Self {
             sim,
             ids,
             dt: scene.dt,
-            dof: joint_names.len(),
+            nq,
+            nv,
             joint_names,
             scene,
         })
     }
 
+    /// The columns of `quantity`: nq for q, nv for the rest.
+    fn width(&self, quantity: &str) -> usize {
+        if quantity == "q" {
+            self.nq
+        } else {
+            self.nv
+        }
+    }
+
     fn read(
         &self,
         py: Python<'_>,
+        quantity: &str,
         f: fn(&Sim, ArticulationId) -> Vec<f64>,
     ) -> PyResult<Py<PyArray2<f64>>> {
-        let mut data = Vec::with_capacity(self.ids.len() * self.dof);
+        let width = self.width(quantity);
+        let mut data = Vec::with_capacity(self.ids.len() * width);
         for &id in &self.ids {
             data.extend(f(&self.sim, id));
         }
-        Ok(arrays::matrix(py, self.ids.len(), self.dof, data)?.unbind())
+        Ok(arrays::matrix(py, self.ids.len(), width, data)?.unbind())
     }
 
     fn write(
@@ -68,7 +83,7 @@ impl Batch {
         quantity: &'static str,
         set: fn(&mut Sim, ArticulationId, &[f64]) -> Result<(), StateError>,
     ) -> PyResult<()> {
-        let rows = arrays::read_rows(value, quantity, self.ids.len(), self.dof)?;
+        let rows = arrays::read_rows(value, quantity, self.ids.len(), self.width(quantity))?;
         let (sim, ids) = (&mut self.sim, &self.ids);
         guarded(|| {
             ids.iter()
@@ -86,7 +101,7 @@ impl Batch {
         let scene = if let Ok(world) = scene.cast::<World>() {
             world.borrow().scene.clone()
         } else if let Ok(path) = scene.extract::<PathBuf>() {
-            scene::load(&path)?
+            scene::load(&path, false)?
         } else {
             return Err(PyTypeError::new_err(
                 "scene: expected a scene file path (str or os.PathLike) or a plume.World",
@@ -139,7 +154,7 @@ impl Batch {
     /// array to give every copy the same values.
     #[getter]
     fn q(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, Sim::q)
+        self.read(py, "q", Sim::q)
     }
 
     #[setter]
@@ -150,7 +165,7 @@ impl Batch {
     /// Joint velocities, shape (count, dof); assign like `q`.
     #[getter]
     fn qd(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, Sim::qd)
+        self.read(py, "qd", Sim::qd)
     }
 
     #[setter]
@@ -161,13 +176,13 @@ impl Batch {
     /// Joint accelerations from the last step or `forward()`, shape (count, dof).
     #[getter]
     fn qdd(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, Sim::qdd)
+        self.read(py, "qdd", Sim::qdd)
     }
 
     /// Applied joint forces, shape (count, dof); assign like `q`.
     #[getter]
     fn tau(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, Sim::tau)
+        self.read(py, "tau", Sim::tau)
     }
 
     #[setter]
@@ -196,7 +211,58 @@ impl Batch {
     /// Degrees of freedom of each copy.
     #[getter]
     fn dof(&self) -> usize {
-        self.dof
+        self.nv
+    }
+
+    /// Length of each copy's configuration q (a free joint has 7 coordinates).
+    #[getter]
+    fn nq(&self) -> usize {
+        self.nq
+    }
+
+    /// Length of each copy's q̇, q̈ and τ (the degrees of freedom).
+    #[getter]
+    fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// Names of the velocity coordinates (the columns of `qd`, `qdd`, `tau`).
+    #[getter]
+    fn dof_names(&self) -> Vec<String> {
+        self.sim.dof_names(self.ids[0])
+    }
+
+    /// Hold a world-frame force and torque on link `link_name` of every copy, the
+    /// force at `point` in the link frame (default: its centre of mass). Each of
+    /// `force`, `torque`, `point` is a (3,) array or a (count, 3) array, one row per
+    /// copy.
+    #[pyo3(signature = (link_name, force, torque = None, point = None))]
+    fn set_external_force(
+        &mut self,
+        link_name: &str,
+        force: &Bound<'_, PyAny>,
+        torque: Option<&Bound<'_, PyAny>>,
+        point: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let count = self.ids.len();
+        let rows =
+            |v: Option<&Bound<'_, PyAny>>, name: &'static str| -> PyResult<Option<Vec<Vec<f64>>>> {
+                v.map(|v| arrays::read_rows(v, name, count, 3)).transpose()
+            };
+        let force = rows(Some(force), "force")?.unwrap_or_default();
+        let torque = rows(torque, "torque")?;
+        let point = rows(point, "point")?;
+        for (k, &id) in self.ids.iter().enumerate() {
+            let link = self.sim.link_by_name(id, link_name).ok_or_else(|| {
+                PyValueError::new_err(format!("link_name: no link \"{link_name}\""))
+            })?;
+            let v = |r: &[f64]| glam::DVec3::new(r[0], r[1], r[2]);
+            let t = torque.as_ref().map_or(glam::DVec3::ZERO, |t| v(&t[k]));
+            let p = point.as_ref().map(|p| v(&p[k]));
+            let sim = &mut self.sim;
+            guarded(|| sim.set_external_force(link, v(&force[k]), t, p))?.map_err(state_error)?;
+        }
+        Ok(())
     }
 
     /// Names of the moving joints in dof order (the columns of `q`).
@@ -257,10 +323,10 @@ impl Batch {
 
     fn __repr__(&self) -> String {
         format!(
-            "<plume.Batch {:?}: count={}, dof={}, t={} s>",
+            "<plume.Batch {:?}: count={}, nv={}, t={} s>",
             self.scene.file,
             self.ids.len(),
-            self.dof,
+            self.nv,
             self.sim.time()
         )
     }

@@ -34,10 +34,12 @@ use std::path::PathBuf;
 /// Raises ValueError for an invalid scene, with the message `plume check` prints
 /// (`file:line: field.path: reason`), and FileNotFoundError / OSError if the file
 /// cannot be read. A URDF robot gets gravity (0, 0, −9.81) m/s², dt = 1/240 s,
-/// and semi-implicit Euler.
+/// and semi-implicit Euler; with `floating_base=True` its root link hangs on a free
+/// joint (6 dof, its inertial simulated) instead of being bolted to the world.
 #[pyfunction]
-fn load(path: PathBuf) -> PyResult<world::World> {
-    world::World::new(scene::load(&path)?)
+#[pyo3(signature = (path, floating_base = false))]
+fn load(path: PathBuf, floating_base: bool) -> PyResult<world::World> {
+    world::World::new(scene::load(&path, floating_base)?)
 }
 
 /// The extension module `plume._plume`.

@@ -10,8 +10,8 @@ use pyo3::prelude::*;
 use std::path::Path;
 
 /// Read and check a scene file.
-pub fn load(path: &Path) -> PyResult<Scene> {
-    guarded(|| Scene::load(path))?.map_err(scene_error)
+pub fn load(path: &Path, floating_base: bool) -> PyResult<Scene> {
+    guarded(|| Scene::load_with(path, floating_base))?.map_err(scene_error)
 }
 
 /// Check a TOML scene given as text; `file` names it in messages.
@@ -46,7 +46,7 @@ pub fn joint_names(scene: &Scene) -> Vec<String> {
         .links()
         .iter()
         .zip(&scene.joint_names)
-        .filter(|(l, _)| l.joint.kind.dof() == 1)
+        .filter(|(l, _)| l.joint.kind != plume_core::JointKind::Fixed)
         .map(|(_, n)| n.clone())
         .collect()
 }

@@ -63,7 +63,12 @@ impl World {
         quantity: &'static str,
         set: fn(&mut Sim, ArticulationId, &[f64]) -> Result<(), plume_core::StateError>,
     ) -> PyResult<()> {
-        let v = arrays::read(value, quantity, &[self.joint_names.len()])?;
+        let n = if quantity == "q" {
+            self.nq()
+        } else {
+            self.nv()
+        };
+        let v = arrays::read(value, quantity, &[n])?;
         guarded(|| set(&mut self.sim, self.id, &v))?.map_err(state_error)
     }
 
@@ -144,7 +149,9 @@ impl World {
         Ok(())
     }
 
-    /// Joint positions (rad or m), shape (dof,). A copy: assign to change the state.
+    /// Joint configuration, shape (nq,): rad or m per 1-dof joint, `[qx, qy, qz, qw]`
+    /// per ball joint, `[x, y, z, qx, qy, qz, qw]` per free joint. A copy: assign to
+    /// change the state (quaternions must be unit to 1e-6; they are normalised).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         arrays::vector(py, self.sim.q(self.id))
@@ -155,7 +162,9 @@ impl World {
         self.set_state(value, "q", Sim::set_q)
     }
 
-    /// Joint velocities (rad/s or m/s), shape (dof,). A copy: assign to change the state.
+    /// Joint velocities, shape (nv,): rad/s or m/s per 1-dof joint, the body angular
+    /// velocity `[wx, wy, wz]` per ball joint, `[vx, vy, vz, wx, wy, wz]` per free
+    /// joint (child frame, linear first). A copy: assign to change the state.
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         arrays::vector(py, self.sim.qd(self.id))
@@ -196,10 +205,75 @@ impl World {
         self.link_names.clone()
     }
 
-    /// Number of degrees of freedom (moving joints).
+    /// Number of degrees of freedom: the length of `qd`, `qdd`, `tau` (`nv`).
     #[getter]
     fn dof(&self) -> usize {
-        self.joint_names.len()
+        self.nv()
+    }
+
+    /// Length of `q` (a ball joint has 4 coordinates, a free joint 7).
+    #[getter]
+    fn nq(&self) -> usize {
+        self.sim.nq(self.id)
+    }
+
+    /// Length of `qd`, `qdd` and `tau` (a ball joint has 3, a free joint 6).
+    #[getter]
+    fn nv(&self) -> usize {
+        self.sim.nv(self.id)
+    }
+
+    /// Names of the velocity coordinates, one per entry of `qd`, `qdd`, `tau`: a
+    /// 1-dof joint's name, `name.wx` … for a ball joint, `name.vx` … `name.wz` for a
+    /// free one.
+    #[getter]
+    fn dof_names(&self) -> Vec<String> {
+        self.sim.dof_names(self.id)
+    }
+
+    /// Total momentum in world coordinates about the world origin:
+    /// (linear (3,) in kg·m/s, angular (3,) in kg·m²/s).
+    fn momentum<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let (lin, ang) = guarded(|| self.sim.momentum(self.id))?;
+        Ok((
+            arrays::vector(py, lin.to_array().to_vec()),
+            arrays::vector(py, ang.to_array().to_vec()),
+        ))
+    }
+
+    /// Hold a force (N) and torque (N·m), both in world coordinates, on the link
+    /// `link_name`, the force acting at `point` in the link frame (default: the
+    /// link's centre of mass), until changed or cleared.
+    #[pyo3(signature = (link_name, force, torque = None, point = None))]
+    fn set_external_force(
+        &mut self,
+        link_name: &str,
+        force: &Bound<'_, PyAny>,
+        torque: Option<&Bound<'_, PyAny>>,
+        point: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let v3 = |v: &Bound<'_, PyAny>, name: &'static str| -> PyResult<glam::DVec3> {
+            let a = arrays::read(v, name, &[3])?;
+            Ok(glam::DVec3::new(a[0], a[1], a[2]))
+        };
+        let force = v3(force, "force")?;
+        let torque = torque
+            .map(|t| v3(t, "torque"))
+            .transpose()?
+            .unwrap_or_default();
+        let point = point.map(|p| v3(p, "point")).transpose()?;
+        let link = self.sim.link_by_name(self.id, link_name).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!("link_name: no link \"{link_name}\""))
+        })?;
+        guarded(|| self.sim.set_external_force(link, force, torque, point))?.map_err(state_error)
+    }
+
+    /// Remove every external force.
+    fn clear_external_forces(&mut self) -> PyResult<()> {
+        guarded(|| self.sim.clear_external_forces())
     }
 
     /// Simulated time in s.
@@ -316,8 +390,8 @@ impl World {
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let shape = [self.dof()];
-        let q = arrays::read(q, "q", &shape)?;
+        let shape = [self.nv()];
+        let q = arrays::read(q, "q", &[self.nq()])?;
         let qd = arrays::read(qd, "qd", &shape)?;
         let qdd = arrays::read(qdd, "qdd", &shape)?;
         let gravity = self.sim.gravity();
@@ -333,9 +407,9 @@ impl World {
         py: Python<'py>,
         q: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = self.dof();
+        let n = self.nv();
         let q = match q {
-            Some(q) => arrays::read(q, "q", &[n])?,
+            Some(q) => arrays::read(q, "q", &[self.nq()])?,
             None => self.sim.q(self.id),
         };
         let m = guarded(|| reference::crba(&self.sim.model(self.id), &q))?;

@@ -26,7 +26,12 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 fn arm_qdd_agrees_with_rapier_from_the_start_and_from_random_states() {
     let scene = arm();
     let n = scene.spec.links.len();
-    let q0: Vec<f64> = scene.spec.links.iter().map(|l| l.q).collect();
+    let q0: Vec<f64> = scene
+        .spec
+        .links
+        .iter()
+        .map(|l| l.q.first().copied().unwrap_or(0.0))
+        .collect();
     let mut rng: u64 = 0x9E37_79B9_7F4A_7C15;
     let mut uniform = || {
         rng ^= rng << 13;

@@ -115,7 +115,9 @@ fn every_stress_scene_loads_and_says_what_it_stresses() {
             "heavy_damping",
             "mass_ratio",
             "motorised_arm_torques",
+            "ragdoll",
             "stiff_spring",
+            "tumbling_box",
             "weightless_tip",
         ]
     );
@@ -126,8 +128,10 @@ fn every_stress_scene_loads_and_says_what_it_stresses() {
     let chain = scene("chain_1000");
     assert_eq!(chain.spec.links.len(), 1000);
     // Released from horizontal: the top joint at 90°, the rest straight.
-    assert_eq!(chain.spec.links[0].q, std::f64::consts::FRAC_PI_2);
-    assert!(chain.spec.links[1..].iter().all(|l| l.q == 0.0));
+    assert_eq!(chain.spec.links[0].q, [std::f64::consts::FRAC_PI_2]);
+    assert!(chain.spec.links[1..]
+        .iter()
+        .all(|l| l.q.iter().all(|&q| q == 0.0)));
     // The file's own horizon (the test cuts it): 2 s, as documented.
     assert_eq!(
         StressScene::load(stress_dir().join("chain_1000.toml"))
@@ -143,7 +147,7 @@ fn every_stress_scene_loads_and_says_what_it_stresses() {
         .map(|l| l.body.mass)
         .collect();
     assert_eq!(masses, [1e4, 1.0, 1e4, 1.0], "1e4 both ways");
-    assert_eq!(scene("gyroscopic_spin").spec.links[2].qd, 100.0);
+    assert_eq!(scene("gyroscopic_spin").spec.links[2].qd, [100.0]);
     assert_eq!(scene("weightless_tip").spec.links[2].body.mass, 1e-9);
 }
 
@@ -167,7 +171,7 @@ fn the_stress_scenes_are_as_stiff_as_their_comments_say() {
     let mut world = World::new(s.gravity);
     let id = world.add_articulation(&s.spec).unwrap();
     let m = reference::crba(&world.model(id), &world.q(id));
-    let c = s.spec.links[1].damping.unwrap();
+    let c = s.spec.links[1].damping.as_ref().unwrap()[0];
     assert!(
         (c * DT / m[1][1] - 100.0).abs() < 1.0,
         "c·dt/I = {}",

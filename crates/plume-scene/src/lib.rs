@@ -151,7 +151,31 @@ impl Scene {
     /// Import a URDF robot given as text; `file` names it in errors. The world settings
     /// are [`urdf::URDF_GRAVITY`], [`urdf::URDF_DT`] and [`urdf::URDF_DURATION`].
     pub fn from_urdf_str(file: &str, text: &str) -> Result<Scene, SceneError> {
-        urdf::parse(file, text)
+        urdf::parse(file, text, false)
+    }
+
+    /// [`Scene::from_urdf_str`] with the root link on a free joint (`floating_base`):
+    /// the robot moves freely in the world, its root's inertial included.
+    pub fn from_urdf_str_floating(file: &str, text: &str) -> Result<Scene, SceneError> {
+        urdf::parse(file, text, true)
+    }
+
+    /// [`Scene::load`], with a URDF robot's root on a free joint when `floating_base`
+    /// (ignored for TOML scenes, whose joints say it themselves).
+    pub fn load_with(path: impl AsRef<Path>, floating_base: bool) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let is_urdf = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        if !(floating_base && is_urdf) {
+            return Self::load(path);
+        }
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_urdf_str_floating(&file, &text)
     }
 
     /// A world holding this scene's articulation, with its gravity and integrator.

@@ -9,8 +9,11 @@
 //! would refuse as bodies of mass 0. Welded links are kept as [`FixedFrame`]s so that a
 //! viewer still sees every URDF frame.
 //!
-//! What plume cannot represent is refused, not dropped: `floating`, `planar` and
-//! `spherical` joints, and `<mimic>`. What it reads but does not simulate (joint
+//! `floating` joints import as plume's `free` joints and `spherical` ones as ball
+//! joints; with `floating_base` the root link itself hangs from the world on a free
+//! joint (as Pinocchio's `buildModelFromUrdf(path, JointModelFreeFlyer())` does), so
+//! its inertial is simulated. What plume cannot represent is refused, not dropped:
+//! `planar` joints and `<mimic>`. What it reads but does not simulate (joint
 //! limits, friction, the root link's own inertia) is listed in [`Scene::notes`].
 //! Visuals and collisions are ignored. `continuous` is a revolute joint.
 //!
@@ -36,7 +39,7 @@ pub const URDF_DT: f64 = 1.0 / 240.0;
 /// Run length for URDF scenes, s.
 pub const URDF_DURATION: f64 = 10.0;
 
-pub(crate) fn parse(file: &str, text: &str) -> Result<Scene, SceneError> {
+pub(crate) fn parse(file: &str, text: &str, floating_base: bool) -> Result<Scene, SceneError> {
     let src = Source {
         report: Reporter { file, text },
         text,
@@ -44,7 +47,7 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Scene, SceneError> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| src.err(0, "robot", format!("not a readable URDF: {e}")))?;
     let index = index(&robot, &src)?;
-    let imported = walk(&robot, &index, &src)?;
+    let imported = walk(&robot, &index, &src, floating_base)?;
     imported.spec.validate().map_err(|e| match e {
         BuildError::Field {
             link,
@@ -139,16 +142,16 @@ fn index<'r>(robot: &'r Robot, src: &Source<'_>) -> Result<Index<'r>, SceneError
             )
         };
         let unsupported = match j.joint_type {
-            JointType::Floating => Some("floating"),
             JointType::Planar => Some("planar"),
-            JointType::Spherical => Some("spherical"),
-            JointType::Revolute
+            JointType::Floating
+            | JointType::Spherical
+            | JointType::Revolute
             | JointType::Continuous
             | JointType::Prismatic
             | JointType::Fixed => None,
         };
         if let Some(kind) = unsupported {
-            let known = "plume has revolute, continuous, prismatic and fixed";
+            let known = "plume has revolute, continuous, prismatic, fixed, spherical and floating";
             return Err(err(
                 "type",
                 format!("{kind} joints are not supported ({known})"),
@@ -227,7 +230,12 @@ struct Mount {
 
 /// Build the plume links parent-before-child, walking down from the root with each
 /// link's children in file order; weld fixed children into their moving ancestor.
-fn walk(robot: &Robot, index: &Index<'_>, src: &Source<'_>) -> Result<Import, SceneError> {
+fn walk(
+    robot: &Robot,
+    index: &Index<'_>,
+    src: &Source<'_>,
+    floating_base: bool,
+) -> Result<Import, SceneError> {
     let mut out = Import {
         spec: ArticulationSpec::new(),
         joint_names: Vec::new(),
@@ -235,17 +243,26 @@ fn walk(robot: &Robot, index: &Index<'_>, src: &Source<'_>) -> Result<Import, Sc
         notes: Vec::new(),
     };
     let root = index.root;
-    if robot.links[index.links[root]].inertial.mass.value > 0.0 {
-        out.notes.push(format!(
-            "root link \"{root}\" is fixed to the world: its inertial is not simulated"
-        ));
-    }
+    let root_owner = if floating_base {
+        // The root moves freely in the world: a plume link of its own.
+        let body = link_body(&robot.links[index.links[root]].inertial);
+        out.spec = out.spec.link(LinkSpec::new(root, body, Joint::free()));
+        out.joint_names.push(root.to_owned());
+        Some(0)
+    } else {
+        if robot.links[index.links[root]].inertial.mass.value > 0.0 {
+            out.notes.push(format!(
+                "root link \"{root}\" is fixed to the world: its inertial is not simulated"
+            ));
+        }
+        None
+    };
     let (mut limited, mut frictional) = (Vec::new(), Vec::new());
     let mut mounts: HashMap<&str, Mount> = HashMap::new();
     mounts.insert(
         root,
         Mount {
-            owner: None,
+            owner: root_owner,
             pose: Placement::IDENTITY,
         },
     );
@@ -296,6 +313,8 @@ fn walk(robot: &Robot, index: &Index<'_>, src: &Source<'_>) -> Result<Import, Sc
                     });
                     continue;
                 }
+                JointType::Floating => Joint::free(),
+                JointType::Spherical => Joint::spherical(),
                 _ => Joint::revolute(axis),
             };
             let mut link = LinkSpec::new(

@@ -150,8 +150,9 @@ fn thesis_scenes_are_the_fixture_pendulums_exactly() {
             );
             assert_eq!(vec3(&fl["joint"]["origin_rpy"]), DVec3::ZERO);
             assert_eq!(l.joint.origin.rotation, DMat3::IDENTITY);
-            assert_eq!(l.q, fl["q0"].as_f64().unwrap(), "{toml}");
-            assert_eq!(l.qd, fl["qd0"].as_f64().unwrap(), "{toml}");
+            let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
+            assert_eq!(first(&l.q), fl["q0"].as_f64().unwrap(), "{toml}");
+            assert_eq!(first(&l.qd), fl["qd0"].as_f64().unwrap(), "{toml}");
             assert_eq!(l.parent.is_none(), fl["parent"].as_i64() == Some(-1));
         }
     }

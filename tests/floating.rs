@@ -385,6 +385,7 @@ fn multi_dof_state_errors_name_what_is_wrong() {
         )))
         .unwrap();
     assert_eq!((world.nq(id), world.nv(id)), (4, 3));
+    assert_eq!(world.tau(id), [0.0; 3]);
     assert_eq!(world.dof_names(id), ["ball.wx", "ball.wy", "ball.wz"]);
     let e = world
         .set_q(id, &[0.0, 0.0, 0.5, 0.5])

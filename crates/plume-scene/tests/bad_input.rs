@@ -132,20 +132,21 @@ fn numbers_must_be_finite() {
 }
 
 #[test]
-fn mass_must_be_positive() {
+fn mass_must_be_positive_unless_the_link_is_massless() {
+    // Mass 0 is a massless frame, which must have zero inertia too.
     refused(
         MASS,
         "mass = 0.0\n",
         "mass = 0.0",
         "link \"upper\".mass",
-        "> 0",
+        "massless",
     );
     refused(
         MASS,
         "mass = -1.0\n",
         "mass = -1.0",
         "link \"upper\".mass",
-        "> 0",
+        "≥ 0",
     );
 }
 

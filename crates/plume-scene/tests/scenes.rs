@@ -15,7 +15,7 @@ fn scene(name: &str) -> Scene {
     Scene::load(repo().join("scenes").join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-const SHIPPED: [&str; 11] = [
+const SHIPPED: [&str; 14] = [
     "pendulum_0.toml",
     "pendulum_45.toml",
     "pendulum_135.toml",
@@ -27,6 +27,9 @@ const SHIPPED: [&str; 11] = [
     "chain_64.toml",
     "tree.toml",
     "arm.urdf",
+    "ragdoll.toml",
+    "tumbling_box.toml",
+    "space_arm.toml",
 ];
 
 #[test]

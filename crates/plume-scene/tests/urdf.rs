@@ -152,8 +152,38 @@ fn a_plain_urdf_imports() {
 }
 
 #[test]
+fn floating_and_spherical_joints_import_and_a_floating_base_frees_the_root() {
+    use plume_core::JointKind;
+    for (kind, want) in [
+        ("floating", JointKind::Free),
+        ("spherical", JointKind::Spherical),
+    ] {
+        let text = TWO_LINKS.replace("type=\"revolute\"", &format!("type=\"{kind}\""));
+        let s = Scene::from_urdf_str("robot.urdf", &text).unwrap();
+        assert_eq!(s.spec.links[0].joint.kind, want, "{kind}");
+    }
+    // The root link on a free joint, its inertial simulated, the arm below it.
+    let heavy_base = TWO_LINKS.replace(
+        "<link name=\"base\"/>",
+        "<link name=\"base\"><inertial><mass value=\"3\"/><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>",
+    );
+    let s = Scene::from_urdf_str_floating("robot.urdf", &heavy_base).unwrap();
+    let kinds: Vec<_> = s.spec.links.iter().map(|l| l.joint.kind).collect();
+    assert_eq!(kinds, [JointKind::Free, JointKind::Revolute]);
+    assert_eq!(s.spec.links[0].body.mass, 3.0);
+    assert_eq!(s.spec.links[1].parent.as_deref(), Some("base"));
+    assert!(
+        s.notes.iter().all(|n| !n.contains("root link")),
+        "{:?}",
+        s.notes
+    );
+    let (world, id) = s.build().unwrap();
+    assert_eq!((world.nq(id), world.nv(id)), (8, 7));
+}
+
+#[test]
 fn unsupported_joints_are_refused_not_dropped() {
-    for kind in ["floating", "planar", "spherical"] {
+    for kind in ["planar"] {
         let text = TWO_LINKS.replace("type=\"revolute\"", &format!("type=\"{kind}\""));
         refused(
             &text,
@@ -177,7 +207,12 @@ fn unsupported_joints_are_refused_not_dropped() {
 #[test]
 fn structural_errors_name_the_element() {
     let massless = TWO_LINKS.replace("<mass value=\"1\"/>", "<mass value=\"0\"/>");
-    refused(&massless, "<link name=\"arm\"", "link \"arm\".mass", "> 0");
+    refused(
+        &massless,
+        "<link name=\"arm\"",
+        "link \"arm\".mass",
+        "massless",
+    );
     let stray = TWO_LINKS.replace("<child link=\"arm\"/>", "<child link=\"hand\"/>");
     refused(&stray, "<joint", "joint \"j1\".child", "no link \"hand\"");
     let zero_axis = TWO_LINKS.replace("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>");

@@ -29,8 +29,11 @@ class DivergenceError(RuntimeError):
     quantity: str | None
     """Which quantity: 'q', 'qd' or 'qdd' (None for a solver failure)."""
 
-def load(path: _Path) -> World:
+def load(path: _Path, floating_base: bool = False) -> World:
     """Load a scene file (TOML, or URDF if the name ends in .urdf) into a World.
+
+    With floating_base=True a URDF robot's root link hangs on a free joint (6 dof,
+    its inertial simulated) instead of being bolted to the world.
 
     Raises ValueError for an invalid scene (``file:line: field.path: reason``, as
     ``plume check`` prints it), FileNotFoundError / OSError if it cannot be read.
@@ -82,7 +85,16 @@ class World:
         """Names of every link, parent before child (the order of link_poses())."""
     @property
     def dof(self) -> int:
-        """Degrees of freedom."""
+        """Degrees of freedom (nv)."""
+    @property
+    def nq(self) -> int:
+        """Length of q (a ball joint has 4 coordinates, a free joint 7)."""
+    @property
+    def nv(self) -> int:
+        """Length of qd, qdd and tau (a ball joint has 3, a free joint 6)."""
+    @property
+    def dof_names(self) -> list[str]:
+        """Names of the velocity coordinates: a 1-dof joint's name, or name.vx … name.wz."""
     @property
     def time(self) -> float:
         """Simulated time, s."""
@@ -123,6 +135,18 @@ class World:
         """RNEA: τ producing qdd at (q, qd) under gravity (no springs/damping), shape (dof,)."""
     def mass_matrix(self, q: ArrayLike | None = None) -> _F64:
         """CRBA mass matrix M(q) (armature included), shape (dof, dof); q defaults to the current q."""
+    def momentum(self) -> tuple[_F64, _F64]:
+        """(linear (3,), angular (3,)) momentum in world coordinates about the world origin."""
+    def set_external_force(
+        self,
+        link_name: str,
+        force: ArrayLike,
+        torque: ArrayLike | None = None,
+        point: ArrayLike | None = None,
+    ) -> None:
+        """Hold a world-frame force and torque on a link; the force acts at point (link frame, default: its com)."""
+    def clear_external_forces(self) -> None:
+        """Remove every external force."""
     def record(self, path: _Path) -> Recording:
         """Record to an MCAP trace at path (the file `plume run` writes); a context manager."""
 
@@ -189,7 +213,24 @@ class Batch:
         """Number of copies."""
     @property
     def dof(self) -> int:
-        """Degrees of freedom of each copy."""
+        """Degrees of freedom of each copy (nv)."""
+    @property
+    def nq(self) -> int:
+        """Length of each copy's q (the columns of q)."""
+    @property
+    def nv(self) -> int:
+        """Length of each copy's qd, qdd and tau."""
+    @property
+    def dof_names(self) -> list[str]:
+        """Names of the velocity coordinates (the columns of qd, qdd, tau)."""
+    def set_external_force(
+        self,
+        link_name: str,
+        force: ArrayLike,
+        torque: ArrayLike | None = None,
+        point: ArrayLike | None = None,
+    ) -> None:
+        """Hold a world-frame force and torque on a link of every copy; each a (3,) or (count, 3) array."""
     @property
     def joint_names(self) -> list[str]:
         """Names of the moving joints (the columns of q)."""

@@ -81,6 +81,9 @@ impl World {
     }
 }
 
+/// Two vectors, as `momentum()` returns them.
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 #[pymethods]
 impl World {
     /// A world from a TOML scene given as text. `file` names the text in error messages.
@@ -233,10 +236,7 @@ impl World {
 
     /// Total momentum in world coordinates about the world origin:
     /// (linear (3,) in kg·m/s, angular (3,) in kg·m²/s).
-    fn momentum<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn momentum<'py>(&self, py: Python<'py>) -> PyResult<Pair<'py>> {
         let (lin, ang) = guarded(|| self.sim.momentum(self.id))?;
         Ok((
             arrays::vector(py, lin.to_array().to_vec()),

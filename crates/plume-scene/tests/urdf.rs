@@ -183,15 +183,13 @@ fn floating_and_spherical_joints_import_and_a_floating_base_frees_the_root() {
 
 #[test]
 fn unsupported_joints_are_refused_not_dropped() {
-    for kind in ["planar"] {
-        let text = TWO_LINKS.replace("type=\"revolute\"", &format!("type=\"{kind}\""));
-        refused(
-            &text,
-            "<joint",
-            "joint \"j1\".type",
-            &format!("{kind} joints are not supported"),
-        );
-    }
+    let planar = TWO_LINKS.replace("type=\"revolute\"", "type=\"planar\"");
+    refused(
+        &planar,
+        "<joint",
+        "joint \"j1\".type",
+        "planar joints are not supported",
+    );
     let mimic = TWO_LINKS.replace(
         "<axis xyz=\"0 0 1\"/>",
         "<axis xyz=\"0 0 1\"/><mimic joint=\"j0\"/>",

@@ -242,6 +242,7 @@ impl CompareTraceWriter {
             .map(|(frame, p)| FrameTransform::new(t, WORLD_FRAME, frame, p))
             .collect();
         let joint_state = JointState {
+            position_name: None,
             t,
             name: &self.dof_names,
             position: state.q,

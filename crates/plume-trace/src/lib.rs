@@ -108,8 +108,10 @@ pub struct TraceSummary {
 #[derive(Debug)]
 pub struct TraceWriter {
     sink: Sink,
-    /// Joint names in dof order.
+    /// Names of the velocity coordinates (`/joint_states.name`).
     dof_names: Vec<String>,
+    /// Names of the configuration coordinates, where they differ.
+    position_names: Option<Vec<String>>,
     /// Per link: its name and its parent's frame.
     frames: Vec<(String, String)>,
     /// Fixed frames: (parent frame, name, placement).
@@ -157,12 +159,12 @@ impl TraceWriter {
         let world = || WORLD_FRAME.to_owned();
         Ok(TraceWriter {
             sink,
-            dof_names: links
-                .iter()
-                .zip(&scene.joint_names)
-                .filter(|(l, _)| l.joint.kind.dof() == 1)
-                .map(|(_, n)| n.clone())
-                .collect(),
+            dof_names: coordinate_names(links, &scene.joint_names, false),
+            position_names: {
+                let q = coordinate_names(links, &scene.joint_names, true);
+                let v = coordinate_names(links, &scene.joint_names, false);
+                (q != v).then_some(q)
+            },
             frames: links
                 .iter()
                 .map(|l| (l.name.clone(), l.parent.clone().unwrap_or_else(world)))
@@ -238,6 +240,7 @@ impl TraceWriter {
         let state = JointState {
             t,
             name: &self.dof_names,
+            position_name: self.position_names.as_deref(),
             position: &q,
             velocity: &qd,
             acceleration: &qdd,
@@ -324,4 +327,32 @@ fn metadata(scene: &Scene) -> BTreeMap<String, String> {
     .into_iter()
     .map(|(k, v)| (k.to_owned(), v))
     .collect()
+}
+
+/// The names of an articulation's coordinates, joint after joint: a 1-dof joint's
+/// name, or the name with a suffix per coordinate for a ball or free joint
+/// (configuration: `.x .y .z .qx .qy .qz .qw`; velocity: `.vx … .wz`).
+fn coordinate_names(
+    links: &[plume_core::LinkSpec],
+    names: &[String],
+    configuration: bool,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    for (l, n) in links.iter().zip(names) {
+        let kind = l.joint.kind;
+        if kind == plume_core::JointKind::Fixed {
+            continue;
+        }
+        if !kind.is_multi() {
+            out.push(n.clone());
+            continue;
+        }
+        let suffixes: &[&str] = match (configuration, kind) {
+            (true, plume_core::JointKind::Free) => &["x", "y", "z", "qx", "qy", "qz", "qw"],
+            (true, _) => &["qx", "qy", "qz", "qw"],
+            (false, _) => kind.dof_suffixes(),
+        };
+        out.extend(suffixes.iter().map(|s| format!("{n}.{s}")));
+    }
+    out
 }

@@ -81,8 +81,13 @@ impl From<&DMat3> for Quaternion {
 pub struct JointState<'a> {
     /// Simulated time, s.
     pub t: f64,
-    /// Joint names, dof order.
+    /// Names of the velocity coordinates (of `velocity`, `acceleration`, `effort`):
+    /// the joint names of 1-dof joints, `joint.vx` … `joint.wz` for multi-dof ones.
     pub name: &'a [String],
+    /// Names of the configuration coordinates (of `position`), written only when they
+    /// differ from `name` (a spherical or free joint: `joint.x` … `joint.qw`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_name: Option<&'a [String]>,
     /// q.
     pub position: &'a [f64],
     /// q̇.

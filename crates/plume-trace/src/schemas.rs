@@ -35,8 +35,9 @@ pub fn joint_state() -> Value {
         "type": "object",
         "properties": {
             "t": { "type": "number", "description": "Simulated time, s" },
-            "name": { "type": "array", "items": { "type": "string" }, "description": "Joint names" },
-            "position": numbers("q: rad (revolute) or m (prismatic)"),
+            "name": { "type": "array", "items": { "type": "string" }, "description": "Names of the velocity coordinates (of velocity, acceleration, effort): a 1-dof joint's name, joint.vx … joint.wz for free joints, joint.wx … joint.wz for ball joints" },
+            "position_name": { "type": "array", "items": { "type": "string" }, "description": "Names of the configuration coordinates (of position), present only with ball or free joints: joint.x, joint.y, joint.z, joint.qx … joint.qw (quaternion x, y, z, w)" },
+            "position": numbers("q: rad (revolute), m (prismatic), or per ball/free joint [x, y, z,] qx, qy, qz, qw"),
             "velocity": numbers("q̇"),
             "acceleration": numbers("q̈"),
             "effort": numbers("Applied joint force τ: N·m or N (0 where none is applied)")

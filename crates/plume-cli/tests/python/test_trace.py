@@ -133,3 +133,22 @@ def test_sigint_leaves_a_valid_trace(plume, tmp_path):
     _, messages, metadata = read(out)
     assert metadata["plume.outcome"]["status"] == "interrupted"
     assert sum(1 for topic, *_ in messages if topic == "/joint_states") >= 2
+
+
+def test_floating_joints_name_every_coordinate(plume, tmp_path):
+    # A free box: /joint_states.name labels the 6 velocity coordinates, position_name
+    # the 7 configuration ones (position, then the quaternion x, y, z, w); /tf moves it.
+    out = tmp_path / "box.mcap"
+    r = run(plume, "run", SCENES / "tumbling_box.toml", "--steps", "20", "-o", out, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    _, messages, _ = read(out)
+    states = [body for topic, _, _, body in messages if topic == "/joint_states"]
+    assert states[0]["name"] == ["box.vx", "box.vy", "box.vz", "box.wx", "box.wy", "box.wz"]
+    assert states[0]["position_name"] == ["box.x", "box.y", "box.z", "box.qx", "box.qy", "box.qz", "box.qw"]
+    last = states[-1]
+    assert len(last["position"]) == 7 and len(last["velocity"]) == 6
+    assert abs(math.hypot(*last["position"][3:]) - 1.0) < 1e-12
+    tf = [body for topic, _, _, body in messages if topic == "/tf"]
+    box = [t for t in tf[-1]["transforms"] if t["child_frame_id"] == "box"][0]
+    first = [t for t in tf[0]["transforms"] if t["child_frame_id"] == "box"][0]
+    assert box["rotation"] != first["rotation"]

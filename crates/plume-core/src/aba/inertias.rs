@@ -42,6 +42,7 @@ pub(crate) fn run<
 
 /// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // the pass's inputs, each distinct
 fn link<
     M: MulAdd,
     L: Lane,

@@ -155,8 +155,8 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
     for (i, k) in kind.iter().enumerate() {
         q_at.push(q_link.len());
         v_at.push(v_link.len());
-        q_link.extend(std::iter::repeat(i).take(k.q_rows()));
-        v_link.extend(std::iter::repeat(i).take(k.v_rows()));
+        q_link.extend(std::iter::repeat_n(i, k.q_rows()));
+        v_link.extend(std::iter::repeat_n(i, k.v_rows()));
         multi_at.push(multi);
         multi += usize::from(k.is_multi());
     }

@@ -114,6 +114,7 @@ impl Layout {
     /// `q ← base ⊕ h·v` (see [`crate::joint::lie::integrate`]) for every member, with
     /// `base` the current `q` when `None`: plain sums in a group without multi-dof
     /// joints.
+    #[allow(clippy::needless_range_loop)] // coordinate c of member m: q0 + c·lanes + m
     pub fn integrate(&self, q: &mut [f64], base: Option<&[f64]>, v: &[f64], h: f64) {
         if self.multi == 0 {
             match base {
@@ -160,6 +161,7 @@ impl Layout {
     /// `ξ ← dexp⁻¹_{−Θ}(ξ)` per multi-dof joint of every member (the tangent rate that
     /// Runge–Kutta stages combine; see [`crate::joint::lie::dexpinv`]); nothing in a
     /// group without multi-dof joints.
+    #[allow(clippy::needless_range_loop)] // as in `integrate`
     pub fn dexpinv(&self, theta: &[f64], xi: &mut [f64]) {
         if self.multi == 0 {
             return;

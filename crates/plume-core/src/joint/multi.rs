@@ -12,6 +12,8 @@
 //! and the same code serves both kinds, every lane width and either multiply-add.
 //!
 //! `N` is the joint's degrees of freedom (3 or 6); `FREE` tells the two kinds apart.
+//! The loops index as the formulas do (`L[i][k]·Δ[k]`), hence the lint allowance.
+#![allow(clippy::needless_range_loop)]
 
 use crate::spatial::fma::MulAdd;
 use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, Transform, M3, V3};

@@ -455,7 +455,7 @@ impl World {
             if let Some(t) = self.registry.get::<MultiJointForce>(e) {
                 out.extend_from_slice(&t.0[..nv]);
             } else if nv > 1 {
-                out.extend(std::iter::repeat(0.0).take(nv));
+                out.extend(std::iter::repeat_n(0.0, nv));
             } else {
                 out.push(self.registry.get::<JointForce>(e).map_or(0.0, |c| c.0));
             }

@@ -1,7 +1,8 @@
 //! # plume-core
 //!
 //! Forward dynamics of articulated rigid bodies — chains and trees of links joined by
-//! revolute, prismatic and fixed joints — with Featherstone's articulated body
+//! revolute, prismatic, fixed, spherical and free (floating) joints, with external
+//! forces — with Featherstone's articulated body
 //! algorithm (ABA) running over data-oriented storage.
 //!
 //! ## How the parts fit (data flows one way)

@@ -1,16 +1,15 @@
 //! Pass 3 (outward): link accelerations and joint accelerations q̈.
 
+use super::isa::Isa;
 use super::Block;
 use crate::chain::{LaneScratch, LinkKind, MultiScratch};
-use crate::joint::multi;
 use crate::joint::z_aligned::{add_s, apply_x_up, ia_s, with_kind};
-use crate::spatial::fma::MulAdd;
 use crate::spatial::{Lane, Motion};
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
 /// `a = a' + S·q̈`. The world row holds `a_base`.
 #[inline(always)]
-pub(crate) fn run<M: MulAdd, L: Lane>(
+pub(crate) fn run<M: Isa, L: Lane>(
     blk: &Block<L>,
     a_base: Motion,
     scratch: &mut LaneScratch<L>,
@@ -32,7 +31,7 @@ pub(crate) fn run<M: MulAdd, L: Lane>(
 
 /// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]): returns `a`.
 #[inline(always)]
-fn link<M: MulAdd, L: Lane, const K: u8>(
+fn link<M: Isa, L: Lane, const K: u8>(
     blk: &Block<L>,
     i: usize,
     a_prev: Motion<L>,
@@ -53,15 +52,9 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     if kind.is_multi() {
         let f = &factors[blk.layout.multi_at[i]];
         let (x, nv) = if kind == LinkKind::Free {
-            (
-                multi::accelerate::<L, 6>(a, &multi::u_cols::<L, 6>(&s.ia), f),
-                6,
-            )
+            (M::multi_outward::<L, 6>(a, &s.ia, f), 6)
         } else {
-            (
-                multi::accelerate::<L, 3>(a, &multi::u_cols::<L, 3>(&s.ia), f),
-                3,
-            )
+            (M::multi_outward::<L, 3>(a, &s.ia, f), 3)
         };
         let (qdd_j, a_new) = x;
         for (j, q) in qdd_j.iter().take(nv).enumerate() {

@@ -1,5 +1,6 @@
 //! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
 
+use super::isa::Isa;
 use super::Block;
 use crate::chain::{ChainState, JointInputs, LaneScratch, LinkKind, LinkScratch, MultiScratch};
 use crate::joint::multi;
@@ -15,7 +16,7 @@ use crate::spatial::{ArticulatedInertia, Force, Lane};
 /// [`super::forward_dynamics_implicit`]).
 #[inline(always)]
 pub(crate) fn run<
-    M: MulAdd,
+    M: Isa,
     L: Lane,
     const TAU: bool,
     const DAMP: bool,
@@ -44,7 +45,7 @@ pub(crate) fn run<
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // the pass's inputs, each distinct
 fn link<
-    M: MulAdd,
+    M: Isa,
     L: Lane,
     const K: u8,
     const TAU: bool,
@@ -65,11 +66,19 @@ fn link<
     let layout = blk.layout;
     let (parent, k) = (layout.parent_block[i], blk.v_row(i));
     if kind.is_multi() {
-        let factor = &mut factors[layout.multi_at[i]];
+        let args = MultiInward {
+            blk,
+            i,
+            inputs,
+            state,
+            h,
+            scratch,
+            factor: &mut factors[layout.multi_at[i]],
+        };
         let (ia, pa) = if kind == LinkKind::Free {
-            multi_link::<M, L, 6, TAU, DAMP>(blk, i, inputs, state, h, scratch, factor)
+            M::multi_inward::<L, 6, TAU, DAMP>(args)
         } else {
-            multi_link::<M, L, 3, TAU, DAMP>(blk, i, inputs, state, h, scratch, factor)
+            M::multi_inward::<L, 3, TAU, DAMP>(args)
         };
         if parent != 0 {
             hand_to_parent(blk, i, ia, pa, scratch);
@@ -131,20 +140,44 @@ fn hand_to_parent<L: Lane>(
     p.pa += pa;
 }
 
+/// A multi-dof link's inward step's inputs, one value to cross the out-of-line call
+/// (see [`super::isa`]).
+pub(crate) struct MultiInward<'a, L: Lane> {
+    pub blk: &'a Block<'a, L>,
+    /// The link.
+    pub i: usize,
+    pub inputs: &'a JointInputs,
+    pub state: &'a ChainState,
+    /// The implicit step (see [`super::forward_dynamics_implicit`]).
+    pub h: f64,
+    pub scratch: &'a [LinkScratch<L>],
+    /// Where `D`'s factor goes.
+    pub factor: &'a mut MultiScratch<L>,
+}
+
 /// A spherical (`N = 3`) or free (`N = 6`) link: `U`, `D = Sᵀ·U + h·diag(b)`,
 /// `u = τ − b∘q̇ − Sᵀ·pᴬ`, `D`'s factor into `factor`; returns what the parent gets,
 /// `Xᵀ·Iᵃ·X` and `Xᵀ·pᵃ` (meaningful only below a link: a root hands nothing on).
+/// Called through [`Isa::multi_inward`], compiled once per instruction set.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // the pass's inputs, each distinct
-fn multi_link<M: MulAdd, L: Lane, const N: usize, const TAU: bool, const DAMP: bool>(
-    blk: &Block<L>,
-    i: usize,
-    inputs: &JointInputs,
-    state: &ChainState,
-    h: f64,
-    scratch: &[LinkScratch<L>],
-    factor: &mut MultiScratch<L>,
+pub(crate) fn multi_inward<
+    M: MulAdd,
+    L: Lane,
+    const N: usize,
+    const TAU: bool,
+    const DAMP: bool,
+>(
+    args: MultiInward<'_, L>,
 ) -> (ArticulatedInertia<L>, Force<L>) {
+    let MultiInward {
+        blk,
+        i,
+        inputs,
+        state,
+        h,
+        scratch,
+        factor,
+    } = args;
     let k = blk.v_row(i);
     let s = &scratch[i + 1];
     let u = multi::u_cols::<L, N>(&s.ia);

@@ -39,6 +39,7 @@
 pub(crate) mod accelerations;
 pub(crate) mod external;
 pub(crate) mod inertias;
+pub(crate) mod isa;
 pub(crate) mod velocities;
 
 #[cfg(test)]
@@ -46,12 +47,14 @@ mod tests;
 
 use crate::chain::{ChainGroup, GroupLane, Layout, LinkConst};
 use crate::simd::Simd;
-#[cfg(any(target_arch = "x86_64", test))]
-use crate::spatial::fma::Fused;
-use crate::spatial::fma::{MulAdd, Separate};
 use crate::spatial::{Lane, Motion};
 #[cfg(any(target_arch = "x86_64", test))]
 use crate::spatial::{F4, F8};
+#[cfg(test)]
+use isa::Portable;
+#[cfg(target_arch = "x86_64")]
+use isa::{Avx2, Avx512};
+use isa::{Baseline, Isa};
 
 /// Calls `$run::<TAU, DAMP, SPRING, ARM>(g, args…)` for the group's feature set.
 macro_rules! dispatch_features {
@@ -123,7 +126,7 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
         }
         Simd::Baseline => {}
     }
-    passes::<Separate, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Baseline, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
 /// The blocks of eight, then the rest through [`passes_avx2`], compiled with AVX-512.
@@ -134,7 +137,7 @@ fn passes_avx512<const TAU: bool, const DAMP: bool, const SPRING: bool, const AR
     a_base: Motion,
     h: f64,
 ) {
-    passes::<Fused, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Avx512, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
     passes_avx2::<TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
@@ -146,15 +149,15 @@ fn passes_avx2<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM:
     a_base: Motion,
     h: f64,
 ) {
-    passes::<Fused, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-    passes::<Fused, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Avx2, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Avx2, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
 }
 
 /// The three passes for every block of the group's `L`-wide segment. Always inlined,
 /// so that each caller's instruction set applies to all of it.
 #[inline(always)]
 fn passes<
-    M: MulAdd,
+    M: Isa,
     L: GroupLane,
     const TAU: bool,
     const DAMP: bool,
@@ -258,9 +261,9 @@ pub(crate) fn forward_dynamics_portable(g: &mut ChainGroup, a_base: Motion, h: f
         a_base: Motion,
         h: f64,
     ) {
-        passes::<Fused, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-        passes::<Fused, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-        passes::<Fused, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+        passes::<Portable, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+        passes::<Portable, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+        passes::<Portable, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
     }
     dispatch_features!(g, all, a_base, h);
 }

@@ -9,7 +9,7 @@
 use crate::messages::{self, EnergyMsg, FrameTransform, FrameTransforms, JointState};
 use crate::sink::{ChannelIndex, Sink};
 use crate::{
-    metadata, schemas, TraceError, TraceSummary, TOPIC_ENERGY, TOPIC_JOINT_STATES, TOPIC_SCENE,
+    coordinate_names, metadata, schemas, TraceError, TraceSummary, TOPIC_ENERGY, TOPIC_JOINT_STATES, TOPIC_SCENE,
     TOPIC_TF, WORLD_FRAME,
 };
 use plume_core::{Energy, Placement};
@@ -33,13 +33,13 @@ pub struct Overlay<'a> {
 pub struct EngineState<'a> {
     /// Simulated time, s.
     pub t: f64,
-    /// Joint positions, dof order.
+    /// Joint configuration q (nq entries; quaternions `[qx, qy, qz, qw]`).
     pub q: &'a [f64],
-    /// Joint velocities, dof order.
+    /// Joint velocities (nv entries).
     pub qd: &'a [f64],
-    /// Joint accelerations, dof order (written as given; see `plume.JointState`).
+    /// Joint accelerations (nv entries; written as given; see `plume.JointState`).
     pub qdd: &'a [f64],
-    /// Applied joint forces, dof order.
+    /// Applied joint forces (nv entries).
     pub tau: &'a [f64],
     /// The energy at this state.
     pub energy: Energy,
@@ -82,8 +82,10 @@ struct Engine {
 pub struct CompareTraceWriter {
     sink: Sink,
     engines: Vec<Engine>,
-    /// Joint names in dof order.
+    /// Names of the velocity coordinates (`joint_states.name`).
     dof_names: Vec<String>,
+    /// Names of the configuration coordinates, where they differ (ball or free joints).
+    position_names: Option<Vec<String>>,
     /// Per fixed frame: the link it is welded to (`None`: the world) and its placement
     /// there.
     fixed: Vec<(Option<usize>, Placement)>,
@@ -161,12 +163,12 @@ impl CompareTraceWriter {
         Ok(CompareTraceWriter {
             sink,
             engines: added,
-            dof_names: links
-                .iter()
-                .zip(&scene.joint_names)
-                .filter(|(l, _)| l.joint.kind.dof() == 1)
-                .map(|(_, n)| n.clone())
-                .collect(),
+            dof_names: coordinate_names(links, &scene.joint_names, false),
+            position_names: {
+                let q = coordinate_names(links, &scene.joint_names, true);
+                let v = coordinate_names(links, &scene.joint_names, false);
+                (q != v).then_some(q)
+            },
             fixed: scene
                 .fixed_frames
                 .iter()
@@ -242,7 +244,7 @@ impl CompareTraceWriter {
             .map(|(frame, p)| FrameTransform::new(t, WORLD_FRAME, frame, p))
             .collect();
         let joint_state = JointState {
-            position_name: None,
+            position_name: self.position_names.as_deref(),
             t,
             name: &self.dof_names,
             position: state.q,

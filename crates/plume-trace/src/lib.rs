@@ -16,6 +16,9 @@
 //! - `/joint_states` (`plume.JointState`): `t`, `name`, `position`, `velocity`,
 //!   `acceleration`, `effort`, in dof order — one per [`TraceWriter::write_frame`].
 //! - `/energy` (`plume.Energy`): `t`, `kinetic`, `potential`, `total`, with each frame.
+//! - `/momentum` (`plume.Momentum`): `t`, `linear` and `angular` (`x`, `y`, `z`), the
+//!   articulation's total momentum in world coordinates about the world origin, with
+//!   each frame (constant when no gravity, joint or external force acts).
 //! - `/tf` (`foxglove.FrameTransforms`): every link's frame in its parent's (root links
 //!   in `world`), plus the scene's fixed frames, with each frame.
 //! - `/scene` (`foxglove.SceneUpdate`): one entity per link (its box or capsule),
@@ -54,7 +57,7 @@ pub use compare::{CompareTraceWriter, EngineState, Overlay};
 
 pub use messages::WORLD_FRAME;
 
-use messages::{EnergyMsg, FrameTransform, FrameTransforms, JointState};
+use messages::{EnergyMsg, FrameTransform, FrameTransforms, JointState, MomentumMsg};
 use plume_core::{reference, ArticulationId, Energy, Placement, World};
 use plume_scene::Scene;
 use sink::{ChannelIndex, Sink};
@@ -66,6 +69,8 @@ use thiserror::Error;
 pub const TOPIC_JOINT_STATES: &str = "/joint_states";
 /// Topic of the energy.
 pub const TOPIC_ENERGY: &str = "/energy";
+/// Topic of the total momentum.
+pub const TOPIC_MOMENTUM: &str = "/momentum";
 /// Topic of the link poses.
 pub const TOPIC_TF: &str = "/tf";
 /// Topic of the link shapes.
@@ -98,7 +103,8 @@ pub enum TraceError {
 /// How many messages a trace holds.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TraceSummary {
-    /// Frames written: messages on `/joint_states` (and on each of `/energy` and `/tf`).
+    /// Frames written: messages on `/joint_states` (and on each of `/energy`,
+    /// `/momentum` and `/tf`).
     pub frames: u64,
     /// All messages, `/scene` included.
     pub messages: u64,
@@ -140,6 +146,7 @@ impl TraceWriter {
                 schemas::frame_transforms(),
             ),
             (Topic::Scene, schemas::SCENE_UPDATE, schemas::scene_update()),
+            (Topic::Momentum, schemas::MOMENTUM, schemas::momentum()),
         ] {
             let added = sink.add_channel(topic.name(), schema_name, &schema)?;
             debug_assert_eq!(added, topic.channel(), "channels are added in Topic order");
@@ -199,7 +206,7 @@ impl TraceWriter {
     }
 
     /// Write the articulation's current state at the world's current time: one message
-    /// on each of `/joint_states`, `/energy` and `/tf`. `acceleration` is whatever q̈ the
+    /// on each of `/joint_states`, `/energy`, `/momentum` and `/tf`. `acceleration` is whatever q̈ the
     /// world holds — call [`World::forward`] before the first frame. A second frame at
     /// the same instant is skipped. Returns the energy written, or `None` if skipped.
     pub fn write_frame(
@@ -215,6 +222,7 @@ impl TraceWriter {
         let model = world.model(id);
         let (q, qd, qdd, tau) = (world.q(id), world.qd(id), world.qdd(id), world.tau(id));
         let energy = reference::energy(&model, world.gravity(), &q, &qd);
+        let (linear, angular) = reference::momentum(&model, &q, &qd);
         // Each link's frame in its parent's: the joint transform at its q.
         let poses: Vec<Placement> = model
             .links
@@ -252,6 +260,11 @@ impl TraceWriter {
             Topic::Energy.channel(),
             log_time,
             &EnergyMsg::new(t, &energy),
+        )?;
+        self.sink.write(
+            Topic::Momentum.channel(),
+            log_time,
+            &MomentumMsg::new(t, linear, angular),
         )?;
         self.sink.write(
             Topic::Tf.channel(),
@@ -296,6 +309,7 @@ enum Topic {
     Energy,
     Tf,
     Scene,
+    Momentum,
 }
 
 impl Topic {
@@ -305,6 +319,7 @@ impl Topic {
             Topic::Energy => TOPIC_ENERGY,
             Topic::Tf => TOPIC_TF,
             Topic::Scene => TOPIC_SCENE,
+            Topic::Momentum => TOPIC_MOMENTUM,
         }
     }
 

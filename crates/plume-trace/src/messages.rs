@@ -119,6 +119,26 @@ impl EnergyMsg {
     }
 }
 
+/// One `plume.Momentum`.
+#[derive(Serialize)]
+pub struct MomentumMsg {
+    t: f64,
+    linear: Vector3,
+    angular: Vector3,
+}
+
+impl MomentumMsg {
+    /// The momentum (`linear`, `angular` about the world origin, world coordinates) at
+    /// time `t`.
+    pub fn new(t: f64, linear: DVec3, angular: DVec3) -> Self {
+        MomentumMsg {
+            t,
+            linear: linear.into(),
+            angular: angular.into(),
+        }
+    }
+}
+
 /// One `foxglove.FrameTransform`: a child frame placed in its parent's.
 #[derive(Serialize)]
 pub struct FrameTransform<'a> {

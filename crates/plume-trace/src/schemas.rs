@@ -7,8 +7,9 @@
 //! transforms; scene entities with cubes, spheres and cylinders) and keep the other
 //! primitive lists (arrows, lines, triangles, texts, models), which plume always
 //! leaves empty, as plain arrays of objects. plume's own types (`plume.JointState`,
-//! `plume.Energy`) are flat objects of numbers so that Foxglove's Plot panel can
-//! address `/joint_states.position[0]` and `/energy.total` directly.
+//! `plume.Energy`, `plume.Momentum`) are flat objects of numbers so that Foxglove's
+//! Plot panel can address `/joint_states.position[0]`, `/energy.total` and
+//! `/momentum.angular.z` directly.
 
 use serde_json::{json, Value};
 
@@ -16,6 +17,8 @@ use serde_json::{json, Value};
 pub const JOINT_STATE: &str = "plume.JointState";
 /// Schema name of `/energy`.
 pub const ENERGY: &str = "plume.Energy";
+/// Schema name of `/momentum`.
+pub const MOMENTUM: &str = "plume.Momentum";
 /// Schema name of `/tf`.
 pub const FRAME_TRANSFORMS: &str = "foxglove.FrameTransforms";
 /// Schema name of `/scene`.
@@ -59,6 +62,22 @@ pub fn energy() -> Value {
             "total": { "type": "number", "description": "kinetic + potential" }
         },
         "required": ["t", "kinetic", "potential", "total"]
+    })
+}
+
+/// `plume.Momentum`: total linear and angular momentum.
+pub fn momentum() -> Value {
+    json!({
+        "title": MOMENTUM,
+        "description": "Total momentum of one articulation in world coordinates, angular about \
+            the world origin (conserved when no gravity, joint or external force acts)",
+        "type": "object",
+        "properties": {
+            "t": { "type": "number", "description": "Simulated time, s" },
+            "linear": vector3("Σ mᵢ·ċᵢ, kg·m/s"),
+            "angular": vector3("Σ (Iᵢ·ωᵢ + cᵢ × mᵢ·ċᵢ), kg·m²/s")
+        },
+        "required": ["t", "linear", "angular"]
     })
 }
 

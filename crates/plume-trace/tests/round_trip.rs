@@ -90,18 +90,20 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
     trace.record_outcome("completed", "").unwrap();
     let summary = trace.finish().unwrap();
     assert_eq!(summary.frames, steps + 1);
-    assert_eq!(summary.messages, 3 * (steps + 1) + 1);
+    assert_eq!(summary.messages, 4 * (steps + 1) + 1);
 
     let r = read(&path);
     let count = |topic: &str| r.messages.iter().filter(|m| m.0 == topic).count() as u64;
     assert_eq!(count("/joint_states"), steps + 1);
     assert_eq!(count("/energy"), steps + 1);
+    assert_eq!(count("/momentum"), steps + 1);
     assert_eq!(count("/tf"), steps + 1);
     assert_eq!(count("/scene"), 1);
     for (topic, schema, schema_encoding, encoding, _, _) in &r.messages {
         let want = match topic.as_str() {
             "/joint_states" => "plume.JointState",
             "/energy" => "plume.Energy",
+            "/momentum" => "plume.Momentum",
             "/tf" => "foxglove.FrameTransforms",
             "/scene" => "foxglove.SceneUpdate",
             other => panic!("unexpected topic {other}"),
@@ -144,6 +146,20 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
     let e = s.build().unwrap().0.energy(id);
     assert_eq!(energy["total"].as_f64().unwrap(), e.total());
     assert_eq!(energy["kinetic"].as_f64().unwrap(), 0.0);
+
+    // The last frame's momentum is the world's, to the bit (same function, exact JSON).
+    let momentum = &r
+        .messages
+        .iter()
+        .rev()
+        .find(|m| m.0 == "/momentum")
+        .unwrap()
+        .5;
+    let (linear, angular) = world.momentum(id);
+    let xyz = |v: &Value| [&v["x"], &v["y"], &v["z"]].map(|c| c.as_f64().unwrap());
+    assert_eq!(xyz(&momentum["linear"]), linear.to_array());
+    assert_eq!(xyz(&momentum["angular"]), angular.to_array());
+    assert!(angular.length() > 0.0, "the pendulum has swung");
 
     let tf = &r.messages.iter().find(|m| m.0 == "/tf").unwrap().5["transforms"];
     let pairs: Vec<(&str, &str)> = tf

@@ -71,6 +71,7 @@ def test_topics_schemas_counts_metadata_and_first_message(plume, tmp_path):
     assert {t: s.name for t, (s, _) in topics.items()} == {
         "/joint_states": "plume.JointState",
         "/energy": "plume.Energy",
+        "/momentum": "plume.Momentum",
         "/tf": "foxglove.FrameTransforms",
         "/scene": "foxglove.SceneUpdate",
     }
@@ -78,7 +79,13 @@ def test_topics_schemas_counts_metadata_and_first_message(plume, tmp_path):
         assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
         assert json.loads(schema.data)["title"] == schema.name
     counts = {summary.channels[i].topic: n for i, n in summary.statistics.channel_message_counts.items()}
-    assert counts == {"/joint_states": steps + 1, "/energy": steps + 1, "/tf": steps + 1, "/scene": 1}
+    assert counts == {
+        "/joint_states": steps + 1,
+        "/energy": steps + 1,
+        "/momentum": steps + 1,
+        "/tf": steps + 1,
+        "/scene": 1,
+    }
 
     first = next(body for topic, _, t, body in messages if topic == "/joint_states")
     assert first["t"] == 0.0 and first["name"] == ["upper", "lower"]
@@ -152,3 +159,13 @@ def test_floating_joints_name_every_coordinate(plume, tmp_path):
     box = [t for t in tf[-1]["transforms"] if t["child_frame_id"] == "box"][0]
     first = [t for t in tf[0]["transforms"] if t["child_frame_id"] == "box"][0]
     assert box["rotation"] != first["rotation"]
+    # No force acts on the box: /momentum holds its initial value while the box tumbles
+    # (RK4 at the scene's dt conserves it to ~1e-8 relative over 20 s in the Rust
+    # tests; 20 steps stay far inside 1e-9 of the largest component).
+    momenta = [body for topic, _, _, body in messages if topic == "/momentum"]
+    assert len(momenta) == len(states)
+    l0 = [momenta[0]["angular"][k] for k in "xyz"]
+    assert max(abs(x) for x in l0) > 0.1
+    for m in momenta:
+        assert all(abs(m["angular"][k] - l0[i]) < 1e-9 * max(abs(x) for x in l0) for i, k in enumerate("xyz"))
+        assert all(m["linear"][k] == 0.0 for k in "xyz")

@@ -1,6 +1,7 @@
 //! Same-shape batches on each code path of the passes, in one run: 1024 thesis double
-//! pendulums and 1024 copies of `scenes/motorised_arm.toml` (prismatic + revolute,
-//! damping, spring, armature, τ), stepped by semi-implicit Euler. Throughput is in
+//! pendulums, 1024 copies of `scenes/motorised_arm.toml` (prismatic + revolute,
+//! damping, spring, armature, τ) and 1024 of `scenes/ragdoll.toml` (free pelvis, ball
+//! and revolute joints, damping), stepped by semi-implicit Euler. Throughput is in
 //! links: criterion's elem/s inverts to ns per link-step. A path this CPU lacks is
 //! reported as skipped. `cargo bench --bench lanes`.
 
@@ -10,10 +11,10 @@ use common::{criterion, thesis_pendulum, time_steps, world_of, DT};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use plume::{ArticulationSpec, Simd};
 
-/// The motorised arm scene, as its file describes it.
-fn motorised_arm() -> (ArticulationSpec, f64) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/motorised_arm.toml");
-    let scene = plume_scene::Scene::load(path).expect("the shipped scene loads");
+/// A shipped scene's articulation and step, as its file describes them.
+fn shipped(name: &str) -> (ArticulationSpec, f64) {
+    let path = format!("{}/scenes/{name}", env!("CARGO_MANIFEST_DIR"));
+    let scene = plume_scene::Scene::load(&path).expect("the shipped scene loads");
     (scene.spec, scene.dt)
 }
 
@@ -23,10 +24,13 @@ fn batches(c: &mut Criterion) {
         common::cpu_name(),
         Simd::detected()
     );
-    let (arm, arm_dt) = motorised_arm();
+    let (arm, arm_dt) = shipped("motorised_arm.toml");
+    let (ragdoll, ragdoll_dt) = shipped("ragdoll.toml");
+    let ragdoll_links = ragdoll.links.len() as u64;
     let scenes = [
         ("double_pendulums_1024", thesis_pendulum(2), DT, 2),
         ("motorised_arms_1024", arm, arm_dt, 4),
+        ("ragdolls_1024", ragdoll, ragdoll_dt, ragdoll_links),
     ];
     for (name, spec, dt, links) in scenes {
         let mut g = c.benchmark_group(name);

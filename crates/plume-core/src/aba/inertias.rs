@@ -201,7 +201,7 @@ pub(crate) fn multi_inward<
     if blk.layout.parent_block[i] == 0 {
         return (ArticulatedInertia::default(), Force::zero());
     }
-    let (ia_a, pa_a) = multi::remove_freedoms::<M, L, N>(&s.ia, s.pa, s.c, &u, factor);
+    let (ia_a, pa_a) = multi::remove_freedoms::<M, L, N>(!DAMP, &s.ia, s.pa, s.c, &u, factor);
     (
         ia_a.congruence_to_parent_m::<M>(&s.x_up),
         s.x_up.apply_transpose_force_m::<M>(pa_a),

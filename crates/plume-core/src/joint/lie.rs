@@ -12,6 +12,7 @@
 //! These run in the integrators, once per step per coordinate, in `f64`.
 
 use super::JointKind;
+use crate::spatial::trig::sin_cos;
 use glam::{DMat3, DQuat, DVec3};
 
 /// The rotation matrix of the unit quaternion `[qx, qy, qz, qw]`.
@@ -31,32 +32,36 @@ fn vec3(v: &[f64]) -> DVec3 {
     DVec3::new(v[0], v[1], v[2])
 }
 
-/// `exp(ω)` on SO(3), as a unit quaternion.
-fn exp3(w: DVec3) -> DQuat {
-    let theta = w.length();
-    let half = 0.5 * theta;
+/// `sin(θ/2)`, `cos(θ/2)`, `θ` and `θ²` for `θ = |ω|`: one call of the passes'
+/// sine and cosine (`spatial::trig`, within 2 ulp of the library's) serves both
+/// exponentials.
+fn half_angle(w: DVec3) -> (f64, f64, f64, f64) {
+    let t2 = w.length_squared();
+    let theta = t2.sqrt();
+    let (s, c) = sin_cos(0.5 * theta);
+    (s, c, theta, t2)
+}
+
+/// `exp(ω)` on SO(3), as a unit quaternion, from [`half_angle`].
+fn exp3(w: DVec3, (s, c, theta, t2): (f64, f64, f64, f64)) -> DQuat {
     // sin(θ/2)/θ, by its series near 0 (relative error < 1e-17 below 1e-4).
-    let s = if theta < 1e-4 {
-        0.5 - theta * theta / 48.0
+    let k = if theta < 1e-4 {
+        0.5 - t2 / 48.0
     } else {
-        half.sin() / theta
+        s / theta
     };
-    DQuat::from_xyzw(s * w.x, s * w.y, s * w.z, half.cos())
+    DQuat::from_xyzw(k * w.x, k * w.y, k * w.z, c)
 }
 
 /// `V(ω)` applied to `v`: the translation of `exp([v, ω])` on SE(3),
-/// `v + (1 − cos θ)/θ²·ω×v + (θ − sin θ)/θ³·ω×(ω×v)`.
-fn exp6_translation(v: DVec3, w: DVec3) -> DVec3 {
-    let t2 = w.length_squared();
-    let theta = t2.sqrt();
+/// `v + (1 − cos θ)/θ²·ω×v + (θ − sin θ)/θ³·ω×(ω×v)`, with `1 − cos θ = 2 sin²(θ/2)`
+/// and `sin θ = 2 sin(θ/2) cos(θ/2)` from [`half_angle`].
+fn exp6_translation(v: DVec3, w: DVec3, (s, c, theta, t2): (f64, f64, f64, f64)) -> DVec3 {
     let (a, b) = if theta < 1e-4 {
         // Series: relative error below 1e-17 at θ < 1e-4.
         (0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
     } else {
-        (
-            (1.0 - theta.cos()) / t2,
-            (theta - theta.sin()) / (t2 * theta),
-        )
+        (2.0 * s * s / t2, (theta - 2.0 * s * c) / (t2 * theta))
     };
     let wv = w.cross(v);
     v + a * wv + b * w.cross(wv)
@@ -68,13 +73,16 @@ fn exp6_translation(v: DVec3, w: DVec3) -> DVec3 {
 pub fn integrate(kind: JointKind, q: &[f64], delta: &[f64], out: &mut [f64]) {
     match kind {
         JointKind::Spherical => {
-            let r = quat(q) * exp3(vec3(delta));
+            let w = vec3(delta);
+            let r = quat(q) * exp3(w, half_angle(w));
             store(normalized(r), out);
         }
         JointKind::Free => {
             let r0 = quat(&q[3..7]);
-            let p = vec3(q) + r0 * exp6_translation(vec3(delta), vec3(&delta[3..6]));
-            let r = r0 * exp3(vec3(&delta[3..6]));
+            let w = vec3(&delta[3..6]);
+            let half = half_angle(w);
+            let p = vec3(q) + r0 * exp6_translation(vec3(delta), w, half);
+            let r = r0 * exp3(w, half);
             out[..3].copy_from_slice(&p.to_array());
             store(normalized(r), &mut out[3..7]);
         }
@@ -123,13 +131,17 @@ pub fn dexpinv(kind: JointKind, theta: &[f64], xi: &mut [f64]) {
 }
 
 /// Check a quaternion given by a user and scale it to unit norm: `Err(norm)` when
-/// its norm is off 1 by more than 1e-6 (a typo, not round-off from printing).
+/// its norm is off 1 by more than 1e-6 (a typo, not round-off from printing). One
+/// already unit to a few ulp (as every quaternion plume hands out is) is kept as it
+/// is, so that writing back a state just read changes no bit.
 pub fn normalize_input(q: &mut [f64]) -> Result<(), f64> {
     let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
     if !norm.is_finite() || (norm - 1.0).abs() > 1e-6 {
         return Err(norm);
     }
-    q.iter_mut().for_each(|x| *x /= norm);
+    if (norm - 1.0).abs() > 4.0 * f64::EPSILON {
+        q.iter_mut().for_each(|x| *x /= norm);
+    }
     Ok(())
 }
 
@@ -216,6 +228,16 @@ mod tests {
         let mut q = [0.0, 0.0, 0.0, 1.0 + 5e-7];
         assert!(normalize_input(&mut q).is_ok());
         assert_eq!(q[3], 1.0);
+        // Renormalised by a step (unit to round-off): written back unchanged.
+        let stepped = [
+            0.051601448111322716,
+            0.11124445061103373,
+            0.025415849571990664,
+            0.9921270066637626,
+        ];
+        let mut q = stepped;
+        assert!(normalize_input(&mut q).is_ok());
+        assert_eq!(q, stepped);
         let mut bad = [0.0, 0.0, 0.0, 1.1];
         assert!((normalize_input(&mut bad).unwrap_err() - 1.1).abs() < 1e-15);
     }

@@ -158,7 +158,7 @@ impl Placement {
 /// the parent link's frame (the world frame for a root link).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Joint {
-    /// Revolute, prismatic or fixed.
+    /// Revolute, prismatic, fixed, spherical or free.
     pub kind: JointKind,
     /// Unit axis in the joint frame (ignored for fixed joints).
     pub axis: DVec3,

@@ -16,7 +16,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::spatial::fma::MulAdd;
-use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, Transform, M3, V3};
+use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, Sym3, Transform, M3, V3};
 
 /// The factor of one multi-dof joint's `D` and its `u`, from the inward pass to the
 /// outward one (entries past the joint's `N` stay unused).
@@ -207,9 +207,11 @@ pub(crate) fn factor<L: Lane, const N: usize>(
 
 /// `Iᵃ = Iᴬ − U·D⁻¹·Uᵀ` and `pᵃ = pᴬ + Iᵃ·c + U·D⁻¹·u`, the articulated inertia and
 /// bias force with the joint's freedoms removed (in this link's frame), through
-/// `Y = U·L⁻ᵀ` and `z = L⁻¹·u`: `N` rank-one downdates `Yₖ·Yₖᵀ/Δₖ`.
+/// `Y = U·L⁻ᵀ` and `z = L⁻¹·u`: `N` rank-one downdates `Yₖ·Yₖᵀ/Δₖ`. `exact_d`: `D`
+/// is `Sᵀ·Iᴬ·S` with nothing added (no damping term).
 #[inline(always)]
 pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
+    exact_d: bool,
     ia: &ArticulatedInertia<L>,
     pa: Force<L>,
     c: Motion<L>,
@@ -226,10 +228,26 @@ pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
             z[k] -= l * z[j];
         }
     }
-    let mut ia_a = *ia;
-    for k in 0..N {
-        ia_a = ia_a.sub_rank_one_m::<M>(y[k], f.d_inv[k]);
-    }
+    let ia_a = if N == 3 && exact_d {
+        // A spherical joint with D = A exactly: U = [A; Bᵀ], so Iᴬ − U·A⁻¹·Uᵀ is
+        // [0, 0; 0, C − Bᵀ·A⁻¹·B]. Only the linear block is downdated; the others
+        // are exact zeros instead of round-off.
+        let mut c = ia.c;
+        for k in 0..N {
+            c = c.sub_outer_m::<M>(y[k].lin, f.d_inv[k]);
+        }
+        ArticulatedInertia {
+            a: Sym3::zero(),
+            b: M3::from_cols(V3::zero(), V3::zero(), V3::zero()),
+            c,
+        }
+    } else {
+        let mut ia_a = *ia;
+        for k in 0..N {
+            ia_a = ia_a.sub_rank_one_m::<M>(y[k], f.d_inv[k]);
+        }
+        ia_a
+    };
     let mut pa_a = pa + ia_a.mul_motion_m::<M>(c);
     for k in 0..N {
         pa_a = pa_a.axpy_m::<M>(y[k], z[k] * f.d_inv[k]);

@@ -31,7 +31,9 @@ impl<L: Lane> Motion<L> {
     }
 
     /// Motion cross product `self ×m m` (the derivative of `m` moving with velocity `self`).
-    #[inline]
+    /// Always inlined: the passes call it for multi-dof joints, and an out-of-line
+    /// copy would be built for the baseline target whatever lanes it is given.
+    #[inline(always)]
     pub fn cross_motion(self, m: Motion<L>) -> Motion<L> {
         Motion {
             ang: self.ang.cross(m.ang),

@@ -26,7 +26,10 @@ fn rod() -> Body {
 fn chain(n: usize, joint: Joint) -> ArticulationSpec {
     let mut spec = ArticulationSpec::new();
     // 0.05 rad about (1, 0, 1)/√2.
-    let (s, c) = (0.025f64.sin() * std::f64::consts::FRAC_1_SQRT_2, 0.025f64.cos());
+    let (s, c) = (
+        0.025f64.sin() * std::f64::consts::FRAC_1_SQRT_2,
+        0.025f64.cos(),
+    );
     for i in 0..n {
         let at = DVec3::new(0.0, if i == 0 { 0.0 } else { -0.5 }, 0.0);
         let mut link = LinkSpec::new(format!("l{i}"), rod(), joint.at(at, DVec3::ZERO));

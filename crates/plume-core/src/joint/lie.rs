@@ -12,7 +12,6 @@
 //! These run in the integrators, once per step per coordinate, in `f64`.
 
 use super::JointKind;
-use crate::spatial::trig::sin_cos;
 use glam::{DMat3, DQuat, DVec3};
 
 /// The rotation matrix of the unit quaternion `[qx, qy, qz, qw]`.
@@ -32,13 +31,14 @@ fn vec3(v: &[f64]) -> DVec3 {
     DVec3::new(v[0], v[1], v[2])
 }
 
-/// `sin(θ/2)`, `cos(θ/2)`, `θ` and `θ²` for `θ = |ω|`: one call of the passes'
-/// sine and cosine (`spatial::trig`, within 2 ulp of the library's) serves both
-/// exponentials.
+/// `sin(θ/2)`, `cos(θ/2)`, `θ` and `θ²` for `θ = |ω|`: one sine and one cosine
+/// serve both exponentials of a free joint. (The library's, dispatched to FMA
+/// hardware: the passes' lane-wise `spatial::trig`, compiled here for the baseline
+/// target, measured three times slower in the ragdoll benchmark.)
 fn half_angle(w: DVec3) -> (f64, f64, f64, f64) {
     let t2 = w.length_squared();
     let theta = t2.sqrt();
-    let (s, c) = sin_cos(0.5 * theta);
+    let (s, c) = (0.5 * theta).sin_cos();
     (s, c, theta, t2)
 }
 

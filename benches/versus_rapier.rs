@@ -1,7 +1,11 @@
 //! plume against rapier3d-f64, in the same criterion groups, on the same scenes, at the
 //! same h and the same precision (f64): the thesis double pendulum and 1024 double
 //! pendulums in one world (h = 1/60 s), chains of n = 1, 2, 4, …, 128 links (h = 1 ms,
-//! see `common::CHAIN_H`).
+//! see `common::CHAIN_H`), and `scenes/ragdoll.toml` (17 bodies: a free pelvis, seven
+//! ball joints, six hinges, every joint damped; its own h = 1 ms). plume steps every
+//! pair with semi-implicit Euler (the ragdoll file asks for RK4), the scheme rapier's
+//! one-substep step is a variant of. `cargo bench --bench versus_rapier -- ragdoll` runs
+//! that pair alone.
 //!
 //! rapier is configured by `plume_rapier::RapierWorld`: one substep per step
 //! (`num_solver_iterations = 1`, so it integrates with h like plume rather than with
@@ -111,5 +115,16 @@ fn many_double_pendulums(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group! { name = benches; config = config(); targets = double_pendulum, chains, many_double_pendulums }
+fn ragdoll(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/ragdoll.toml");
+    let scene = plume_scene::Scene::load(path).expect("the shipped scene loads");
+    // `world_of` and `rapier_world_of` put gravity at (0, −9.81, 0): the scene's own.
+    assert_eq!(scene.gravity, DVec3::new(0.0, -9.81, 0.0));
+    let mut g = c.benchmark_group("vs_rapier_ragdoll");
+    g.sampling_mode(SamplingMode::Flat);
+    pair(&mut g, "17", &scene.spec, 1, scene.dt);
+    g.finish();
+}
+
+criterion_group! { name = benches; config = config(); targets = double_pendulum, chains, many_double_pendulums, ragdoll }
 criterion_main!(benches);

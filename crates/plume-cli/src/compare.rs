@@ -8,7 +8,9 @@
 //! The runs record q, q̇, energy and link poses, not q̈, so the trace's `acceleration`
 //! is q̈ at the initial state for t = 0 (each engine's own forward dynamics) and the
 //! step's mean (q̇ₖ − q̇ₖ₋₁)/h after it: for both engines' semi-implicit Euler that is
-//! exactly the q̈ the step used, the same value `plume run` writes.
+//! exactly the q̈ the step used, the same value `plume run` writes (for rapier's ball
+//! and free joints up to O(h): rapier keeps their velocity in the parent-side joint
+//! frame, and the trace's q̇ is plume's, in the child frame).
 //!
 //! The scene and `--duration` are checked, and rapier must accept the scene, before the
 //! trace is created: bad input exits 2 and leaves no file behind. Once the trace exists,

@@ -596,6 +596,45 @@ fn compare_prints_both_engines_and_traces_both_runs() {
 }
 
 #[test]
+fn compare_runs_a_free_body_and_names_its_coordinates_in_the_trace() {
+    // scenes/tumbling_box.toml: one free joint, so q has 7 entries and q̇ 6; the trace
+    // names both, as `plume run` does.
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_path("tumbling_box.toml");
+    let o = plume(
+        &["compare", path.to_str().unwrap(), "--duration", "0.05"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let table = text(&o.stdout);
+    assert!(table.contains("6 dof"), "{table}");
+    assert!(table.contains("box.rotation"), "{table}");
+    let trace = Trace::read(&dir.path().join("tumbling_box-compare.mcap"));
+    for engine in ["plume", "rapier"] {
+        let topic = format!("/{engine}/joint_states");
+        assert_eq!(trace.on(&topic).count(), 51, "{topic}");
+        let first = trace.on(&topic).next().unwrap();
+        let names: Vec<&str> = first["name"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap())
+            .collect();
+        assert_eq!(
+            names,
+            ["box.vx", "box.vy", "box.vz", "box.wx", "box.wy", "box.wz"]
+        );
+        assert_eq!(first["position_name"].as_array().unwrap().len(), 7);
+        assert_eq!(
+            floats(&first["position"]),
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+        );
+        assert_eq!(floats(&first["velocity"]), [0.0, 0.0, 0.0, 0.01, 5.0, 0.01]);
+    }
+    assert_eq!(trace.status(), "completed");
+}
+
+#[test]
 fn compare_on_bad_input_exits_2_and_leaves_no_trace() {
     let dir = tempfile::tempdir().unwrap();
     let good = std::fs::read_to_string(scene_path("pendulum_45.toml")).unwrap();

@@ -7,7 +7,7 @@
 //! whole duration and keeps every step's state for the table and for a trace.
 
 use crate::{RapierError, RapierId, RapierWorld};
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use plume_core::{
     ArticulationModel, ArticulationSpec, Energy, Integrator, JointKind, Placement, World,
 };
@@ -45,9 +45,9 @@ impl Default for CompareOptions {
 pub struct Sample {
     /// Simulated time, s.
     pub t: f64,
-    /// Joint positions, dof order.
+    /// Joint configuration q (nq entries, plume's coordinates).
     pub q: Vec<f64>,
-    /// Joint velocities, dof order.
+    /// Joint velocities q̇ (nv entries).
     pub qd: Vec<f64>,
     /// Energy by plume's reference formula at this q, q̇.
     pub energy: Energy,
@@ -75,11 +75,69 @@ pub struct Run {
 pub struct DiffRow {
     /// The time, s.
     pub t: f64,
-    /// max over joints and over steps in [0, t] of |q_plume − q_rapier| (rad or m:
-    /// see `joint`).
+    /// max over the compared quantities ([`Comparison::joint_names`]) and over steps
+    /// in [0, t] of their difference between the engines (rad or m: see `joint`).
     pub max_dq: f64,
-    /// The joint (dof index) where that maximum occurred; `None` without joints.
+    /// The compared quantity (index into [`Comparison::joint_names`]) where that
+    /// maximum occurred; `None` without joints.
     pub joint: Option<usize>,
+}
+
+/// One quantity the engines are compared on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Measure {
+    /// A 1-dof joint's coordinate at this index of q: |Δq|.
+    Coordinate(usize),
+    /// A free joint's position at this index of q: |Δ[x, y, z]|.
+    Position(usize),
+    /// A quaternion at this index of q: the angle of the rotation between the two
+    /// orientations, `2·atan2(|vec(q₁⁻¹·q₂)|, |w|)` (the same for q and −q).
+    Rotation(usize),
+}
+
+impl Measure {
+    fn unit(self) -> &'static str {
+        match self {
+            Measure::Position(_) => "m",
+            _ => "rad",
+        }
+    }
+
+    fn difference(self, a: &[f64], b: &[f64]) -> f64 {
+        match self {
+            Measure::Coordinate(i) => (a[i] - b[i]).abs(),
+            Measure::Position(i) => {
+                let p = |q: &[f64]| DVec3::new(q[i], q[i + 1], q[i + 2]);
+                p(a).distance(p(b))
+            }
+            Measure::Rotation(i) => {
+                let r = |q: &[f64]| DQuat::from_xyzw(q[i], q[i + 1], q[i + 2], q[i + 3]);
+                let d = r(a).conjugate() * r(b);
+                2.0 * DVec3::new(d.x, d.y, d.z).length().atan2(d.w.abs())
+            }
+        }
+    }
+}
+
+/// The compared quantities of a model with their names: a 1-dof joint's coordinate
+/// (its link's name, rad or m), a ball joint's orientation (`hip.rotation`, rad), a
+/// free joint's position and orientation (`pelvis.position`, m; `pelvis.rotation`).
+fn measures(model: &ArticulationModel) -> Vec<(String, Measure)> {
+    let mut out = Vec::new();
+    for l in &model.links {
+        let Some(i) = l.q_index else { continue };
+        match l.joint.kind {
+            JointKind::Spherical => {
+                out.push((format!("{}.rotation", l.name), Measure::Rotation(i)))
+            }
+            JointKind::Free => {
+                out.push((format!("{}.position", l.name), Measure::Position(i)));
+                out.push((format!("{}.rotation", l.name), Measure::Rotation(i + 3)));
+            }
+            _ => out.push((l.name.clone(), Measure::Coordinate(i))),
+        }
+    }
+    out
 }
 
 /// The result of [`compare()`]: both runs and the table.
@@ -95,10 +153,17 @@ pub struct Comparison {
     pub substeps: usize,
     /// Link names, parent-before-child (the order of [`Sample::link_poses`]).
     pub link_names: Vec<String>,
-    /// Names of the moving joints' links, dof order (the order of [`Sample::q`]).
+    /// Names of the compared quantities, joint after joint: a 1-dof joint's coordinate
+    /// (its link's name), a ball joint's orientation (`<link>.rotation`: the angle
+    /// between the engines' orientations), a free joint's position and orientation
+    /// (`<link>.position`: the distance between the engines' positions;
+    /// `<link>.rotation`).
     pub joint_names: Vec<String>,
-    /// Unit of each joint coordinate, dof order: "rad" (revolute) or "m" (prismatic).
+    /// Unit of each compared quantity: "rad" (revolute joints, orientations) or "m"
+    /// (prismatic joints, positions).
     pub joint_units: Vec<&'static str>,
+    /// Degrees of freedom (the length of [`Sample::qd`]).
+    pub dof: usize,
     /// The energy unit m·g·L in J (see [`energy_unit`]), or `None` when the scene has
     /// none (no gravity, or every centre of mass on its joint): drift is then in J.
     pub energy_unit: Option<f64>,
@@ -227,14 +292,16 @@ pub fn compare_with(
         }
     };
 
+    let model = pw.model(pid);
+    let measures = measures(&model);
     let common = plume.samples.len().min(rapier.samples.len());
     let end = (common - 1) as f64 * dt;
-    // The running maximum over steps and joints, and the joint that set it.
+    // The running maximum over steps and compared quantities, and the one that set it.
     let mut running: (f64, Option<usize>) = (0.0, None);
     let mut max_dq = Vec::with_capacity(common);
     for (a, b) in plume.samples.iter().zip(&rapier.samples) {
-        for (j, (x, y)) in a.q.iter().zip(&b.q).enumerate() {
-            let d = (x - y).abs();
+        for (j, (_, m)) in measures.iter().enumerate() {
+            let d = m.difference(&a.q, &b.q);
             if running.1.is_none() || d > running.0 {
                 running = (d, Some(j));
             }
@@ -252,28 +319,34 @@ pub fn compare_with(
         .collect();
     rows.push(at(end));
 
-    let model = pw.model(pid);
     Ok(Comparison {
         dt,
         duration,
         integrator: options.integrator,
         substeps: rw.substeps(),
         link_names: model.links.iter().map(|l| l.name.clone()).collect(),
-        joint_names: pw.joint_names(pid),
-        joint_units: spec
-            .links
+        joint_names: measures.iter().map(|(n, _)| n.clone()).collect(),
+        joint_units: measures
             .iter()
-            .filter(|l| l.joint.kind.dof() == 1)
-            .map(|l| match l.joint.kind {
-                JointKind::Prismatic => "m",
-                _ => "rad",
+            .map(|&(_, m)| match m {
+                Measure::Coordinate(i) if prismatic_at(&model, i) => "m",
+                m => m.unit(),
             })
             .collect(),
+        dof: model.nv,
         energy_unit: energy_unit(&model, gravity),
         plume,
         rapier,
         rows,
     })
+}
+
+/// Whether the 1-dof coordinate at index `i` of q is a prismatic joint's.
+fn prismatic_at(model: &ArticulationModel, i: usize) -> bool {
+    model
+        .links
+        .iter()
+        .any(|l| l.q_index == Some(i) && l.joint.kind == JointKind::Prismatic)
 }
 
 /// Step up to `steps` times or until [`TIMING_BUDGET`] is spent (checked every 32
@@ -354,7 +427,7 @@ impl fmt::Display for Comparison {
             f,
             "plume vs rapier3d-f64: {} links, {} dof, h = {h}, {steps} steps",
             self.link_names.len(),
-            self.joint_names.len(),
+            self.dof,
         )?;
         let substeps = match self.substeps {
             1 => "one substep per step, so both integrate with h".to_owned(),
@@ -369,6 +442,12 @@ impl fmt::Display for Comparison {
             f,
             "joint-coordinate difference, max |q_plume − q_rapier| over [0, t]:"
         )?;
+        if self.joint_names.iter().any(|n| n.ends_with(".rotation")) {
+            writeln!(
+                f,
+                "  (ball and free joints: the angle between the orientations, the distance between the positions)"
+            )?;
+        }
         for r in &self.rows {
             match r.joint {
                 Some(j) => writeln!(

@@ -38,7 +38,7 @@ pub enum RapierError {
     Length {
         /// `q`, `qd` or `tau`.
         quantity: &'static str,
-        /// The articulation's degrees of freedom.
+        /// The articulation's nq (for `q`) or nv (for `qd`, `tau`).
         expected: usize,
         /// The length passed.
         got: usize,
@@ -52,6 +52,15 @@ pub enum RapierError {
         index: usize,
         /// The value.
         value: f64,
+    },
+    /// A ball or free joint's quaternion in a state that is not unit to 1e-6 (plume's
+    /// own rule for q).
+    #[error("link \"{link}\": the joint's quaternion has norm {norm}, not 1 (to 1e-6)")]
+    NotUnit {
+        /// Name of the joint's link.
+        link: String,
+        /// The norm found.
+        norm: f64,
     },
     /// No articulation with this index in the world.
     #[error("no articulation {0}")]

@@ -60,3 +60,38 @@ fn f32_rejects_values_outside_its_range() {
         "{err}"
     );
 }
+
+#[test]
+fn f32_qdd_agrees_on_the_floating_fixtures_and_the_ragdoll() {
+    // Ball and free joints, massless links, external forces (the 40 Pinocchio floating
+    // fixtures), with the same single-precision bound as the fixed-base fixtures:
+    // ≤ 100 · cond(M) · 6e-8 where cond(M) ≤ 1e3.
+    let mut checked = 0;
+    for (name, fx) in floating_fixtures() {
+        if fx.cond_m > 1e3 {
+            continue;
+        }
+        let (mut w, id) = RapierWorld::from_spec(&fx.spec(), fx.gravity(), DT).unwrap();
+        w.set_state(id, &fx.q, &fx.qd).unwrap();
+        w.set_tau(id, &fx.tau).unwrap();
+        w.forward();
+        let err = rel_err(&w.qdd(id), &fx.qdd);
+        let bound = 100.0 * fx.cond_m * 6e-8;
+        assert!(err <= bound, "{name}: {err:e} > {bound:e}");
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} fixtures checked");
+    // scenes/ragdoll.toml from its initial state: the probe step is 1e-9 s in f32, so
+    // rapier's implicit damping adds h·c/M ≈ 1e-9·0.3/0.007 ≈ 4e-8 at the ankles, the
+    // size of f32's own resolution, times cond(M). Measured 2.6e-6; 1e-5 leaves 4×.
+    let scene = plume_scene::Scene::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/ragdoll.toml"
+    ))
+    .unwrap();
+    let (mut w, id) = RapierWorld::from_spec(&scene.spec, scene.gravity, 1e-3).unwrap();
+    w.forward();
+    let err = rel_err(&w.qdd(id), &plume_qdd(&scene.spec, scene.gravity));
+    println!("f32 ragdoll q̈ relative difference {err:e}");
+    assert!(err <= 1e-5, "{err:e}");
+}

@@ -229,3 +229,82 @@ fn rapier_with_inertia_matrix_mis_diagonalises_small_inertias() {
     let got = DMat3::from_cols_array(&mp.reconstruct_inertia_matrix().to_cols_array());
     assert!(max_entry(got - inertia) / max_entry(inertia) < 1e-13);
 }
+
+#[test]
+fn rapier_own_floating_root_moves_its_origin_with_its_centre_of_mass_velocity() {
+    // rapier floats a multibody by making its root body dynamic: the root link gets a
+    // 6-dof joint whose linear dofs rapier's Jacobian reads as the root's centre-of-mass
+    // velocity (the root has no `shift23`), while the joint adds them to the body
+    // origin's position. With the centre of mass off the origin the two disagree as
+    // soon as the root turns. (A one-link multibody cannot be made that way at all.)
+    let c = Vector::new(0.5, 0.0, 0.0);
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::ZERO;
+    w.integration_parameters = IntegrationParameters {
+        dt: 1e-3,
+        num_solver_iterations: 1,
+        ..IntegrationParameters::default()
+    };
+    let body = |m: f64, com: Vector| {
+        RigidBodyBuilder::dynamic()
+            .additional_mass_properties(MassProperties::new(com, m, Vector::splat(0.1 * m)))
+            .can_sleep(false)
+    };
+    let root = w.bodies.insert(body(1.0, c));
+    let tip = w.bodies.insert(body(1e-6, Vector::new(0.0, -0.1, 0.0)));
+    w.multibody_joints
+        .insert(root, tip, RevoluteJointBuilder::new(Vector::Z), true)
+        .unwrap();
+    for h in [root, tip] {
+        w.bodies[h].recompute_mass_properties_from_colliders(&w.colliders);
+    }
+    let link = w.multibody_joints.rigid_body_link(root).unwrap().multibody;
+    let mb = w.multibody_joints.get_multibody_mut(link).unwrap();
+    mb.forward_kinematics(&w.bodies, true);
+    assert_eq!(mb.ndofs(), 7, "a free root and the hinge");
+    // Spin about z, linear dofs 0: "the centre of mass at rest".
+    mb.generalized_velocity_mut()[5] = 2.0;
+    mb.forward_kinematics(&w.bodies, true);
+    mb.update_rigid_bodies(&mut w.bodies, true);
+    let com = |w: &PhysicsWorld| {
+        let p = w.bodies[root].position();
+        let x = *p * c;
+        DVec3::new(x.x, x.y, x.z)
+    };
+    let before = com(&w);
+    w.step();
+    // The body turned about its origin, so its centre of mass moved by h·|ω|·|c| =
+    // 1e-3 m in a step during which rapier held its velocity at 0.
+    let moved = (com(&w) - before).length();
+    assert!((moved - 1e-3).abs() < 1e-6, "{moved:e}");
+    let v = w.multibody_joints[link].generalized_velocity();
+    // (The 1e-6 kg tip's coupling is all that changes it, far below moved/h = 1 m/s.)
+    assert!(v.rows(0, 3).amax() < 1e-6, "{v:?}");
+
+    // Ours: a free joint from a fixed base, whose Jacobian takes the shift from the
+    // joint to the centre of mass into account. Spinning the same way with the centre
+    // of mass at rest (origin velocity −ω × c in the body frame), the centre of mass
+    // stays put to O(h²·|ω|²·|c|) = 2e-6 m.
+    let spec = ArticulationSpec::new().link(
+        LinkSpec::new(
+            "root",
+            Body::new(
+                1.0,
+                DVec3::new(0.5, 0.0, 0.0),
+                DMat3::from_diagonal(DVec3::splat(0.1)),
+            ),
+            Joint::free(),
+        )
+        .qd([0.0, -1.0, 0.0, 0.0, 0.0, 2.0]),
+    );
+    let (mut ours, id) = RapierWorld::from_spec(&spec, DVec3::ZERO, 1e-3).unwrap();
+    let com = |w: &RapierWorld| {
+        let p = w.link_poses(id)[0];
+        p.translation + p.rotation * DVec3::new(0.5, 0.0, 0.0)
+    };
+    assert!(ours.link_velocities(id)[0].linear_com.length() < 1e-15);
+    let before = com(&ours);
+    ours.step();
+    let moved = (com(&ours) - before).length();
+    assert!(moved < 2.1e-6, "{moved:e}");
+}

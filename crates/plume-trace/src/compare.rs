@@ -9,8 +9,8 @@
 use crate::messages::{self, EnergyMsg, FrameTransform, FrameTransforms, JointState};
 use crate::sink::{ChannelIndex, Sink};
 use crate::{
-    coordinate_names, metadata, schemas, TraceError, TraceSummary, TOPIC_ENERGY, TOPIC_JOINT_STATES, TOPIC_SCENE,
-    TOPIC_TF, WORLD_FRAME,
+    coordinate_names, metadata, schemas, TraceError, TraceSummary, TOPIC_ENERGY,
+    TOPIC_JOINT_STATES, TOPIC_SCENE, TOPIC_TF, WORLD_FRAME,
 };
 use plume_core::{Energy, Placement};
 use plume_scene::Scene;

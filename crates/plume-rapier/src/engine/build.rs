@@ -9,6 +9,7 @@ use super::{spatial_axis, vector, Articulation, Link, RapierId, RapierWorld};
 use crate::inertia::principal_axes;
 use crate::RapierError;
 use glam::{DMat3, DQuat, DVec3};
+use plume_core::model::ModelLink;
 use plume_core::{ArticulationModel, ArticulationSpec, JointKind};
 
 impl RapierWorld {
@@ -16,8 +17,7 @@ impl RapierWorld {
     /// base. On error the world may hold bodies of the failed articulation, but no
     /// articulation refers to them.
     pub fn add_articulation(&mut self, spec: &ArticulationSpec) -> Result<RapierId, RapierError> {
-        let model = plume_model(spec, self.gravity)?;
-        check_supported(&model)?;
+        let (model, q, qd) = plume_model(spec, self.gravity)?;
         check_representable(&model, spec)?;
         let physics = &mut self.physics;
         let base = physics.bodies.insert(RigidBodyBuilder::fixed());
@@ -38,12 +38,15 @@ impl RapierWorld {
                     .can_sleep(false),
             );
             let j = &l.joint;
+            let at_j = pose(j.origin.rotation, j.origin.translation);
             let (locked, frame1, frame2) = match j.kind {
-                JointKind::Fixed => (
-                    JointAxesMask::LOCKED_FIXED_AXES,
-                    pose(j.origin.rotation, j.origin.translation),
-                    Pose::IDENTITY,
-                ),
+                JointKind::Fixed => (JointAxesMask::LOCKED_FIXED_AXES, at_j, Pose::IDENTITY),
+                // Ball and free joints: frame1 = J, frame2 = identity, so that rapier's
+                // joint rotation and linear coordinates are plume's q (`coords.rs`).
+                JointKind::Spherical => {
+                    (JointAxesMask::LOCKED_SPHERICAL_AXES, at_j, Pose::IDENTITY)
+                }
+                JointKind::Free => (JointAxesMask::empty(), at_j, Pose::IDENTITY),
                 kind => {
                     let r_a = x_to(j.axis);
                     let locked = if kind == JointKind::Revolute {
@@ -81,6 +84,9 @@ impl RapierWorld {
                 kind: j.kind,
                 axis: j.axis,
                 assembly: None,
+                q_index: l.q_index,
+                v_index: l.v_index,
+                pair_damping: None,
             });
         }
         // Mass properties now, not at the first step: the kinematics below need the
@@ -116,13 +122,17 @@ impl RapierWorld {
         if mb.ndofs() != model.nv {
             return Err(rejected());
         }
-        let mut dofs = vec![0; model.nv];
-        for (i, (link, l)) in links.iter_mut().zip(&model.links).enumerate() {
-            let Some(dof) = l.v_index else { continue };
+        for (link, l) in links.iter_mut().zip(&model.links) {
+            if l.v_index.is_none() {
+                continue;
+            }
             let a = mb.link(link.link_id).ok_or_else(rejected)?.assembly_id();
             link.assembly = Some(a);
-            dofs[dof] = i;
-            mb.damping_mut()[a] = l.damping.as_ref().map_or(0.0, |d| d[0]) as Real;
+            let (native, pairs) = damping(l);
+            for (k, c) in native.iter().enumerate() {
+                mb.damping_mut()[a + k] = *c as Real;
+            }
+            link.pair_damping = pairs;
             mb.armature_mut()[a] = l.armature.unwrap_or(0.0) as Real;
             if let Some(s) = l.spring {
                 let axis = spatial_axis(link.kind);
@@ -133,25 +143,20 @@ impl RapierWorld {
             }
         }
         let tau = model.applied_forces();
-        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
-        let q: Vec<f64> = spec
+        let external = model
             .links
             .iter()
-            .filter(|l| l.joint.kind != JointKind::Fixed)
-            .map(|l| first(&l.q))
-            .collect();
-        let qd: Vec<f64> = spec
-            .links
-            .iter()
-            .filter(|l| l.joint.kind != JointKind::Fixed)
-            .map(|l| first(&l.qd))
+            .enumerate()
+            .filter_map(|(i, l)| l.external.map(|e| (i, e)))
             .collect();
         self.articulations.push(Articulation {
             multibody,
             links,
-            dofs,
             model,
             tau,
+            external,
+            forces_written: false,
+            accel_frames: None,
         });
         let id = RapierId(self.articulations.len() - 1);
         self.set_state(id, &q, &qd)?;
@@ -159,30 +164,42 @@ impl RapierWorld {
     }
 }
 
-/// Validate with plume and take its model (axes normalised, dofs numbered).
-fn plume_model(spec: &ArticulationSpec, gravity: DVec3) -> Result<ArticulationModel, RapierError> {
+/// Validate with plume and take its model (axes normalised, coordinates numbered) and
+/// initial state (neutral where the spec gives none, quaternions normalised).
+fn plume_model(
+    spec: &ArticulationSpec,
+    gravity: DVec3,
+) -> Result<(ArticulationModel, Vec<f64>, Vec<f64>), RapierError> {
     let mut world = plume_core::World::new(gravity);
     let id = world.add_articulation(spec)?;
-    Ok(world.model(id))
+    Ok((world.model(id), world.q(id), world.qd(id)))
 }
 
-/// The comparison covers 1-dof and fixed joints on a fixed base, without external
-/// forces.
-fn check_supported(model: &ArticulationModel) -> Result<(), RapierError> {
-    for l in &model.links {
-        let reason = if l.joint.kind.is_multi() {
-            format!("{} joints are not built in rapier yet", l.joint.kind.name())
-        } else if l.external.is_some() {
-            "external forces are not applied in rapier yet".to_owned()
-        } else {
-            continue;
-        };
-        return Err(RapierError::Unsupported {
-            link: l.name.clone(),
-            reason,
-        });
+/// rapier's damping for a joint, per dof in rapier's order, and the damping left to
+/// force pairs (plume's order), if any.
+///
+/// rapier damps its own velocity coordinates, which for a ball or free joint are in the
+/// parent-side frame (`coords.rs`): `−c·ω` there is plume's `−c·ω_c` in the child frame
+/// exactly when c is the same for the three axes (`R·(c·I)·Rᵀ = c·I`), and likewise for
+/// a free joint's three linear axes. A triple whose coefficients differ is damped by
+/// `−diag(c)·q̇` in the child frame as a force pair instead, evaluated at the start of
+/// each step (explicit, where rapier's own damping is implicit).
+fn damping(l: &ModelLink) -> (Vec<f64>, Option<Vec<f64>>) {
+    let n = l.joint.kind.nv();
+    let c = l.damping.clone().unwrap_or_else(|| vec![0.0; n]);
+    if !l.joint.kind.is_multi() {
+        return (c, None);
     }
-    Ok(())
+    let (mut native, mut pairs) = (c.clone(), c);
+    for (n, p) in native.chunks_mut(3).zip(pairs.chunks_mut(3)) {
+        if n.iter().all(|&x| x == n[0]) {
+            p.fill(0.0);
+        } else {
+            n.fill(0.0);
+        }
+    }
+    let any_pairs = pairs.iter().any(|&x| x != 0.0);
+    (native, any_pairs.then_some(pairs))
 }
 
 /// Every number rapier will store must survive the conversion to `Real` (a no-op in
@@ -204,9 +221,16 @@ fn check_representable(
         values.extend(l.armature.map(|x| ("armature", x)));
         values.extend(l.spring.map(|x| ("stiffness", x.stiffness)));
         values.extend(l.spring.map(|x| ("rest", x.rest)));
+        if let Some(e) = &l.external {
+            values.extend(e.force.to_array().map(|x| ("external.force", x)));
+            values.extend(e.torque.to_array().map(|x| ("external.torque", x)));
+            values.extend(e.point.to_array().map(|x| ("external.point", x)));
+        }
         for (field, x) in values {
             let r = x as Real;
-            if !r.is_finite() || (field == "mass" && r <= 0.0) {
+            // A massless link (mass 0 exactly, as plume allows) is a massless body in
+            // rapier too; a positive mass that rounds to 0 in f32 would be one only there.
+            if !r.is_finite() || (field == "mass" && x > 0.0 && r == 0.0) {
                 return Err(RapierError::Unsupported {
                     link: l.name.clone(),
                     reason: format!("{field} = {x} is outside rapier's range"),

@@ -6,15 +6,24 @@
 //!
 //! [`RapierWorld`]'s doc says how a plume articulation maps onto rapier and why.
 
-use super::rapier::dynamics::{IntegrationParameters, Multibody, MultibodyIndex, RigidBodyHandle};
-use super::rapier::math::Vector;
+use super::rapier::dynamics::{
+    IntegrationParameters, Multibody, MultibodyIndex, MultibodyJoint, RigidBodyHandle,
+};
+use super::rapier::math::{Rotation, Vector};
 use super::rapier::pipeline::PhysicsWorld;
 use super::{to_f64, Real, PROBE_DT};
 use crate::RapierError;
-use glam::{DMat3, DQuat, DVec3};
-use plume_core::{reference, ArticulationModel, ArticulationSpec, Energy, JointKind, Placement};
+use glam::{DQuat, DVec3};
+use plume_core::components::ExternalForce;
+use plume_core::{ArticulationModel, ArticulationSpec, JointKind};
+// Only linked from a doc comment here (`Articulation::model`).
+#[cfg(doc)]
+use plume_core::reference;
 
 mod build;
+mod coords;
+mod forces;
+mod state;
 
 /// Identifies an articulation within a [`RapierWorld`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -47,22 +56,51 @@ struct Link {
     /// Index of this link in the multibody.
     link_id: usize,
     kind: JointKind,
-    /// Unit joint axis in the link frame.
+    /// Unit joint axis in the link frame (1-dof joints).
     axis: DVec3,
-    /// Offset in the multibody's generalized vectors, for a moving joint.
+    /// Offset of the joint's first dof in the multibody's generalized vectors, for a
+    /// moving joint.
     assembly: Option<usize>,
+    /// The joint's first entry in plume's q, for a moving joint.
+    q_index: Option<usize>,
+    /// The joint's first entry in plume's q̇, q̈ and τ, for a moving joint.
+    v_index: Option<usize>,
+    /// Damping per velocity coordinate (plume's order) applied as force pairs instead
+    /// of rapier's own damping: a ball or free joint whose damping differs between the
+    /// axes of a triple (see the mapping doc).
+    pair_damping: Option<Vec<f64>>,
+}
+
+/// What rapier's q̈ of a multi-dof joint is converted with: its joint rotation and
+/// generalized velocity at the state the q̈ was computed at.
+#[derive(Clone, Copy, Debug)]
+struct AccelFrame {
+    rotation: DQuat,
+    velocity: [f64; 6],
 }
 
 #[derive(Clone, Debug)]
 struct Articulation {
     multibody: MultibodyIndex,
     links: Vec<Link>,
-    /// Per plume dof: index into `links`.
-    dofs: Vec<usize>,
     /// The articulation as plume sees it, for [`reference::energy`].
     model: ArticulationModel,
-    /// Applied joint force per dof.
+    /// Applied joint force per velocity coordinate.
     tau: Vec<f64>,
+    /// External forces held on links: (index into `links`, force).
+    external: Vec<(usize, ExternalForce)>,
+    /// Forces were written onto the bodies at the last step (so they must be cleared
+    /// even if none are due now).
+    forces_written: bool,
+    /// Per link, the state rapier's last q̈ was computed at (multi-dof joints only use
+    /// it); `None` before the first step.
+    accel_frames: Option<Vec<AccelFrame>>,
+}
+
+impl Articulation {
+    fn has_multi(&self) -> bool {
+        self.links.iter().any(|l| l.kind.is_multi())
+    }
 }
 
 /// Several plume articulations as rapier multibodies under one gravity, stepped with
@@ -84,19 +122,58 @@ struct Articulation {
 ///   J · Rot(a, q) = J · Rₐ · Rot(x, q) · Rₐ⁻¹ for any rotation Rₐ taking x to a, so
 ///   frame1 = J·Rₐ, frame2 = Rₐ. Then every rapier body frame *is* the plume link frame,
 ///   and q means the same in both.
+/// - **Ball and free joints.** A ball joint is rapier's joint with the three linear
+///   axes locked, a free joint one with none locked, both with frame1 = J and
+///   frame2 = identity: child pose = parent · J · Trans(p) · R, which is plume's
+///   (Pinocchio's) J · (R, p). So the configuration is the same numbers: rapier's joint
+///   rotation R is plume's quaternion `[qx, qy, qz, qw]` (its sign kept), its linear
+///   coordinates are plume's `x, y, z` (the child origin in J). The velocities are the
+///   same vectors in another frame: rapier's dofs are `[ṗ; ω]` in J's axes (the
+///   child origin's velocity and the child's angular velocity, both relative to the
+///   parent), plume's `[v; ω_c]` in the child frame, so `v = Rᵀ·ṗ`, `ω_c = Rᵀ·ω`; and
+///   plume's q̈ is `ω̇_c = Rᵀ·ω̇`, `v̇ = Rᵀ·p̈ − ω_c × v` (plume's v turns with the
+///   child). [`RapierWorld::q`], [`RapierWorld::qd`], [`RapierWorld::qdd`] and
+///   [`RapierWorld::set_state`] convert; q has nq entries, q̇, q̈ and τ have nv.
+/// - **Floating bases.** A free root is that free joint from the articulation's fixed
+///   base, not rapier's own floating multibody (a dynamic root body), because rapier's
+///   root link reads its linear dofs as the centre of mass's velocity but integrates
+///   them into the body origin, which is wrong once the root turns with its centre of
+///   mass off the origin (pinned in `tests/fairness.rs`), and a one-link multibody
+///   (one free body) cannot be made that way at all. The base adds no dof.
 /// - **Damping.** rapier gives every angular multibody dof a default damping of 0.1; we
-///   overwrite every dof's damping with the scene's (0 where it has none).
+///   overwrite every dof's damping with the scene's (0 where it has none). On a ball or
+///   free joint rapier damps its own coordinates, in J's axes: `−c·ω` there is plume's
+///   `−c·ω_c` when the three angular (or linear) coefficients are equal, and those use
+///   rapier's damping (implicit, like plume's under semi-implicit Euler). A triple with
+///   different coefficients is applied as the force pair `−diag(c)·q̇` (child frame)
+///   instead, evaluated at the start of each step, so it is explicit in rapier.
 /// - **Substeps.** rapier splits each step into `num_solver_iterations` substeps
 ///   (default 4). We default to one, so a rapier step of `h` is one integration step of
 ///   `h` like plume's; [`RapierWorld::set_substeps`] changes it.
 /// - **Joint forces.** rapier has no generalized-force input, so τ enters as an equal
-///   and opposite pair on child and parent: a torque pair τ·a (revolute) or a force pair
-///   τ·a at one point (prismatic). A pair adds exactly τ to its own joint's generalized
-///   force and nothing to any other joint's. The axis is taken in the world at the start
-///   of each step, so with more than one substep it lags the motion within the step.
+///   and opposite pair on child and parent: a torque pair τ·a (revolute), a force pair
+///   τ·a at one point (prismatic), a torque pair R_c·τ (ball: R_c the child's world
+///   rotation, τ being the torque in the child frame), or a force pair R_c·τ_lin at the
+///   child origin plus a torque pair R_c·τ_ang (free: plume's τ is the wrench at the
+///   child origin in the child frame). A pair adds exactly τ to its own joint's
+///   generalized force and nothing to any other joint's; on a root joint only the child
+///   half acts. Axes are taken in the world at the start of each step, so with more than
+///   one substep they lag the motion within the step.
+/// - **External forces.** A link's [`ExternalForce`] (world force at a point in the
+///   link frame, world torque) goes onto its body each step as that force at the
+///   point's world position (rapier turns it into force and torque about the centre of
+///   mass) plus the torque, at the start of the step, as plume takes it.
+/// - **Massless links** are massless rapier bodies (mass and inertia 0); rapier's
+///   multibody only needs the whole mass matrix to be invertible, as plume does.
 /// - **Velocities.** After a step, a link body's `linvel`/`angvel` are from the *start*
 ///   of the last substep; [`RapierWorld::link_velocities`] computes them from the
 ///   multibody's generalized velocities (body Jacobian × q̇) instead.
+///
+/// What still differs by design on ball and free joints: rapier moves the position and
+/// rotation of a free joint separately (`p ← p + h·ṗ`, `R ← exp(h·ω)·R`), plume by the
+/// SE(3) exponential of the body velocity; the rotations agree, the positions differ by
+/// `½h²·ω × ṗ` a step. With rapier's implicit gyroscopic terms this makes trajectories
+/// separate at O(h) (`tests/floating.rs`), while q̈ from one state agrees to round-off.
 ///
 /// ```
 /// use glam::{DMat3, DVec3};
@@ -235,118 +312,56 @@ impl RapierWorld {
         self.art(id).map(|a| &a.model)
     }
 
-    /// Degrees of freedom of an articulation (0 for an unknown id).
+    /// Degrees of freedom of an articulation: the length of q̇, q̈ and τ (0 for an
+    /// unknown id).
     pub fn dof(&self, id: RapierId) -> usize {
-        self.art(id).map_or(0, |a| a.dofs.len())
+        self.nv(id)
+    }
+
+    /// The length of an articulation's q (a ball joint has 4 coordinates, a free one 7;
+    /// 0 for an unknown id).
+    pub fn nq(&self, id: RapierId) -> usize {
+        self.art(id).map_or(0, |a| a.model.nq)
+    }
+
+    /// The length of an articulation's q̇, q̈ and τ (0 for an unknown id).
+    pub fn nv(&self, id: RapierId) -> usize {
+        self.art(id).map_or(0, |a| a.model.nv)
     }
 
     fn art(&self, id: RapierId) -> Option<&Articulation> {
         self.articulations.get(id.0)
     }
 
-    fn per_dof(&self, id: RapierId, f: impl Fn(&Multibody, &Link) -> Real) -> Vec<f64> {
-        let Some(a) = self.art(id) else {
-            return Vec::new();
-        };
-        let mb = &self.physics.multibody_joints[a.multibody];
-        a.dofs.iter().map(|&i| to_f64(f(mb, &a.links[i]))).collect()
-    }
-
-    /// Joint positions q in plume's dof order.
-    pub fn q(&self, id: RapierId) -> Vec<f64> {
-        self.per_dof(id, |mb, l| {
-            let joint = mb.link(l.link_id).expect("built link").joint();
-            joint.coords()[spatial_axis(l.kind)]
-        })
-    }
-
-    /// Joint velocities q̇ in plume's dof order.
-    pub fn qd(&self, id: RapierId) -> Vec<f64> {
-        self.per_dof(id, |mb, l| {
-            mb.generalized_velocity()[l.assembly.expect("moving")]
-        })
-    }
-
-    /// Joint accelerations q̈ in plume's dof order: from the last substep of the last
-    /// [`RapierWorld::step`] (rapier's `(M + h·K)⁻¹·f`, implicit in the velocity
-    /// products), or the state's own q̈ after [`RapierWorld::forward`].
-    pub fn qdd(&self, id: RapierId) -> Vec<f64> {
-        self.per_dof(id, |mb, l| {
-            mb.generalized_acceleration()[l.assembly.expect("moving")]
-        })
-    }
-
-    /// Applied joint forces τ in dof order.
-    pub fn tau(&self, id: RapierId) -> Vec<f64> {
-        self.art(id).map_or(Vec::new(), |a| a.tau.clone())
-    }
-
-    fn check(&self, id: RapierId, quantity: &'static str, v: &[f64]) -> Result<(), RapierError> {
-        let a = self.art(id).ok_or(RapierError::NotFound(id.0))?;
-        if v.len() != a.dofs.len() {
-            return Err(RapierError::Length {
-                quantity,
-                expected: a.dofs.len(),
-                got: v.len(),
-            });
-        }
-        if let Some(index) = v.iter().position(|x| !x.is_finite()) {
-            return Err(RapierError::NonFinite {
-                quantity,
-                index,
-                value: v[index],
-            });
-        }
-        Ok(())
-    }
-
-    /// Set an articulation's joint positions and velocities (dof order) and update its
-    /// link poses.
-    pub fn set_state(&mut self, id: RapierId, q: &[f64], qd: &[f64]) -> Result<(), RapierError> {
-        self.check(id, "q", q)?;
-        self.check(id, "qd", qd)?;
-        let q_now = self.q(id);
-        let a = &self.articulations[id.0];
-        let physics = &mut self.physics;
-        let mb = physics
-            .multibody_joints
-            .get_multibody_mut(a.multibody)
-            .expect("built multibody");
-        let n = mb.ndofs();
-        // Back to zero, then out to q: each coordinate lands on q exactly
-        // (x + (−x) = 0 and 0 + q = q), which a single q − q_now would not promise.
-        let mut disp = vec![0.0 as Real; n];
-        for (&i, x) in a.dofs.iter().zip(&q_now) {
-            disp[a.links[i].assembly.expect("moving")] = -(*x as Real);
-        }
-        mb.apply_displacements(&disp);
-        for (&i, x) in a.dofs.iter().zip(q) {
-            disp[a.links[i].assembly.expect("moving")] = *x as Real;
-        }
-        mb.apply_displacements(&disp);
-        let mut v = mb.generalized_velocity_mut();
-        for (&i, x) in a.dofs.iter().zip(qd) {
-            v[a.links[i].assembly.expect("moving")] = *x as Real;
-        }
-        mb.forward_kinematics(&physics.bodies, true);
-        mb.update_rigid_bodies(&mut physics.bodies, true);
-        Ok(())
-    }
-
-    /// Set an articulation's applied joint forces (dof order).
-    pub fn set_tau(&mut self, id: RapierId, tau: &[f64]) -> Result<(), RapierError> {
-        self.check(id, "tau", tau)?;
-        self.articulations[id.0].tau = tau.to_vec();
-        Ok(())
-    }
-
     /// Advance every articulation by one rapier step of `h` (in
     /// [`RapierWorld::substeps`] substeps).
     pub fn step(&mut self) {
-        self.apply_joint_forces();
+        self.apply_forces();
+        self.capture_accel_frames();
         self.physics.step();
         self.steps += 1;
         self.time += self.h();
+    }
+
+    /// Keep the state each multi-dof joint's q̈ will be computed at (see
+    /// [`RapierWorld::qdd`]).
+    fn capture_accel_frames(&mut self) {
+        let mbs = &self.physics.multibody_joints;
+        for a in self.articulations.iter_mut().filter(|a| a.has_multi()) {
+            let mb = &mbs[a.multibody];
+            let frames = a.accel_frames.get_or_insert_with(|| {
+                let unused = AccelFrame {
+                    rotation: DQuat::IDENTITY,
+                    velocity: [0.0; 6],
+                };
+                vec![unused; a.links.len()]
+            });
+            for (f, l) in frames.iter_mut().zip(&a.links) {
+                if l.kind.is_multi() {
+                    *f = Self::joint_state(mb, l);
+                }
+            }
+        }
     }
 
     /// Compute q̈ at the current state of every articulation (read it with
@@ -354,111 +369,38 @@ impl RapierWorld {
     ///
     /// rapier computes q̈ only inside a step, so this takes one probe step of 1e-12 s
     /// (1e-9 s in f32) with one substep — short enough that rapier's implicit terms are
-    /// negligible, so this is the continuous-time q̈ = M⁻¹(τ − C q̇ − g) — then puts q
-    /// and q̇ back exactly.
+    /// negligible, so this is the continuous-time q̈ = M⁻¹(τ − C q̇ − g) — then puts
+    /// every joint (coordinates, rotation) and velocity back exactly as they were.
     pub fn forward(&mut self) {
-        let saved: Vec<_> = (0..self.articulations.len())
-            .map(|i| (self.q(RapierId(i)), self.qd(RapierId(i))))
+        let saved: Vec<_> = self
+            .articulations
+            .iter()
+            .map(|a| {
+                let mb = &self.physics.multibody_joints[a.multibody];
+                let joints: Vec<MultibodyJoint> = mb.links().map(|l| *l.joint()).collect();
+                (joints, mb.generalized_velocity().clone_owned())
+            })
             .collect();
         let params = self.physics.integration_parameters;
         self.physics.integration_parameters.dt = PROBE_DT as Real;
         self.physics.integration_parameters.num_solver_iterations = 1;
-        self.apply_joint_forces();
+        self.apply_forces();
+        self.capture_accel_frames();
         self.physics.step();
         self.physics.integration_parameters = params;
-        for (i, (q, qd)) in saved.iter().enumerate() {
-            self.set_state(RapierId(i), q, qd)
-                .expect("the saved state has the right length and is finite");
+        let physics = &mut self.physics;
+        for (a, (joints, v)) in self.articulations.iter().zip(saved) {
+            let mb = physics
+                .multibody_joints
+                .get_multibody_mut(a.multibody)
+                .expect("built multibody");
+            for (i, j) in joints.into_iter().enumerate() {
+                mb.link_mut(i).expect("same links").joint = j;
+            }
+            mb.generalized_velocity_mut().copy_from(&v);
+            mb.forward_kinematics(&physics.bodies, true);
+            mb.update_rigid_bodies(&mut physics.bodies, true);
         }
-    }
-
-    /// Write τ as force pairs on the link bodies (see the module doc).
-    fn apply_joint_forces(&mut self) {
-        let bodies = &mut self.physics.bodies;
-        for a in &self.articulations {
-            if a.tau.iter().all(|&t| t == 0.0) {
-                continue;
-            }
-            for l in &a.links {
-                bodies[l.body].reset_forces(false);
-                bodies[l.body].reset_torques(false);
-            }
-            for (&i, &t) in a.dofs.iter().zip(&a.tau) {
-                let l = &a.links[i];
-                let child = &bodies[l.body];
-                let axis = child.position().rotation * vector(l.axis);
-                let t = t as Real;
-                match l.kind {
-                    JointKind::Revolute => {
-                        bodies[l.body].add_torque(axis * t, true);
-                        if !l.on_base {
-                            bodies[l.parent_body].add_torque(-axis * t, true);
-                        }
-                    }
-                    JointKind::Prismatic => {
-                        // Both forces at the child's centre of mass: the pair does work
-                        // only through the joint's own sliding velocity.
-                        let point = child.center_of_mass();
-                        bodies[l.body].add_force(axis * t, true);
-                        if !l.on_base {
-                            bodies[l.parent_body].add_force_at_point(-axis * t, point, true);
-                        }
-                    }
-                    // Refused when built (`check_supported`).
-                    JointKind::Fixed | JointKind::Spherical | JointKind::Free => {}
-                }
-            }
-        }
-    }
-
-    /// Every link's world velocity from the multibody's generalized velocities: body
-    /// Jacobian (at the current q) × q̇. A link body's own `linvel`/`angvel` are from
-    /// the start of the last substep and lag this by h·q̈.
-    pub fn link_velocities(&self, id: RapierId) -> Vec<LinkVelocity> {
-        let Some(a) = self.art(id) else {
-            return Vec::new();
-        };
-        let mb = &self.physics.multibody_joints[a.multibody];
-        let v = mb.generalized_velocity();
-        a.links
-            .iter()
-            .map(|l| {
-                let j = mb.body_jacobian(l.link_id);
-                let row = |r: usize| to_f64((0..v.len()).map(|c| j[(r, c)] * v[c]).sum::<Real>());
-                LinkVelocity {
-                    linear_com: DVec3::new(row(0), row(1), row(2)),
-                    angular: DVec3::new(row(3), row(4), row(5)),
-                }
-            })
-            .collect()
-    }
-
-    /// World poses of every link frame (parent-before-child), from the rapier bodies.
-    pub fn link_poses(&self, id: RapierId) -> Vec<Placement> {
-        let Some(a) = self.art(id) else {
-            return Vec::new();
-        };
-        a.links
-            .iter()
-            .map(|l| {
-                let p = self.physics.bodies[l.body].position();
-                let r = p.rotation;
-                let q = DQuat::from_xyzw(to_f64(r.x), to_f64(r.y), to_f64(r.z), to_f64(r.w));
-                let t = p.translation;
-                Placement {
-                    rotation: DMat3::from_quat(q),
-                    translation: DVec3::new(to_f64(t.x), to_f64(t.y), to_f64(t.z)),
-                }
-            })
-            .collect()
-    }
-
-    /// Kinetic and potential energy of an articulation at rapier's q, q̇, evaluated with
-    /// plume's [`reference::energy`] so that both engines are measured by one formula.
-    pub fn energy(&self, id: RapierId) -> Energy {
-        self.art(id).map_or(Energy::default(), |a| {
-            reference::energy(&a.model, self.gravity, &self.q(id), &self.qd(id))
-        })
     }
 }
 
@@ -480,4 +422,9 @@ fn spatial_axis(kind: JointKind) -> usize {
 
 fn vector(v: DVec3) -> Vector {
     Vector::new(v.x as Real, v.y as Real, v.z as Real)
+}
+
+/// A rapier rotation as an f64 quaternion.
+fn quat(r: Rotation) -> DQuat {
+    DQuat::from_xyzw(to_f64(r.x), to_f64(r.y), to_f64(r.z), to_f64(r.w))
 }

@@ -12,6 +12,9 @@ use serde::Deserialize;
 mod fixtures;
 #[allow(unused_imports)] // as for dead_code: not every test binary reads fixtures
 pub use fixtures::*;
+mod floating;
+#[allow(unused_imports)]
+pub use floating::*;
 
 pub const G: DVec3 = DVec3::new(0.0, -9.81, 0.0);
 pub const DT: f64 = 1.0 / 60.0;

@@ -5,8 +5,10 @@ use super::{EnergyScale, Engine, SceneSummary, StabilityOptions, StabilityRow};
 use super::{StabilityStatus, StressScene};
 use crate::energy::EnergyMeter;
 use crate::error::ReportError;
-use plume_core::{ArticulationId, Limits, StepError, World};
+use plume_core::model::ModelLink;
+use plume_core::{ArticulationId, ArticulationModel, Limits, StepError, World};
 use plume_rapier::{RapierId, RapierWorld};
+use std::ops::Range;
 use std::time::{Duration, Instant};
 
 /// A run is judged against its budget only once it has spent this fraction of it, so
@@ -23,8 +25,9 @@ pub(crate) struct Plan<'a> {
     meter: EnergyMeter,
     scale: EnergyScale,
     dissipative: bool,
-    /// Per dof, the name of its link (for rapier's errors).
-    joint_names: Vec<String>,
+    /// The link of each configuration and each velocity coordinate (for rapier's
+    /// errors: with ball or free joints nq ≠ nv).
+    coordinate_links: CoordinateLinks,
     links: usize,
 }
 
@@ -44,7 +47,7 @@ impl<'a> Plan<'a> {
                 .links
                 .iter()
                 .any(|l| l.damping.iter().flatten().any(|&c| c > 0.0)),
-            joint_names: world.joint_names(id),
+            coordinate_links: CoordinateLinks::of(&world.model(id)),
             links: scene.spec.links.len(),
         })
     }
@@ -53,7 +56,7 @@ impl<'a> Plan<'a> {
         SceneSummary {
             name: self.scene.name.clone(),
             links: self.links,
-            dof: self.joint_names.len(),
+            dof: self.coordinate_links.v.len(),
             horizon: self.horizon,
             dts: self.dts.clone(),
             energy_scale: self.scale,
@@ -112,7 +115,7 @@ impl<'a> Plan<'a> {
                 let mut sim = Rapier {
                     world,
                     id,
-                    names: &self.joint_names,
+                    names: &self.coordinate_links,
                     max_qd: limits.max_qd,
                 };
                 Ok(self.drive(engine, dt, &mut sim))
@@ -242,12 +245,34 @@ impl Sim for Plume {
     }
 }
 
+/// The link that owns each coordinate of q (`q`) and of q̇, q̈ (`v`).
+struct CoordinateLinks {
+    q: Vec<String>,
+    v: Vec<String>,
+}
+
+impl CoordinateLinks {
+    fn of(model: &ArticulationModel) -> Self {
+        let per = |range: fn(&ModelLink) -> Range<usize>| -> Vec<String> {
+            model
+                .links
+                .iter()
+                .flat_map(|l| std::iter::repeat_n(l.name.clone(), range(l).len()))
+                .collect()
+        };
+        Self {
+            q: per(ModelLink::q_range),
+            v: per(ModelLink::v_range),
+        }
+    }
+}
+
 /// rapier, with plume's per-step checks (finite q̈, q̇, q; |q̇| bound) applied to its
 /// state after each step, reported as the [`StepError`] plume would return.
 struct Rapier<'a> {
     world: RapierWorld,
     id: RapierId,
-    names: &'a [String],
+    names: &'a CoordinateLinks,
     max_qd: f64,
 }
 
@@ -262,7 +287,12 @@ impl Sim for Rapier<'_> {
         let w = &self.world;
         let (qdd, qd, q) = (w.qdd(self.id), w.qd(self.id), w.q(self.id));
         for (quantity, values) in [("qdd", &qdd), ("qd", &qd), ("q", &q)] {
-            let link = |k: usize| self.names.get(k).cloned().unwrap_or_default();
+            let names = if quantity == "q" {
+                &self.names.q
+            } else {
+                &self.names.v
+            };
+            let link = |k: usize| names.get(k).cloned().unwrap_or_default();
             if let Some(k) = values.iter().position(|v| !v.is_finite()) {
                 return Err(StepError::NonFinite {
                     step,
@@ -311,5 +341,32 @@ mod tests {
         }
         // Conservative: measured from E₀ both ways.
         assert_eq!((w.gain, w.loss), (2.5, 3.0));
+    }
+
+    #[test]
+    fn coordinates_are_named_by_their_links_when_nq_differs_from_nv() {
+        // A free body carrying a ball-jointed link: q has 7 + 4 coordinates, q̇ 6 + 3.
+        let body = plume_core::Body::new(1.0, glam::DVec3::ZERO, glam::DMat3::IDENTITY);
+        let spec = plume_core::ArticulationSpec::new()
+            .link(plume_core::LinkSpec::new(
+                "base",
+                body,
+                plume_core::Joint::free(),
+            ))
+            .link(
+                plume_core::LinkSpec::new("arm", body, plume_core::Joint::spherical())
+                    .parent("base"),
+            );
+        let scene = StressScene::new("floating", spec, glam::DVec3::ZERO);
+        let options = StabilityOptions::default();
+        let plan = Plan::new(&scene, &options).unwrap();
+        assert_eq!(plan.summary().dof, 9);
+        let names = &plan.coordinate_links;
+        let (base, arm) = ("base".to_owned(), "arm".to_owned());
+        assert_eq!(names.q[6], base);
+        assert_eq!(names.q[7], arm);
+        assert_eq!(names.v[5], base);
+        assert_eq!(names.v[6], arm);
+        assert_eq!((names.q.len(), names.v.len()), (11, 9));
     }
 }

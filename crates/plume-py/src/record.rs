@@ -88,8 +88,8 @@ impl Recording {
         world.trace.as_ref().is_none_or(|t| t.token != self.token)
     }
 
-    /// Frames (time instants) written so far: one on `/joint_states`, `/energy` and
-    /// `/tf` each.
+    /// Frames (time instants) written so far: one on each of `/joint_states`,
+    /// `/energy`, `/momentum` and `/tf`.
     #[getter]
     fn frames(&self, py: Python<'_>) -> u64 {
         let world = self.world.bind(py).borrow();

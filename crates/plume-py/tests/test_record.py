@@ -50,7 +50,7 @@ def test_record_writes_the_same_trace_as_the_cli(plume_cli, tmp_path):
     assert py_messages == cli_messages
     assert py_summary.statistics.channel_message_counts == cli_summary.statistics.channel_message_counts
     topics = {topic for topic, *_ in py_messages}
-    assert topics == {"/joint_states", "/energy", "/tf", "/scene"}
+    assert topics == {"/joint_states", "/energy", "/momentum", "/tf", "/scene"}
 
 
 def test_a_diverging_run_ends_the_trace_as_the_cli_does(plume_cli, tmp_path):

@@ -165,7 +165,7 @@ def test_floating_joints_name_every_coordinate(plume, tmp_path):
     momenta = [body for topic, _, _, body in messages if topic == "/momentum"]
     assert len(momenta) == len(states)
     l0 = [momenta[0]["angular"][k] for k in "xyz"]
-    assert max(abs(x) for x in l0) > 0.1
+    assert max(abs(x) for x in l0) > 0.01  # the box spins: |L| ≈ 0.07 kg·m²/s
     for m in momenta:
         assert all(abs(m["angular"][k] - l0[i]) < 1e-9 * max(abs(x) for x in l0) for i, k in enumerate("xyz"))
         assert all(m["linear"][k] == 0.0 for k in "xyz")

@@ -32,21 +32,17 @@ fn put(out: &mut [f64; 6], at: usize, v: DVec3) {
 /// plume's velocity (the first `kind.nv()` entries) from rapier's generalized velocity
 /// `v` of the joint, at joint rotation `r`.
 pub(super) fn rapier_to_plume_velocity(kind: JointKind, r: DQuat, v: &[f64]) -> [f64; 6] {
-    let inv = r.conjugate();
-    let mut out = [0.0; 6];
-    match kind {
-        JointKind::Spherical => put(&mut out, 0, inv * v3(v, 0)),
-        JointKind::Free => {
-            put(&mut out, 0, inv * v3(v, 0));
-            put(&mut out, 3, inv * v3(v, 3));
-        }
-        _ => out[..kind.nv()].copy_from_slice(&v[..kind.nv()]),
-    }
-    out
+    rotate_velocity(kind, r.conjugate(), v)
 }
 
 /// rapier's generalized velocity of the joint from plume's `v`, at joint rotation `r`.
 pub(super) fn plume_to_rapier_velocity(kind: JointKind, r: DQuat, v: &[f64]) -> [f64; 6] {
+    rotate_velocity(kind, r, v)
+}
+
+/// A ball or free joint's velocity vectors (ω; ṗ and ω) rotated by `r`; a 1-dof
+/// joint's unchanged.
+fn rotate_velocity(kind: JointKind, r: DQuat, v: &[f64]) -> [f64; 6] {
     let mut out = [0.0; 6];
     match kind {
         JointKind::Spherical => put(&mut out, 0, r * v3(v, 0)),

@@ -114,45 +114,49 @@ impl Layout {
     /// `q ← base ⊕ h·v` (see [`crate::joint::lie::integrate`]) for every member, with
     /// `base` the current `q` when `None`: plain sums in a group without multi-dof
     /// joints.
-    #[allow(clippy::needless_range_loop)] // coordinate c of member m: q0 + c·lanes + m
     pub fn integrate(&self, q: &mut [f64], base: Option<&[f64]>, v: &[f64], h: f64) {
+        if let Some(b) = base {
+            q.copy_from_slice(b);
+        }
         if self.multi == 0 {
-            match base {
-                None => q.iter_mut().zip(v).for_each(|(q, v)| *q += h * v),
-                Some(b) => {
-                    for ((q, b), v) in q.iter_mut().zip(b).zip(v) {
-                        *q = b + h * v;
-                    }
-                }
-            }
+            q.iter_mut().zip(v).for_each(|(q, v)| *q += h * v);
             return;
         }
+        use crate::joint::lie::{se3_step, so3_step};
+        use glam::{DQuat, DVec3};
         let lanes = self.lanes;
-        let (mut qi, mut vi) = ([0.0; 7], [0.0; 6]);
         for (i, &kind) in self.kind.iter().enumerate() {
             let (q0, v0) = (self.q_at[i] * lanes, self.v_at[i] * lanes);
-            let (nq, nv) = (kind.q_rows(), kind.v_rows());
+            // Coordinate c of member m.
+            let (qc, vc) = (|c: usize| q0 + c * lanes, |c: usize| v0 + c * lanes);
             for m in 0..lanes {
-                for c in 0..nq {
-                    let k = q0 + c * lanes + m;
-                    qi[c] = base.map_or(q[k], |b| b[k]);
-                }
-                if !kind.is_multi() {
-                    q[q0 + m] = qi[0] + h * v[v0 + m];
-                    continue;
-                }
-                for c in 0..nv {
-                    vi[c] = h * v[v0 + c * lanes + m];
-                }
-                let mut res = [0.0; 7];
-                crate::joint::lie::integrate(
-                    multi_kind(kind),
-                    &qi[..nq],
-                    &vi[..nv],
-                    &mut res[..nq],
-                );
-                for c in 0..nq {
-                    q[q0 + c * lanes + m] = res[c];
+                let vec =
+                    |c: usize| DVec3::new(v[vc(c) + m], v[vc(c + 1) + m], v[vc(c + 2) + m]) * h;
+                let quat = |q: &[f64], c: usize| {
+                    DQuat::from_xyzw(
+                        q[qc(c) + m],
+                        q[qc(c + 1) + m],
+                        q[qc(c + 2) + m],
+                        q[qc(c + 3) + m],
+                    )
+                };
+                let store = |q: &mut [f64], c: usize, x: &[f64]| {
+                    for (j, x) in x.iter().enumerate() {
+                        q[qc(c + j) + m] = *x;
+                    }
+                };
+                match kind {
+                    LinkKind::Spherical => {
+                        let r = so3_step(quat(q, 0), vec(0));
+                        store(q, 0, &r.to_array());
+                    }
+                    LinkKind::Free => {
+                        let p = DVec3::new(q[qc(0) + m], q[qc(1) + m], q[qc(2) + m]);
+                        let (p, r) = se3_step(p, quat(q, 3), vec(0), vec(3));
+                        store(q, 0, &p.to_array());
+                        store(q, 3, &r.to_array());
+                    }
+                    _ => q[q0 + m] += h * v[v0 + m],
                 }
             }
         }

@@ -31,40 +31,90 @@ fn vec3(v: &[f64]) -> DVec3 {
     DVec3::new(v[0], v[1], v[2])
 }
 
-/// `sin(θ/2)`, `cos(θ/2)`, `θ` and `θ²` for `θ = |ω|`: one sine and one cosine
-/// serve both exponentials of a free joint. (The library's, dispatched to FMA
-/// hardware: the passes' lane-wise `spatial::trig`, compiled here for the baseline
-/// target, measured three times slower in the ragdoll benchmark.)
-fn half_angle(w: DVec3) -> (f64, f64, f64, f64) {
-    let t2 = w.length_squared();
-    let theta = t2.sqrt();
-    let (s, c) = (0.5 * theta).sin_cos();
-    (s, c, theta, t2)
+/// The scalars of the exponentials for `θ = |ω|`, all even functions of `θ`:
+/// `k = sin(θ/2)/θ` and `c = cos(θ/2)` (the SO(3) exponential as a quaternion),
+/// `a = (1 − cos θ)/θ²` and `b = (θ − sin θ)/θ³` (the SE(3) one's translation).
+struct ExpScalars {
+    k: f64,
+    c: f64,
+    a: f64,
+    b: f64,
 }
 
-/// `exp(ω)` on SO(3), as a unit quaternion, from [`half_angle`].
-fn exp3(w: DVec3, (s, c, theta, t2): (f64, f64, f64, f64)) -> DQuat {
-    // sin(θ/2)/θ, by its series near 0 (relative error < 1e-17 below 1e-4).
-    let k = if theta < 1e-4 {
-        0.5 - t2 / 48.0
-    } else {
-        s / theta
-    };
-    DQuat::from_xyzw(k * w.x, k * w.y, k * w.z, c)
+/// Evaluates `p(x) = coeffs[0] + coeffs[1]·x + …` by Horner's rule (plain
+/// multiplies and adds: this code is built for the baseline target, where
+/// `f64::mul_add` is a library call).
+fn horner(x: f64, coeffs: &[f64]) -> f64 {
+    coeffs.iter().rev().fold(0.0, |acc, &c| acc * x + c)
+}
+
+/// Below `θ² = 1/4` (`|ω| < 500 rad/s` at a 1 ms step) the scalars are their Taylor
+/// series in `θ²`, without a square root, sine, cosine or division. Each series is
+/// cut where the first left-out term at `θ² = 1/4` is below 1e-17 of the sum (`k`'s
+/// next term 4.8e-18 of 0.5, `c`'s 4.3e-20, `b`'s 1.7e-19 of 1/6); `a = 2k²` since
+/// `1 − cos θ = 2 sin²(θ/2)`. Above, the library's sine and cosine of `θ/2` serve all
+/// four.
+#[inline]
+fn exp_scalars(w: DVec3) -> ExpScalars {
+    let t2 = w.length_squared();
+    if t2 < 0.25 {
+        // sin(θ/2)/θ = Σ (−1)ⁿ θ²ⁿ / (2²ⁿ⁺¹ (2n+1)!)
+        const K: [f64; 6] = [
+            1.0 / 2.0,
+            -1.0 / 48.0,
+            1.0 / 3840.0,
+            -1.0 / 645_120.0,
+            1.0 / 185_794_560.0,
+            -1.0 / 81_749_606_400.0,
+        ];
+        // cos(θ/2) = Σ (−1)ⁿ θ²ⁿ / (2²ⁿ (2n)!)
+        const C: [f64; 7] = [
+            1.0,
+            -1.0 / 8.0,
+            1.0 / 384.0,
+            -1.0 / 46_080.0,
+            1.0 / 10_321_920.0,
+            -1.0 / 3_715_891_200.0,
+            1.0 / 1_961_990_553_600.0,
+        ];
+        // (θ − sin θ)/θ³ = Σ (−1)ⁿ θ²ⁿ / (2n+3)!
+        const B: [f64; 7] = [
+            1.0 / 6.0,
+            -1.0 / 120.0,
+            1.0 / 5040.0,
+            -1.0 / 362_880.0,
+            1.0 / 39_916_800.0,
+            -1.0 / 6_227_020_800.0,
+            1.0 / 1_307_674_368_000.0,
+        ];
+        let k = horner(t2, &K);
+        return ExpScalars {
+            k,
+            c: horner(t2, &C),
+            a: 2.0 * k * k,
+            b: horner(t2, &B),
+        };
+    }
+    let theta = t2.sqrt();
+    let (s, c) = (0.5 * theta).sin_cos();
+    ExpScalars {
+        k: s / theta,
+        c,
+        a: 2.0 * s * s / t2,
+        b: (theta - 2.0 * s * c) / (t2 * theta),
+    }
+}
+
+/// `exp(ω)` on SO(3), as a unit quaternion.
+fn exp3(w: DVec3, e: &ExpScalars) -> DQuat {
+    DQuat::from_xyzw(e.k * w.x, e.k * w.y, e.k * w.z, e.c)
 }
 
 /// `V(ω)` applied to `v`: the translation of `exp([v, ω])` on SE(3),
-/// `v + (1 − cos θ)/θ²·ω×v + (θ − sin θ)/θ³·ω×(ω×v)`, with `1 − cos θ = 2 sin²(θ/2)`
-/// and `sin θ = 2 sin(θ/2) cos(θ/2)` from [`half_angle`].
-fn exp6_translation(v: DVec3, w: DVec3, (s, c, theta, t2): (f64, f64, f64, f64)) -> DVec3 {
-    let (a, b) = if theta < 1e-4 {
-        // Series: relative error below 1e-17 at θ < 1e-4.
-        (0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
-    } else {
-        (2.0 * s * s / t2, (theta - 2.0 * s * c) / (t2 * theta))
-    };
+/// `v + (1 − cos θ)/θ²·ω×v + (θ − sin θ)/θ³·ω×(ω×v)`.
+fn exp6_translation(v: DVec3, w: DVec3, e: &ExpScalars) -> DVec3 {
     let wv = w.cross(v);
-    v + a * wv + b * w.cross(wv)
+    v + e.a * wv + e.b * w.cross(wv)
 }
 
 /// `out = q ⊕ δ` for one joint of `kind`: `q` has `kind.nq()` entries, `δ`
@@ -73,22 +123,34 @@ fn exp6_translation(v: DVec3, w: DVec3, (s, c, theta, t2): (f64, f64, f64, f64))
 pub fn integrate(kind: JointKind, q: &[f64], delta: &[f64], out: &mut [f64]) {
     match kind {
         JointKind::Spherical => {
-            let w = vec3(delta);
-            let r = quat(q) * exp3(w, half_angle(w));
-            store(normalized(r), out);
+            let r = so3_step(quat(q), vec3(delta));
+            store(r, out);
         }
         JointKind::Free => {
-            let r0 = quat(&q[3..7]);
-            let w = vec3(&delta[3..6]);
-            let half = half_angle(w);
-            let p = vec3(q) + r0 * exp6_translation(vec3(delta), w, half);
-            let r = r0 * exp3(w, half);
+            let (p, r) = se3_step(vec3(q), quat(&q[3..7]), vec3(delta), vec3(&delta[3..6]));
             out[..3].copy_from_slice(&p.to_array());
-            store(normalized(r), &mut out[3..7]);
+            store(r, &mut out[3..7]);
         }
         JointKind::Fixed => {}
         JointKind::Revolute | JointKind::Prismatic => out[0] = q[0] + delta[0],
     }
+}
+
+/// A spherical joint's `r ⊕ ω = r·exp(ω)`, renormalised (see [`integrate`]).
+#[inline]
+pub(crate) fn so3_step(r: DQuat, w: DVec3) -> DQuat {
+    normalized(r * exp3(w, &exp_scalars(w)))
+}
+
+/// A free joint's `(p, r) ⊕ [v, ω]`: `p + r·V(ω)·v` and `r·exp(ω)`, renormalised
+/// (see [`integrate`]).
+#[inline]
+pub(crate) fn se3_step(p: DVec3, r: DQuat, v: DVec3, w: DVec3) -> (DVec3, DQuat) {
+    let e = exp_scalars(w);
+    (
+        p + r * exp6_translation(v, w, &e),
+        normalized(r * exp3(w, &e)),
+    )
 }
 
 /// `q` scaled to unit norm with one Newton step, `q·(3 − |q|²)/2`: exact to
@@ -153,6 +215,36 @@ mod tests {
         let mut out = vec![0.0; q.len()];
         integrate(kind, q, d, &mut out);
         out
+    }
+
+    #[test]
+    fn series_scalars_match_the_closed_forms() {
+        // Against the library's sine and cosine from θ = 0.05 to the series' end at
+        // 0.5, to 4 ulp of each scalar (the series' truncation is below 1e-17
+        // relative, Horner's round-off a few ulp). The closed forms are written
+        // without cancellation where one exists (1 − cos θ = 2 sin²(θ/2)).
+        for i in 0..=90 {
+            let theta = 0.05 + 0.005 * i as f64 - 1e-12;
+            let w = DVec3::new(0.6, -0.8, 0.0) * theta;
+            let e = exp_scalars(w);
+            let t = w.length();
+            let (s, c) = (0.5 * t).sin_cos();
+            let close = |got: f64, want: f64, what: &str| {
+                assert!(
+                    (got - want).abs() <= 4.0 * f64::EPSILON * want.abs(),
+                    "{what} at θ = {t}: {got} vs {want}"
+                );
+            };
+            close(e.k, s / t, "k");
+            close(e.c, c, "c");
+            close(e.a, 2.0 * s * s / (t * t), "a");
+            // b's closed form cancels; its error is ~ε/θ² relative.
+            let b = (t - t.sin()) / (t * t * t);
+            assert!(
+                (e.b - b).abs() <= 4.0 * f64::EPSILON * b / (t * t),
+                "b at {t}"
+            );
+        }
     }
 
     #[test]

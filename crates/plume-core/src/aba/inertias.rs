@@ -197,7 +197,7 @@ pub(crate) fn multi_inward<
     }
     let s_pa = multi::s_t_all::<L, N>(s.pa);
     let u_vec: [L; N] = std::array::from_fn(|j| tau[j] - s_pa[j]);
-    multi::factor::<L, N>(&u, &extra, u_vec, factor);
+    multi::invert::<L, N>(&s.ia, &extra, u_vec, factor);
     if blk.layout.parent_block[i] == 0 {
         return (ArticulatedInertia::default(), Force::zero());
     }

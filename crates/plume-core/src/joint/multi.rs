@@ -6,26 +6,28 @@
 //! columns of `Iᴬ`, `D = Sᵀ·U` a 3×3 or 6×6 block, and the velocity product is
 //! `c = v ×m S q̇`.
 //!
-//! `D` is factored as `L·Δ·Lᵀ` (unit lower-triangular `L`, diagonal `Δ`; `D` is
-//! positive definite for a joint that moves mass). Then `U·D⁻¹·Uᵀ = Y·Δ⁻¹·Yᵀ` with
-//! `Y = U·L⁻ᵀ`, so the inertia handed to the parent is `Iᴬ` minus `N` rank-one terms
-//! and the same code serves both kinds, every lane width and either multiply-add.
+//! `D` (positive definite for a joint that moves mass) is inverted explicitly, by
+//! adjugates of 3×3 blocks: a spherical joint's `D` is one such block, a free
+//! joint's is inverted blockwise through the Schur complement of its angular block.
+//! Each block costs one division and the products around it are independent of one
+//! another, where an `L·Δ·Lᵀ` factor and its solves are chains of `N` dependent
+//! divisions and substitutions. Then `Iᵃ = Iᴬ − Y·Uᵀ` with `Y = U·D⁻¹`, and
+//! `q̈ = D⁻¹·(u − Uᵀ·a')` is a matrix-vector product; the same code serves both
+//! kinds, every lane width and either multiply-add.
 //!
 //! `N` is the joint's degrees of freedom (3 or 6); `FREE` tells the two kinds apart.
-//! The loops index as the formulas do (`L[i][k]·Δ[k]`), hence the lint allowance.
+//! The loops index as the formulas do (`D⁻¹[j][k]`), hence the lint allowance.
 #![allow(clippy::needless_range_loop)]
 
 use crate::spatial::fma::MulAdd;
 use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, Sym3, Transform, M3, V3};
 
-/// The factor of one multi-dof joint's `D` and its `u`, from the inward pass to the
-/// outward one (entries past the joint's `N` stay unused).
+/// One multi-dof joint's `D⁻¹` and `u`, from the inward pass to the outward one
+/// (entries past the joint's `N` stay unused).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct MultiScratch<L: Lane> {
-    /// Strictly lower part of `L` (`l[i][j]`, `j < i`).
-    pub l: [[L; 6]; 6],
-    /// `1/Δⱼ`.
-    pub d_inv: [L; 6],
+    /// `D⁻¹`, symmetric, in the joint's velocity coordinates.
+    pub d_inv: [[L; 6]; 6],
     /// `u = τ − Sᵀ·pᴬ`.
     pub u: [L; 6],
 }
@@ -33,8 +35,7 @@ pub(crate) struct MultiScratch<L: Lane> {
 impl<L: Lane> Default for MultiScratch<L> {
     fn default() -> Self {
         Self {
-            l: [[L::default(); 6]; 6],
-            d_inv: [L::default(); 6],
+            d_inv: [[L::default(); 6]; 6],
             u: [L::default(); 6],
         }
     }
@@ -158,57 +159,125 @@ pub(crate) fn s_t_all<L: Lane, const N: usize>(f: Force<L>) -> [L; N] {
     })
 }
 
-/// `1/Δ`, or NaN where the pivot `Δ` is below 1e-12 of `D`'s diagonal entry `diag`:
-/// `D` is then singular to round-off (a spherical joint whose subtree is a point
-/// mass, say) and q̈ would be noise; the NaN makes the step fail with an error naming
-/// the joint's link instead. Lane by lane, so each lane's result is its own.
+/// A 3×3 block, by rows.
+type Block3<L> = [[L; 3]; 3];
+
+/// The symmetric block `s` (plus `extra` on its diagonal) by rows.
 #[inline(always)]
-fn pivot_inverse<L: Lane>(pivot: L, diag: L) -> L {
-    L::from_fn(|l| {
-        let (p, d) = (pivot.lane(l), diag.lane(l));
-        if p > 1e-12 * d {
-            1.0 / p
+fn block_of<L: Lane>(s: &Sym3<L>, extra: &[L]) -> Block3<L> {
+    [
+        [s.xx + extra[0], s.xy, s.xz],
+        [s.xy, s.yy + extra[1], s.yz],
+        [s.xz, s.yz, s.zz + extra[2]],
+    ]
+}
+
+/// The inverse of a symmetric 3×3 block `d` (its upper triangle is read) by its
+/// adjugate, or NaN where `d` is not positive definite beyond round-off: where a
+/// pivot of its `L·Δ·Lᵀ` elimination (`Δ = xx, c_zz/xx, det/c_zz`, `c_zz` the
+/// leading 2×2 minor) is not above 1e-12 of the matching entry of `diag` — `D`'s
+/// diagonal. `D` is then singular to round-off (a spherical joint whose subtree is a
+/// point mass, say) and q̈ would be noise; the NaN makes the step fail with an error
+/// naming the joint's link instead. Lane by lane, so each lane's result is its own.
+#[inline(always)]
+fn inverse3<L: Lane>(d: &Block3<L>, diag: [L; 3]) -> Block3<L> {
+    let [[xx, xy, xz], [_, yy, yz], [_, _, zz]] = *d;
+    let c_xx = yy * zz - yz * yz;
+    let c_yy = xx * zz - xz * xz;
+    let c_zz = xx * yy - xy * xy;
+    let c_xy = xz * yz - xy * zz;
+    let c_xz = xy * yz - xz * yy;
+    let c_yz = xy * xz - xx * yz;
+    let det = xx * c_xx + xy * c_xy + xz * c_xz;
+    let inv = L::splat(1.0) / det;
+    let k = L::from_fn(|l| {
+        let (xx, c_zz, det) = (xx.lane(l), c_zz.lane(l), det.lane(l));
+        let positive = xx > 1e-12 * diag[0].lane(l)
+            && c_zz > 1e-12 * diag[1].lane(l) * xx
+            && det > 1e-12 * diag[2].lane(l) * c_zz;
+        if positive {
+            inv.lane(l)
         } else {
             f64::NAN
         }
-    })
+    });
+    [
+        [c_xx * k, c_xy * k, c_xz * k],
+        [c_xy * k, c_yy * k, c_yz * k],
+        [c_xz * k, c_yz * k, c_zz * k],
+    ]
 }
 
-/// Factor `D = Sᵀ·U + diag(extra)` as `L·Δ·Lᵀ` into `out` (with `out.u = u`).
+/// `D = Sᵀ·Iᴬ·S + diag(extra)` inverted into `out` (with `out.u = u`). A spherical
+/// joint's `D` is `A + diag(extra)`. A free joint's, in its coordinates (linear
+/// first), is `[C', Bᵀ; B, A']` (`A' = A + diag(extra[3..])`, `C' = C +
+/// diag(extra[..3])`); with `K = A'⁻¹·B` and the Schur complement `Σ = C' − Bᵀ·K`,
+/// `D⁻¹ = [Σ⁻¹, −Σ⁻¹·Kᵀ; −K·Σ⁻¹, A'⁻¹ + K·Σ⁻¹·Kᵀ]`. Its pivots are checked against
+/// `D`'s diagonal, as an elimination of the angular coordinates first would.
 #[inline(always)]
-pub(crate) fn factor<L: Lane, const N: usize>(
-    u: &[Force<L>; N],
+pub(crate) fn invert<L: Lane, const N: usize>(
+    ia: &ArticulatedInertia<L>,
     extra: &[L; N],
     u_vec: [L; N],
     out: &mut MultiScratch<L>,
 ) {
-    let mut d = [L::default(); 6];
-    for j in 0..N {
-        let col = s_t_all::<L, N>(u[j]);
-        // Row j of the lower triangle: D[i][j] for i ≥ j, minus what earlier pivots
-        // took.
-        let mut dj = col[j] + extra[j];
-        for k in 0..j {
-            dj -= out.l[j][k] * out.l[j][k] * d[k];
+    let diag = |m: &Block3<L>| [m[0][0], m[1][1], m[2][2]];
+    if N == 3 {
+        let d = block_of(&ia.a, &extra[..]);
+        let inv = inverse3(&d, diag(&d));
+        for r in 0..3 {
+            out.d_inv[r][..3].copy_from_slice(&inv[r]);
         }
-        d[j] = dj;
-        let dj_inv = pivot_inverse(dj, col[j] + extra[j]);
-        out.d_inv[j] = dj_inv;
-        for i in j + 1..N {
-            let mut lij = col[i];
-            for k in 0..j {
-                lij -= out.l[i][k] * out.l[j][k] * d[k];
+    } else {
+        let a = block_of(&ia.a, &extra[3..]);
+        let c = block_of(&ia.c, &extra[..3]);
+        // B[r][s]: row r (angular), column s (linear).
+        let b_cols = [ia.b.x_axis, ia.b.y_axis, ia.b.z_axis];
+        let b = |r: usize, s: usize| b_cols[s].at(r);
+        let a_inv = inverse3(&a, diag(&a));
+        let k: Block3<L> = std::array::from_fn(|r| {
+            std::array::from_fn(|s| {
+                (0..3).fold(L::splat(0.0), |acc, j| acc + a_inv[r][j] * b(j, s))
+            })
+        });
+        let schur: Block3<L> = std::array::from_fn(|r| {
+            std::array::from_fn(|s| (0..3).fold(c[r][s], |acc, j| acc - b(j, r) * k[j][s]))
+        });
+        let s_inv = inverse3(&schur, diag(&c));
+        // −Σ⁻¹·Kᵀ: rows linear, columns angular.
+        let lin_ang: Block3<L> = std::array::from_fn(|r| {
+            std::array::from_fn(|s| {
+                (0..3).fold(L::splat(0.0), |acc, j| acc - s_inv[r][j] * k[s][j])
+            })
+        });
+        for r in 0..3 {
+            for s in 0..3 {
+                out.d_inv[r][s] = s_inv[r][s];
+                out.d_inv[r][3 + s] = lin_ang[r][s];
+                out.d_inv[3 + s][r] = lin_ang[r][s];
             }
-            out.l[i][j] = lij * dj_inv;
+            // A'⁻¹ − K·(−Σ⁻¹·Kᵀ), upper triangle mirrored.
+            for s in r..3 {
+                let e = (0..3).fold(a_inv[r][s], |acc, j| acc - k[r][j] * lin_ang[j][s]);
+                out.d_inv[3 + r][3 + s] = e;
+                out.d_inv[3 + s][3 + r] = e;
+            }
         }
     }
     out.u[..N].copy_from_slice(&u_vec);
 }
 
+/// `x = D⁻¹·r`.
+#[inline(always)]
+fn solve<L: Lane, const N: usize>(f: &MultiScratch<L>, r: &[L; N]) -> [L; N] {
+    std::array::from_fn(|j| (1..N).fold(f.d_inv[j][0] * r[0], |acc, k| acc + f.d_inv[j][k] * r[k]))
+}
+
 /// `Iᵃ = Iᴬ − U·D⁻¹·Uᵀ` and `pᵃ = pᴬ + Iᵃ·c + U·D⁻¹·u`, the articulated inertia and
-/// bias force with the joint's freedoms removed (in this link's frame), through
-/// `Y = U·L⁻ᵀ` and `z = L⁻¹·u`: `N` rank-one downdates `Yₖ·Yₖᵀ/Δₖ`. `exact_d`: `D`
-/// is `Sᵀ·Iᴬ·S` with nothing added (no damping term).
+/// bias force with the joint's freedoms removed (in this link's frame). `exact_d`:
+/// `D` is `Sᵀ·Iᴬ·S` with nothing added (no damping term), and the result has exact
+/// zeros: a free joint's `U·D⁻¹·Uᵀ` is `Iᴬ` itself, so `Iᵃ = 0` and `pᵃ = S·τ`; a
+/// spherical joint's `Iᵃ` is `[0, 0; 0, C − Bᵀ·A⁻¹·B]`.
 #[inline(always)]
 pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
     exact_d: bool,
@@ -218,23 +287,24 @@ pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
     u: &[Force<L>; N],
     f: &MultiScratch<L>,
 ) -> (ArticulatedInertia<L>, Force<L>) {
-    let mut y = *u;
-    let mut z = [L::default(); 6];
-    z[..N].copy_from_slice(&f.u[..N]);
-    for k in 0..N {
-        for j in 0..k {
-            let l = f.l[k][j];
-            y[k] = Force::new(y[k].ang - y[j].ang * l, y[k].lin - y[j].lin * l);
-            z[k] -= l * z[j];
-        }
+    if N == 6 && exact_d {
+        // u = τ − pᴬ, so pᵃ = pᴬ + u = τ, as a wrench.
+        let tau = Force::new(
+            V3::new(f.u[3], f.u[4], f.u[5]),
+            V3::new(f.u[0], f.u[1], f.u[2]),
+        ) + pa;
+        return (ArticulatedInertia::default(), tau);
     }
+    // Y = U·D⁻¹, column by column.
+    let y: [Force<L>; N] = std::array::from_fn(|k| {
+        (1..N).fold(u[0] * f.d_inv[0][k], |acc, j| {
+            acc.axpy_m::<M>(u[j], f.d_inv[j][k])
+        })
+    });
     let ia_a = if N == 3 && exact_d {
-        // A spherical joint with D = A exactly: U = [A; Bᵀ], so Iᴬ − U·A⁻¹·Uᵀ is
-        // [0, 0; 0, C − Bᵀ·A⁻¹·B]. Only the linear block is downdated; the others
-        // are exact zeros instead of round-off.
         let mut c = ia.c;
         for k in 0..N {
-            c = c.sub_outer_m::<M>(y[k].lin, f.d_inv[k]);
+            c = c.sub_outer2_m::<M>(y[k].lin, u[k].lin);
         }
         ArticulatedInertia {
             a: Sym3::zero(),
@@ -244,42 +314,28 @@ pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
     } else {
         let mut ia_a = *ia;
         for k in 0..N {
-            ia_a = ia_a.sub_rank_one_m::<M>(y[k], f.d_inv[k]);
+            ia_a = ia_a.sub_outer2_m::<M>(y[k], u[k]);
         }
         ia_a
     };
     let mut pa_a = pa + ia_a.mul_motion_m::<M>(c);
     for k in 0..N {
-        pa_a = pa_a.axpy_m::<M>(y[k], z[k] * f.d_inv[k]);
+        pa_a = pa_a.axpy_m::<M>(y[k], f.u[k]);
     }
     (ia_a, pa_a)
 }
 
-/// `q̈ = D⁻¹·(u − Uᵀ·a')` from the factor, and `a = a' + S·q̈`.
+/// `q̈ = D⁻¹·(u − Uᵀ·a')` and `a = a' + S·q̈`.
 #[inline(always)]
 pub(crate) fn accelerate<L: Lane, const N: usize>(
     a: Motion<L>,
     u: &[Force<L>; N],
     f: &MultiScratch<L>,
 ) -> ([L; 6], Motion<L>) {
+    let r: [L; N] = std::array::from_fn(|j| f.u[j] - a.dot(u[j]));
+    let qdd = solve::<L, N>(f, &r);
     let mut x = [L::default(); 6];
-    for j in 0..N {
-        let mut r = f.u[j] - a.dot(u[j]);
-        for k in 0..j {
-            r -= f.l[j][k] * x[k];
-        }
-        x[j] = r;
-    }
-    for j in 0..N {
-        x[j] = x[j] * f.d_inv[j];
-    }
-    for j in (0..N).rev() {
-        let mut r = x[j];
-        for k in j + 1..N {
-            r -= f.l[k][j] * x[k];
-        }
-        x[j] = r;
-    }
+    x[..N].copy_from_slice(&qdd);
     let a = a + if N == 6 {
         joint_motion::<L, true>(&x)
     } else {

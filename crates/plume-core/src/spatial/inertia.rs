@@ -179,6 +179,23 @@ impl<L: Lane> ArticulatedInertia<L> {
         }
     }
 
+    /// `self − y·uᵀ` for force-like columns whose sum of such terms is symmetric
+    /// (`Y·Uᵀ = U·D⁻¹·Uᵀ` of a multi-dof joint), with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn sub_outer2_m<M: MulAdd>(&self, y: Force<L>, u: Force<L>) -> Self {
+        let ya = -y.ang;
+        let b = &self.b;
+        Self {
+            a: self.a.sub_outer2_m::<M>(y.ang, u.ang),
+            b: M3::from_cols(
+                axpy::<M, L>(ya, u.lin.x, b.x_axis),
+                axpy::<M, L>(ya, u.lin.y, b.y_axis),
+                axpy::<M, L>(ya, u.lin.z, b.z_axis),
+            ),
+            c: self.c.sub_outer2_m::<M>(y.lin, u.lin),
+        }
+    }
+
     /// [`ArticulatedInertia::congruence_to_parent`] with the multiply-adds of `M`.
     #[inline(always)]
     pub(crate) fn congruence_to_parent_m<M: MulAdd>(&self, x: &Transform<L>) -> Self {

@@ -150,6 +150,21 @@ impl<L: Lane> Sym3<L> {
         }
     }
 
+    /// `self − a·bᵀ` for a product known to be symmetric (a sum of such terms, as
+    /// `Y·Uᵀ = U·D⁻¹·Uᵀ` is): its upper triangle, with the multiply-adds of `M`.
+    #[inline(always)]
+    pub(crate) fn sub_outer2_m<M: MulAdd>(&self, a: V3<L>, b: V3<L>) -> Self {
+        let f = M::mul_add;
+        Self {
+            xx: f(-a.x, b.x, self.xx),
+            yy: f(-a.y, b.y, self.yy),
+            zz: f(-a.z, b.z, self.zz),
+            xy: f(-a.x, b.y, self.xy),
+            xz: f(-a.x, b.z, self.xz),
+            yz: f(-a.y, b.z, self.yz),
+        }
+    }
+
     /// `self − s·a·aᵀ` with the multiply-adds of `M`.
     #[inline(always)]
     pub(crate) fn sub_outer_m<M: MulAdd>(&self, a: V3<L>, s: L) -> Self {

@@ -41,17 +41,23 @@ struct ExpScalars {
     b: f64,
 }
 
-/// Evaluates `p(x) = coeffs[0] + coeffs[1]·x + …` by Horner's rule (plain
-/// multiplies and adds: this code is built for the baseline target, where
-/// `f64::mul_add` is a library call).
-fn horner(x: f64, coeffs: &[f64]) -> f64 {
-    coeffs.iter().rev().fold(0.0, |acc, &c| acc * x + c)
+/// Evaluates `c₀ + c₁·x + … + c₆·x⁶` by Estrin's scheme, as pairs `cᵢ + cᵢ₊₁·x`
+/// combined with `x²` and `x⁴`: three dependent levels of products instead of
+/// Horner's six (a single joint's step is a chain of latencies). Plain multiplies
+/// and adds: this code is built for the baseline target, where `f64::mul_add` is a
+/// library call.
+#[inline(always)]
+fn poly6(x: f64, c: &[f64; 7]) -> f64 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let (p01, p23, p45) = (c[0] + c[1] * x, c[2] + c[3] * x, c[4] + c[5] * x);
+    (p01 + x2 * p23) + x4 * (p45 + x2 * c[6])
 }
 
 /// Below `θ² = 1/4` (`|ω| < 500 rad/s` at a 1 ms step) the scalars are their Taylor
-/// series in `θ²`, without a square root, sine, cosine or division. Each series is
-/// cut where the first left-out term at `θ² = 1/4` is below 1e-17 of the sum (`k`'s
-/// next term 4.8e-18 of 0.5, `c`'s 4.3e-20, `b`'s 1.7e-19 of 1/6); `a = 2k²` since
+/// series in `θ²` to the sixth power, without a square root, sine, cosine or
+/// division: the first left-out term at `θ² = 1/4` is below 1e-17 of the sum
+/// (`k`'s 1.4e-21 of 0.5, `c`'s 4.3e-20, `b`'s 1.7e-19 of 1/6); `a = 2k²` since
 /// `1 − cos θ = 2 sin²(θ/2)`. Above, the library's sine and cosine of `θ/2` serve all
 /// four.
 #[inline]
@@ -59,13 +65,14 @@ fn exp_scalars(w: DVec3) -> ExpScalars {
     let t2 = w.length_squared();
     if t2 < 0.25 {
         // sin(θ/2)/θ = Σ (−1)ⁿ θ²ⁿ / (2²ⁿ⁺¹ (2n+1)!)
-        const K: [f64; 6] = [
+        const K: [f64; 7] = [
             1.0 / 2.0,
             -1.0 / 48.0,
             1.0 / 3840.0,
             -1.0 / 645_120.0,
             1.0 / 185_794_560.0,
             -1.0 / 81_749_606_400.0,
+            1.0 / 51_011_754_393_600.0,
         ];
         // cos(θ/2) = Σ (−1)ⁿ θ²ⁿ / (2²ⁿ (2n)!)
         const C: [f64; 7] = [
@@ -87,12 +94,12 @@ fn exp_scalars(w: DVec3) -> ExpScalars {
             -1.0 / 6_227_020_800.0,
             1.0 / 1_307_674_368_000.0,
         ];
-        let k = horner(t2, &K);
+        let k = poly6(t2, &K);
         return ExpScalars {
             k,
-            c: horner(t2, &C),
+            c: poly6(t2, &C),
             a: 2.0 * k * k,
-            b: horner(t2, &B),
+            b: poly6(t2, &B),
         };
     }
     let theta = t2.sqrt();
@@ -137,14 +144,14 @@ pub fn integrate(kind: JointKind, q: &[f64], delta: &[f64], out: &mut [f64]) {
 }
 
 /// A spherical joint's `r ⊕ ω = r·exp(ω)`, renormalised (see [`integrate`]).
-#[inline]
+#[inline(always)]
 pub(crate) fn so3_step(r: DQuat, w: DVec3) -> DQuat {
     normalized(r * exp3(w, &exp_scalars(w)))
 }
 
 /// A free joint's `(p, r) ⊕ [v, ω]`: `p + r·V(ω)·v` and `r·exp(ω)`, renormalised
 /// (see [`integrate`]).
-#[inline]
+#[inline(always)]
 pub(crate) fn se3_step(p: DVec3, r: DQuat, v: DVec3, w: DVec3) -> (DVec3, DQuat) {
     let e = exp_scalars(w);
     (

@@ -151,12 +151,12 @@ pub(crate) struct MultiInward<'a, L: Lane> {
     /// The implicit step (see [`super::forward_dynamics_implicit`]).
     pub h: f64,
     pub scratch: &'a [LinkScratch<L>],
-    /// Where `D`'s factor goes.
+    /// Where `D⁻¹` and `u` go.
     pub factor: &'a mut MultiScratch<L>,
 }
 
 /// A spherical (`N = 3`) or free (`N = 6`) link: `U`, `D = Sᵀ·U + h·diag(b)`,
-/// `u = τ − b∘q̇ − Sᵀ·pᴬ`, `D`'s factor into `factor`; returns what the parent gets,
+/// `u = τ − b∘q̇ − Sᵀ·pᴬ`, `D⁻¹` and `u` into `factor`; returns what the parent gets,
 /// `Xᵀ·Iᵃ·X` and `Xᵀ·pᵃ` (meaningful only below a link: a root hands nothing on).
 /// Called through [`Isa::multi_inward`], compiled once per instruction set.
 #[inline(always)]

@@ -9,7 +9,7 @@
 //! none. Inlined, it was compiled into every one of the 16 instances of every path;
 //! here it is compiled out of line once per instruction set, lane width, joint kind
 //! and the switches it reads, and called (one call per multi-dof link and pass, next
-//! to its 6×6 factorisation and downdates).
+//! to its 3×3 and 6×6 inversions and downdates).
 //!
 //! An out-of-line body must be built for its callers' instruction set, or a lane type
 //! would reach code compiled for a narrower one (eight lanes of fused multiply-adds
@@ -27,7 +27,7 @@ use crate::spatial::{ArticulatedInertia, Force, Lane, Motion};
 
 /// A pass instance's multiply-add and instruction set.
 pub(crate) trait Isa: MulAdd {
-    /// A spherical (`N = 3`) or free (`N = 6`) link's inward step: its `D` factored and
+    /// A spherical (`N = 3`) or free (`N = 6`) link's inward step: its `D` inverted and
     /// what the parent receives (see `inertias::multi_inward`).
     fn multi_inward<L: Lane, const N: usize, const TAU: bool, const DAMP: bool>(
         args: MultiInward<'_, L>,

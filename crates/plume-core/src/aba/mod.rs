@@ -30,8 +30,8 @@
 //! passes, run only by groups that have them.
 //!
 //! **Multi-dof joints.** Spherical and free joints (`joint::multi`) run in the same
-//! three passes: their `U` has three or six columns, `D` is factored per step, and
-//! their parents receive `Iᴬ` minus as many rank-one terms. A group without them
+//! three passes: their `U` has three or six columns, `D` is inverted per step (by
+//! 3×3 adjugates), and their parents receive `Iᴬ − U·D⁻¹·Uᵀ`. A group without them
 //! never reaches that code (the link kind selects it at compile time).
 //!
 //! [`ChainGroup`]: crate::chain::ChainGroup

@@ -108,7 +108,7 @@ fn link<M: MulAdd, L: Lane, const K: u8>(
     s.v = v;
     s.c = c;
     if !blk.layout.has_children[i] {
-        s.ia = link.inertia.into();
+        s.ia.set_rigid(&link.inertia);
     }
     // pᴬ = v ×* I·v
     s.pa = v.cross_force_m::<M>(link.inertia.mul_motion_m::<M>(v));

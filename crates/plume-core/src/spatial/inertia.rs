@@ -135,6 +135,19 @@ impl<L: Lane> ArticulatedInertia<L> {
         }
     }
 
+    /// `self = I` for a rigid inertia, field by field: built whole and assigned, the
+    /// value went through a stack temporary and a `memcpy` in the passes.
+    #[inline(always)]
+    pub(crate) fn set_rigid(&mut self, i: &RigidInertia<L>) {
+        let (h, o) = (i.h, L::splat(0.0));
+        self.a = i.i_o;
+        // [h]×
+        self.b.x_axis = V3::new(o, h.z, -h.y);
+        self.b.y_axis = V3::new(-h.z, o, h.x);
+        self.b.z_axis = V3::new(h.y, -h.x, o);
+        self.c = Sym3::scalar(i.mass);
+    }
+
     /// `self += other`.
     #[inline(always)]
     pub fn add_assign(&mut self, other: &Self) {

@@ -179,17 +179,7 @@ impl<L: Lane> ArticulatedInertia<L> {
     /// [`ArticulatedInertia::sub_rank_one`] with the multiply-adds of `M`.
     #[inline(always)]
     pub(crate) fn sub_rank_one_m<M: MulAdd>(&self, u: Force<L>, d_inv: L) -> Self {
-        let ua = -(u.ang * d_inv);
-        let b = &self.b;
-        Self {
-            a: self.a.sub_outer_m::<M>(u.ang, d_inv),
-            b: M3::from_cols(
-                axpy::<M, L>(ua, u.lin.x, b.x_axis),
-                axpy::<M, L>(ua, u.lin.y, b.y_axis),
-                axpy::<M, L>(ua, u.lin.z, b.z_axis),
-            ),
-            c: self.c.sub_outer_m::<M>(u.lin, d_inv),
-        }
+        self.sub_outer2_m::<M>(u * d_inv, u)
     }
 
     /// `self − y·uᵀ` for force-like columns whose sum of such terms is symmetric

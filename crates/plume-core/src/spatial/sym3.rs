@@ -168,16 +168,7 @@ impl<L: Lane> Sym3<L> {
     /// `self − s·a·aᵀ` with the multiply-adds of `M`.
     #[inline(always)]
     pub(crate) fn sub_outer_m<M: MulAdd>(&self, a: V3<L>, s: L) -> Self {
-        let b = a * s;
-        let f = M::mul_add;
-        Self {
-            xx: f(-b.x, a.x, self.xx),
-            yy: f(-b.y, a.y, self.yy),
-            zz: f(-b.z, a.z, self.zz),
-            xy: f(-b.x, a.y, self.xy),
-            xz: f(-b.x, a.z, self.xz),
-            yz: f(-b.y, a.z, self.yz),
-        }
+        self.sub_outer2_m::<M>(a * s, a)
     }
 }
 

@@ -9,7 +9,7 @@ use crate::spatial::{Lane, Motion};
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
 /// `a = a' + S·q̈`. The world row holds `a_base`.
 #[inline(always)]
-pub(crate) fn run<M: Isa, L: Lane>(
+pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool>(
     blk: &Block<L>,
     a_base: Motion,
     scratch: &mut LaneScratch<L>,
@@ -24,8 +24,7 @@ pub(crate) fn run<M: Isa, L: Lane>(
     // the store.
     let mut a_prev = a_base;
     for i in 0..layout.n {
-        a_prev =
-            with_kind!(layout.kind[i], K => link::<M, L, K>(blk, i, a_prev, scratch, factors, qdd));
+        a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K>(blk, i, a_prev, scratch, factors, qdd));
     }
 }
 

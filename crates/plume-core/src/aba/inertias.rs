@@ -22,6 +22,7 @@ pub(crate) fn run<
     const DAMP: bool,
     const SPRING: bool,
     const ARM: bool,
+    const MULTI: bool,
 >(
     blk: &Block<L>,
     inputs: &JointInputs,
@@ -35,7 +36,7 @@ pub(crate) fn run<
     // link's projected inertia has a zero row and column to exploit.
     let exact_d = !ARM && !DAMP && !SPRING;
     for i in (0..layout.n).rev() {
-        with_kind!(layout.kind[i], K => link::<M, L, K, TAU, DAMP, SPRING, ARM>(
+        with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, TAU, DAMP, SPRING, ARM>(
             blk, i, inputs, state, h, exact_d, scratch, factors,
         ));
     }

@@ -32,7 +32,8 @@
 //! **Multi-dof joints.** Spherical and free joints (`joint::multi`) run in the same
 //! three passes: their `U` has three or six columns, `D` is inverted per step (by
 //! 3×3 adjugates), and their parents receive `Iᴬ − U·D⁻¹·Uᵀ`. A group without them
-//! never reaches that code (the link kind selects it at compile time).
+//! never reaches that code: its passes are compiled without the multi-dof bodies
+//! (the `MULTI` switch), so it pays for them neither in time nor in code size.
 //!
 //! [`ChainGroup`]: crate::chain::ChainGroup
 
@@ -56,7 +57,8 @@ use isa::Portable;
 use isa::{Avx2, Avx512};
 use isa::{Baseline, Isa};
 
-/// Calls `$run::<TAU, DAMP, SPRING, ARM>(g, args…)` for the group's feature set.
+/// Calls `$run::<TAU, DAMP, SPRING, ARM, MULTI>(g, args…)` for the group's feature
+/// set, `MULTI` on when it has spherical or free links.
 macro_rules! dispatch_features {
     ($g:expr, $run:ident, $($arg:expr),*) => {
         dispatch_features!(@arms $g, $run, [$($arg),*],
@@ -74,7 +76,11 @@ macro_rules! dispatch_features {
         }
     }};
     (@call $run:ident, $t:literal $d:literal $s:literal $a:literal, $g:expr, [$($arg:expr),*]) => {
-        $run::<$t, $d, $s, $a>($g, $($arg),*)
+        if $g.layout.multi > 0 {
+            $run::<$t, $d, $s, $a, true>($g, $($arg),*)
+        } else {
+            $run::<$t, $d, $s, $a, false>($g, $($arg),*)
+        }
     };
 }
 
@@ -104,7 +110,13 @@ pub(crate) fn forward_dynamics_implicit(g: &mut ChainGroup, a_base: Motion, h: f
 /// FMA (four lanes in 256-bit registers, three-operand instructions, fused
 /// multiply-adds), and with AVX-512 (eight lanes in 512-bit registers). Which one
 /// runs is the group's [`Simd`] path, chosen at run time and never wider than the CPU.
-fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+fn run<
+    const TAU: bool,
+    const DAMP: bool,
+    const SPRING: bool,
+    const ARM: bool,
+    const MULTI: bool,
+>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
@@ -119,38 +131,52 @@ fn run<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
         // this CPU (`World::new` and `World::set_simd` clamp it, and the test-only
         // `World::forward_portable` puts it back), so the CPU has the features each
         // build was compiled with.
-        Simd::Avx512 => return unsafe { passes_avx512::<TAU, DAMP, SPRING, ARM>(g, a_base, h) },
+        Simd::Avx512 => {
+            return unsafe { passes_avx512::<TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h) }
+        }
         // SAFETY: as above.
         Simd::Avx2 | Simd::Scalar => {
-            return unsafe { passes_avx2::<TAU, DAMP, SPRING, ARM>(g, a_base, h) }
+            return unsafe { passes_avx2::<TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h) }
         }
         Simd::Baseline => {}
     }
-    passes::<Baseline, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Baseline, f64, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
 }
 
 /// The blocks of eight, then the rest through [`passes_avx2`], compiled with AVX-512.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn passes_avx512<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+fn passes_avx512<
+    const TAU: bool,
+    const DAMP: bool,
+    const SPRING: bool,
+    const ARM: bool,
+    const MULTI: bool,
+>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
 ) {
-    passes::<Avx512, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-    passes_avx2::<TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Avx512, F8, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
+    passes_avx2::<TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
 }
 
 /// The blocks of four, then the single members, compiled with AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn passes_avx2<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+fn passes_avx2<
+    const TAU: bool,
+    const DAMP: bool,
+    const SPRING: bool,
+    const ARM: bool,
+    const MULTI: bool,
+>(
     g: &mut ChainGroup,
     a_base: Motion,
     h: f64,
 ) {
-    passes::<Avx2, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-    passes::<Avx2, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+    passes::<Avx2, F4, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
+    passes::<Avx2, f64, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
 }
 
 /// The three passes for every block of the group's `L`-wide segment. Always inlined,
@@ -163,6 +189,7 @@ fn passes<
     const DAMP: bool,
     const SPRING: bool,
     const ARM: bool,
+    const MULTI: bool,
 >(
     g: &mut ChainGroup,
     a_base: Motion,
@@ -186,14 +213,15 @@ fn passes<
             blocks: segment.blocks,
             b,
             member: segment.first + b * L::WIDTH,
+            one_dof: !MULTI,
         };
         velocities::joint_sin_cos(&blk, &state.q, &mut scratch.links);
-        velocities::run::<M, L>(&blk, &state.q, &state.qd, &mut scratch.links);
+        velocities::run::<M, L, MULTI>(&blk, &state.q, &state.qd, &mut scratch.links);
         if layout.features.external {
             external::run::<M, L>(&blk, &inputs.external, scratch);
         }
-        inertias::run::<M, L, TAU, DAMP, SPRING, ARM>(&blk, inputs, state, h, scratch);
-        accelerations::run::<M, L>(&blk, a_base, scratch, &mut state.qdd);
+        inertias::run::<M, L, TAU, DAMP, SPRING, ARM, MULTI>(&blk, inputs, state, h, scratch);
+        accelerations::run::<M, L, MULTI>(&blk, a_base, scratch, &mut state.qdd);
     }
 }
 
@@ -207,6 +235,10 @@ pub(crate) struct Block<'a, L: Lane> {
     b: usize,
     /// The block's first member.
     member: usize,
+    /// Every link has one coordinate (no multi-dof links): link `i`'s coordinates
+    /// are row `i` of `q` and `q̇`, without a look-up in `q_at`, `v_at`. A constant
+    /// in each pass instance.
+    one_dof: bool,
 }
 
 impl<L: Lane> Block<'_, L> {
@@ -214,14 +246,16 @@ impl<L: Lane> Block<'_, L> {
     /// (coordinate `c` is `c·lanes` further).
     #[inline(always)]
     pub fn q_row(&self, i: usize) -> usize {
-        self.layout.q_at[i] * self.layout.lanes + self.member
+        let at = if self.one_dof { i } else { self.layout.q_at[i] };
+        at * self.layout.lanes + self.member
     }
 
     /// Row of the first lane of link `i`'s first velocity coordinate in `q̇`, `q̈` and
     /// the joint inputs.
     #[inline(always)]
     pub fn v_row(&self, i: usize) -> usize {
-        self.layout.v_at[i] * self.layout.lanes + self.member
+        let at = if self.one_dof { i } else { self.layout.v_at[i] };
+        at * self.layout.lanes + self.member
     }
 
     /// Row of the first lane of link `i` in a link-indexed array of `per_link`
@@ -256,14 +290,20 @@ impl<L: Lane> Block<'_, L> {
 /// every lane width bit for bit against the single-member passes.
 #[cfg(test)]
 pub(crate) fn forward_dynamics_portable(g: &mut ChainGroup, a_base: Motion, h: f64) {
-    fn all<const TAU: bool, const DAMP: bool, const SPRING: bool, const ARM: bool>(
+    fn all<
+        const TAU: bool,
+        const DAMP: bool,
+        const SPRING: bool,
+        const ARM: bool,
+        const MULTI: bool,
+    >(
         g: &mut ChainGroup,
         a_base: Motion,
         h: f64,
     ) {
-        passes::<Portable, F8, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-        passes::<Portable, F4, TAU, DAMP, SPRING, ARM>(g, a_base, h);
-        passes::<Portable, f64, TAU, DAMP, SPRING, ARM>(g, a_base, h);
+        passes::<Portable, F8, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
+        passes::<Portable, F4, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
+        passes::<Portable, f64, TAU, DAMP, SPRING, ARM, MULTI>(g, a_base, h);
     }
     dispatch_features!(g, all, a_base, h);
 }

@@ -20,22 +20,27 @@ struct Components {
     damping: bool,
     spring: bool,
     armature: bool,
+    /// The tree has its spherical and free links (else 1-dof and fixed ones only,
+    /// which run the passes compiled without the multi-dof bodies).
+    multi: bool,
 }
 
-/// All sixteen combinations of the four components.
+/// All sixteen combinations of the four components, with and without multi-dof links.
 fn component_sets() -> impl Iterator<Item = Components> {
-    (0..16u8).map(|bits| Components {
+    (0..32u8).map(|bits| Components {
         tau: bits & 1 != 0,
         damping: bits & 2 != 0,
         spring: bits & 4 != 0,
         armature: bits & 8 != 0,
+        multi: bits & 16 != 0,
     })
 }
 
 /// A branching tree with every joint kind the passes tell apart: z-aligned and
 /// general revolute, prismatic, fixed, spherical, and a second root on a free joint.
 /// Bodies, angles, rates and inputs vary with `seed`, so no two members compute the
-/// same numbers. With `tau`, two links also carry external forces.
+/// same numbers. With `tau`, some links also carry external forces. Without `multi`,
+/// the spherical and free links and those below them are left out.
 fn tree(seed: usize, with: Components) -> ArticulationSpec {
     let t = seed as f64;
     let body = |i: f64| {
@@ -103,6 +108,9 @@ fn tree(seed: usize, with: Components) -> ArticulationSpec {
     ];
     let mut spec = ArticulationSpec::new();
     for (i, (name, parent, joint)) in links.into_iter().enumerate() {
+        if !with.multi && ["s", "k", "fr", "h"].contains(&name) {
+            continue;
+        }
         let i = i as f64;
         let mut link = LinkSpec::new(name, body(i), joint);
         if let Some(p) = parent {
@@ -134,7 +142,7 @@ fn tree(seed: usize, with: Components) -> ArticulationSpec {
         }
         if with.tau {
             link = link.tau(per_dof(&|j| 0.2 * (t * i + j).cos()));
-            if name == "k" || name == "h" {
+            if ["e", "k", "h"].contains(&name) {
                 let f = DVec3::new(0.3 * t.cos(), -0.5, 0.2 * i);
                 link = link.external(f, DVec3::new(0.05, 0.1 * t.sin(), -0.02), None);
             }
@@ -287,6 +295,7 @@ fn baseline_differs_from_the_fused_paths_only_by_rounding() {
         damping: true,
         spring: true,
         armature: true,
+        multi: true,
     };
     let (mut fused, mut plain) = (together(with), together(with));
     fused.set_simd(Simd::detected());

@@ -45,14 +45,14 @@ pub(crate) fn joint_sin_cos<L: Lane>(blk: &Block<L>, q: &[f64], scratch: &mut [L
 /// `c = v ×m S q̇`, `Iᴬ = I` (leaves only: a parent's is set by its first child in
 /// the inward pass), `pᴬ = v ×* I·v`. The world row keeps `v = 0`.
 #[inline(always)]
-pub(crate) fn run<M: MulAdd, L: Lane>(
+pub(crate) fn run<M: MulAdd, L: Lane, const MULTI: bool>(
     blk: &Block<L>,
     q: &[f64],
     qd: &[f64],
     scratch: &mut [LinkScratch<L>],
 ) {
     for i in 0..blk.layout.n {
-        with_kind!(blk.layout.kind[i], K => link::<M, L, K>(blk, i, q, qd, scratch));
+        with_kind!(blk.layout.kind[i], K, MULTI => link::<M, L, K>(blk, i, q, qd, scratch));
     }
 }
 

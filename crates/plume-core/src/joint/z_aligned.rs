@@ -71,14 +71,18 @@ impl LinkKind {
     }
 }
 
-/// `with_kind!(kind, K => expr)`: `expr` with `K` a constant `u8` naming `kind`
-/// (`LinkKind::from_index(K)` gives it back), one copy of `expr` per kind.
+/// `with_kind!(kind, K, MULTI => expr)`: `expr` with `K` a constant `u8` naming
+/// `kind` (`LinkKind::from_index(K)` gives it back), one copy of `expr` per kind.
+/// `MULTI` (a constant) says whether the spherical and free kinds get a copy: a group
+/// without multi-dof links runs passes compiled without them.
 ///
 /// Why: a pass whose loop body matches on a run-time kind picks *which fields* of an
 /// inertia to read by that value, and LLVM vectorises the choice of address across
-/// lanes into gathers. A body compiled per kind reads fixed fields.
+/// lanes into gathers. A body compiled per kind reads fixed fields. And the
+/// multi-dof bodies, present in a loop, cost the 1-dof scenes a few per cent (code
+/// size and register allocation over the whole loop) even when never taken.
 macro_rules! with_kind {
-    ($kind:expr, $k:ident => $body:expr) => {
+    ($kind:expr, $k:ident, $multi:expr => $body:expr) => {
         match $kind {
             $crate::joint::z_aligned::LinkKind::RevoluteAligned => {
                 const $k: u8 = 0;
@@ -96,14 +100,17 @@ macro_rules! with_kind {
                 const $k: u8 = 3;
                 $body
             }
-            $crate::joint::z_aligned::LinkKind::Spherical => {
+            $crate::joint::z_aligned::LinkKind::Spherical if $multi => {
                 const $k: u8 = 4;
                 $body
             }
-            $crate::joint::z_aligned::LinkKind::Free => {
+            $crate::joint::z_aligned::LinkKind::Free if $multi => {
                 const $k: u8 = 5;
                 $body
             }
+            // A group's `multi` counts its multi-dof links, and its passes are
+            // chosen by it (`aba::run`).
+            _ => unreachable!("a multi-dof link in passes built without them"),
         }
     };
 }
@@ -264,5 +271,29 @@ pub(crate) fn project_to_parent<M: MulAdd, L: Lane>(
             };
             (to_parent, pa_a)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{with_kind, LinkKind};
+
+    #[test]
+    fn with_kind_names_each_kind_by_its_index() {
+        for k in 0..6 {
+            let kind = LinkKind::from_index(k);
+            assert_eq!(with_kind!(kind, K, true => K), k);
+            if !kind.is_multi() {
+                assert_eq!(with_kind!(kind, K, false => K), k);
+            }
+        }
+    }
+
+    /// Passes compiled without the multi-dof bodies stop at a multi-dof link instead
+    /// of treating it as some other kind.
+    #[test]
+    #[should_panic(expected = "a multi-dof link in passes built without them")]
+    fn one_dof_passes_refuse_a_multi_dof_link() {
+        let _ = with_kind!(LinkKind::Free, K, false => K);
     }
 }

@@ -7,9 +7,10 @@ use crate::joint::z_aligned::{add_s, apply_x_up, ia_s, with_kind};
 use crate::spatial::{Lane, Motion};
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
-/// `a = a' + S·q̈`. The world row holds `a_base`.
+/// `a = a' + S·q̈`. The world row holds `a_base`. `DAMP`: the multi-dof joints' `D`
+/// has a damping term (else a free joint's is `Iᴬ` itself).
 #[inline(always)]
-pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool>(
+pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool, const DAMP: bool>(
     blk: &Block<L>,
     a_base: Motion,
     scratch: &mut LaneScratch<L>,
@@ -24,13 +25,13 @@ pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool>(
     // the store.
     let mut a_prev = a_base;
     for i in 0..layout.n {
-        a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K>(blk, i, a_prev, scratch, factors, qdd));
+        a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, DAMP>(blk, i, a_prev, scratch, factors, qdd));
     }
 }
 
 /// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]): returns `a`.
 #[inline(always)]
-fn link<M: Isa, L: Lane, const K: u8>(
+fn link<M: Isa, L: Lane, const K: u8, const DAMP: bool>(
     blk: &Block<L>,
     i: usize,
     a_prev: Motion<L>,
@@ -51,9 +52,9 @@ fn link<M: Isa, L: Lane, const K: u8>(
     if kind.is_multi() {
         let f = &factors[blk.layout.multi_at[i]];
         let (x, nv) = if kind == LinkKind::Free {
-            (M::multi_outward::<L, 6>(a, &s.ia, f), 6)
+            (M::multi_outward::<L, 6, DAMP>(a, &s.ia, f), 6)
         } else {
-            (M::multi_outward::<L, 3>(a, &s.ia, f), 3)
+            (M::multi_outward::<L, 3, DAMP>(a, &s.ia, f), 3)
         };
         let (qdd_j, a_new) = x;
         for (j, q) in qdd_j.iter().take(nv).enumerate() {

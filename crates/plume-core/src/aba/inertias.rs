@@ -198,15 +198,20 @@ pub(crate) fn multi_inward<
     }
     let s_pa = multi::s_t_all::<L, N>(s.pa);
     let u_vec: [L; N] = std::array::from_fn(|j| tau[j] - s_pa[j]);
-    multi::invert::<L, N>(&s.ia, &extra, u_vec, factor);
+    if !DAMP && !blk.layout.has_children[i] {
+        // A leaf's D is a block of its rigid inertia: inverted when the group was built.
+        let d_inv = blk.leaf_d_inv(i);
+        for r in 0..N {
+            factor.d_inv[r][..N].copy_from_slice(&d_inv[r][..N]);
+        }
+        factor.u[..N].copy_from_slice(&u_vec);
+    } else {
+        multi::invert::<L, N>(&s.ia, &extra, u_vec, factor);
+    }
     if blk.layout.parent_block[i] == 0 {
         return (ArticulatedInertia::default(), Force::zero());
     }
-    let (ia_a, pa_a) = multi::remove_freedoms::<M, L, N>(!DAMP, &s.ia, s.pa, s.c, &u, factor);
-    (
-        ia_a.congruence_to_parent_m::<M>(&s.x_up),
-        s.x_up.apply_transpose_force_m::<M>(pa_a),
-    )
+    multi::remove_freedoms::<M, L, N>(!DAMP, &s.x_up, &s.ia, s.pa, s.c, &u, factor)
 }
 
 /// The joint force `τ − b·q̇ − k·(q + h·q̇ − rest)` at velocity row `k` (configuration

@@ -34,8 +34,8 @@ pub(crate) trait Isa: MulAdd {
     ) -> (ArticulatedInertia<L>, Force<L>);
 
     /// A spherical or free link's outward step: `q̈ = D⁻¹·(u − Uᵀ·a')` and
-    /// `a = a' + S·q̈` (see [`multi::accelerate`]).
-    fn multi_outward<L: Lane, const N: usize>(
+    /// `a = a' + S·q̈` (see [`multi::accelerate`]; `DAMP`: `D` has a damping term).
+    fn multi_outward<L: Lane, const N: usize, const DAMP: bool>(
         a: Motion<L>,
         ia: &ArticulatedInertia<L>,
         factor: &MultiScratch<L>,
@@ -44,12 +44,12 @@ pub(crate) trait Isa: MulAdd {
 
 /// `multi::accelerate` with the joint's `U` columns read from `Iᴬ`.
 #[inline(always)]
-fn outward<L: Lane, const N: usize>(
+fn outward<L: Lane, const N: usize, const DAMP: bool>(
     a: Motion<L>,
     ia: &ArticulatedInertia<L>,
     factor: &MultiScratch<L>,
 ) -> ([L; 6], Motion<L>) {
-    multi::accelerate::<L, N>(a, &multi::u_cols::<L, N>(ia), factor)
+    multi::accelerate::<L, N>(!DAMP, a, &multi::u_cols::<L, N>(ia), factor)
 }
 
 /// Declares an instruction-set marker: its multiply-add, and its out-of-line parts
@@ -77,12 +77,12 @@ macro_rules! isa {
 
         $(#[target_feature(enable = $features)])?
         #[inline(never)]
-        fn $outward<L: Lane, const N: usize>(
+        fn $outward<L: Lane, const N: usize, const DAMP: bool>(
             a: Motion<L>,
             ia: &ArticulatedInertia<L>,
             factor: &MultiScratch<L>,
         ) -> ([L; 6], Motion<L>) {
-            outward::<L, N>(a, ia, factor)
+            outward::<L, N, DAMP>(a, ia, factor)
         }
 
         impl Isa for $name {
@@ -99,7 +99,7 @@ macro_rules! isa {
             }
 
             #[inline(always)]
-            fn multi_outward<L: Lane, const N: usize>(
+            fn multi_outward<L: Lane, const N: usize, const DAMP: bool>(
                 a: Motion<L>,
                 ia: &ArticulatedInertia<L>,
                 factor: &MultiScratch<L>,
@@ -107,7 +107,7 @@ macro_rules! isa {
                 // SAFETY: as above.
                 #[allow(unused_unsafe)]
                 unsafe {
-                    $outward::<L, N>(a, ia, factor)
+                    $outward::<L, N, DAMP>(a, ia, factor)
                 }
             }
         }

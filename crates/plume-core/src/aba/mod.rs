@@ -210,6 +210,7 @@ fn passes<
         let blk = Block {
             layout,
             consts: &segment.consts,
+            leaf_d_inv: &segment.leaf_d_inv,
             blocks: segment.blocks,
             b,
             member: segment.first + b * L::WIDTH,
@@ -221,7 +222,7 @@ fn passes<
             external::run::<M, L>(&blk, &inputs.external, scratch);
         }
         inertias::run::<M, L, TAU, DAMP, SPRING, ARM, MULTI>(&blk, inputs, state, h, scratch);
-        accelerations::run::<M, L, MULTI>(&blk, a_base, scratch, &mut state.qdd);
+        accelerations::run::<M, L, MULTI, DAMP>(&blk, a_base, scratch, &mut state.qdd);
     }
 }
 
@@ -231,6 +232,8 @@ pub(crate) struct Block<'a, L: Lane> {
     pub layout: &'a Layout,
     /// The segment's constants, `consts[i·blocks + b]` for link `i` of block `b`.
     consts: &'a [LinkConst<L>],
+    /// The segment's prepared `D⁻¹` of multi-dof leaves, as `consts`.
+    leaf_d_inv: &'a [[[L; 6]; 6]],
     blocks: usize,
     b: usize,
     /// The block's first member.
@@ -275,6 +278,13 @@ impl<L: Lane> Block<'_, L> {
                 L::splat(0.0)
             }
         })
+    }
+
+    /// The prepared `D⁻¹` of multi-dof link `i`, if it is a leaf (see
+    /// [`crate::joint::multi::leaf_d_inv`]).
+    #[inline(always)]
+    pub fn leaf_d_inv(&self, i: usize) -> &[[L; 6]; 6] {
+        &self.leaf_d_inv[self.layout.multi_at[i] * self.blocks + self.b]
     }
 
     /// Constants of link `i`.

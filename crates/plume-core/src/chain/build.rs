@@ -173,7 +173,7 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
         }
     }
     let consts: Vec<&[LinkConst]> = members.iter().map(|m| m.consts.as_slice()).collect();
-    let segments = segments(&consts, simd);
+    let segments = segments(&consts, simd, &kind, &has_children);
     drop(consts);
     drop(members);
     let scratch = ScratchRows {
@@ -227,7 +227,7 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
 
 /// Split the members into blocks of eight, then four, then one, as wide as `simd`
 /// goes, and lay each block's constants out in its lane type.
-fn segments(all: &[&[LinkConst]], simd: Simd) -> Segments {
+fn segments(all: &[&[LinkConst]], simd: Simd, kind: &[LinkKind], children: &[bool]) -> Segments {
     let count = all.len();
     let eight = if simd.lanes() >= 8 { count / 8 } else { 0 };
     let four = if simd.lanes() >= 4 {
@@ -235,8 +235,8 @@ fn segments(all: &[&[LinkConst]], simd: Simd) -> Segments {
     } else {
         0
     };
-    let eight = Segment::new(0, eight, all);
-    let four = Segment::new(eight.end(), four, all);
-    let one = Segment::new(four.end(), count - four.end(), all);
+    let eight = Segment::new(0, eight, all, kind, children);
+    let four = Segment::new(eight.end(), four, all, kind, children);
+    let one = Segment::new(four.end(), count - four.end(), all, kind, children);
     Segments { eight, four, one }
 }

@@ -30,6 +30,7 @@ mod build;
 pub(crate) use build::build_groups;
 
 use crate::ecs::Entity;
+use crate::joint::multi;
 pub(crate) use crate::joint::multi::MultiScratch;
 pub(crate) use crate::joint::z_aligned::LinkKind;
 use crate::simd::Simd;
@@ -296,12 +297,39 @@ pub(crate) struct Segment<L: Lane> {
     pub blocks: usize,
     /// `consts[i·blocks + b]`: link `i` of block `b`.
     pub consts: Vec<LinkConst<L>>,
+    /// `leaf_d_inv[multi_at[i]·blocks + b]`: for a spherical or free link `i` without
+    /// children, its joint's `D⁻¹` when undamped (see [`multi::leaf_d_inv`]); zeros for
+    /// other multi-dof links.
+    pub leaf_d_inv: Vec<[[L; 6]; 6]>,
 }
 
 impl<L: Lane> Segment<L> {
-    /// Members `first..first + blocks·L::WIDTH` of `all` (indexed `[member][link]`).
-    fn new(first: usize, blocks: usize, all: &[&[LinkConst]]) -> Self {
+    /// Members `first..first + blocks·L::WIDTH` of `all` (indexed `[member][link]`),
+    /// whose links are of `kind` and have children where `has_children` says.
+    fn new(
+        first: usize,
+        blocks: usize,
+        all: &[&[LinkConst]],
+        kind: &[LinkKind],
+        has_children: &[bool],
+    ) -> Self {
         let n = all.first().map_or(0, |m| m.len());
+        let leaf_d_inv = (0..n)
+            .filter(|&i| kind[i].is_multi())
+            .flat_map(|i| {
+                (0..blocks).map(move |b| {
+                    let m = first + b * L::WIDTH;
+                    let lane = |l: usize| match has_children[i] {
+                        true => [[0.0; 6]; 6],
+                        false => {
+                            multi::leaf_d_inv(kind[i] == LinkKind::Free, &all[m + l][i].inertia)
+                        }
+                    };
+                    let lanes: Vec<_> = (0..L::WIDTH).map(lane).collect();
+                    std::array::from_fn(|r| std::array::from_fn(|c| L::from_fn(|l| lanes[l][r][c])))
+                })
+            })
+            .collect();
         // Link-major: link i of every block, then link i + 1.
         let consts = (0..n)
             .flat_map(|i| {
@@ -315,6 +343,7 @@ impl<L: Lane> Segment<L> {
             first,
             blocks,
             consts,
+            leaf_d_inv,
         }
     }
 

@@ -20,7 +20,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::spatial::fma::MulAdd;
-use crate::spatial::{ArticulatedInertia, Force, Lane, Motion, Sym3, Transform, M3, V3};
+use crate::spatial::{
+    ArticulatedInertia, Force, Lane, Motion, RigidInertia, Sym3, Transform, M3, V3,
+};
 
 /// One multi-dof joint's `D⁻¹` and `u`, from the inward pass to the outward one
 /// (entries past the joint's `N` stay unused).
@@ -267,6 +269,22 @@ pub(crate) fn invert<L: Lane, const N: usize>(
     out.u[..N].copy_from_slice(&u_vec);
 }
 
+/// `D⁻¹` of an undamped spherical (`free` false) or free joint whose child has no
+/// children: `D` is then a block of the child's rigid inertia, constant in its frame,
+/// so it is inverted once, when the group is built, by [`invert`] itself (which has
+/// no fused operations, so every build of it gives these bits). A `D` that is not
+/// positive definite gives NaN, which fails the step as inverting it there would.
+pub(crate) fn leaf_d_inv(free: bool, inertia: &RigidInertia) -> [[f64; 6]; 6] {
+    let ia = ArticulatedInertia::from(*inertia);
+    let mut f = MultiScratch::<f64>::default();
+    if free {
+        invert::<f64, 6>(&ia, &[0.0; 6], [0.0; 6], &mut f);
+    } else {
+        invert::<f64, 3>(&ia, &[0.0; 3], [0.0; 3], &mut f);
+    }
+    f.d_inv
+}
+
 /// `x = D⁻¹·r`.
 #[inline(always)]
 fn solve<L: Lane, const N: usize>(f: &MultiScratch<L>, r: &[L; N]) -> [L; N] {
@@ -274,13 +292,15 @@ fn solve<L: Lane, const N: usize>(f: &MultiScratch<L>, r: &[L; N]) -> [L; N] {
 }
 
 /// `Iᵃ = Iᴬ − U·D⁻¹·Uᵀ` and `pᵃ = pᴬ + Iᵃ·c + U·D⁻¹·u`, the articulated inertia and
-/// bias force with the joint's freedoms removed (in this link's frame). `exact_d`:
-/// `D` is `Sᵀ·Iᴬ·S` with nothing added (no damping term), and the result has exact
-/// zeros: a free joint's `U·D⁻¹·Uᵀ` is `Iᴬ` itself, so `Iᵃ = 0` and `pᵃ = S·τ`; a
-/// spherical joint's `Iᵃ` is `[0, 0; 0, C − Bᵀ·A⁻¹·B]`.
+/// bias force with the joint's freedoms removed, handed to the parent: returns
+/// `Xᵀ·Iᵃ·X` and `Xᵀ·pᵃ`. `exact_d`: `D` is `Sᵀ·Iᴬ·S` with nothing added (no damping
+/// term), and `Iᵃ` has exact zeros, kept out of the arithmetic: a free joint's
+/// `U·D⁻¹·Uᵀ` is `Iᴬ` itself, so `Iᵃ = 0` and `pᵃ = S·τ`; a spherical joint's `Iᵃ` is
+/// `[0, 0; 0, C − Bᵀ·A⁻¹·B]`.
 #[inline(always)]
 pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
     exact_d: bool,
+    x_up: &Transform<L>,
     ia: &ArticulatedInertia<L>,
     pa: Force<L>,
     c: Motion<L>,
@@ -293,7 +313,10 @@ pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
             V3::new(f.u[3], f.u[4], f.u[5]),
             V3::new(f.u[0], f.u[1], f.u[2]),
         ) + pa;
-        return (ArticulatedInertia::default(), tau);
+        return (
+            ArticulatedInertia::default(),
+            x_up.apply_transpose_force_m::<M>(tau),
+        );
     }
     // Y = U·D⁻¹, column by column.
     let y: [Force<L>; N] = std::array::from_fn(|k| {
@@ -301,37 +324,55 @@ pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
             acc.axpy_m::<M>(u[j], f.d_inv[j][k])
         })
     });
-    let ia_a = if N == 3 && exact_d {
-        let mut c = ia.c;
+    let (ia_to_parent, mut pa_a) = if N == 3 && exact_d {
+        let mut c_a = ia.c;
         for k in 0..N {
-            c = c.sub_outer2_m::<M>(y[k].lin, u[k].lin);
+            c_a = c_a.sub_outer2_m::<M>(y[k].lin, u[k].lin);
         }
-        ArticulatedInertia {
-            a: Sym3::zero(),
-            b: M3::from_cols(V3::zero(), V3::zero(), V3::zero()),
-            c,
-        }
+        // Iᵃ·c = [0; Cᵃ·c_lin].
+        let pa_a = Force::new(pa.ang, pa.lin + c_a.mul_vec_m::<M>(c.lin));
+        (
+            ArticulatedInertia::linear_congruence_to_parent_m::<M>(&c_a, x_up),
+            pa_a,
+        )
     } else {
         let mut ia_a = *ia;
         for k in 0..N {
             ia_a = ia_a.sub_outer2_m::<M>(y[k], u[k]);
         }
-        ia_a
+        (
+            ia_a.congruence_to_parent_m::<M>(x_up),
+            pa + ia_a.mul_motion_m::<M>(c),
+        )
     };
-    let mut pa_a = pa + ia_a.mul_motion_m::<M>(c);
     for k in 0..N {
         pa_a = pa_a.axpy_m::<M>(y[k], f.u[k]);
     }
-    (ia_a, pa_a)
+    (ia_to_parent, x_up.apply_transpose_force_m::<M>(pa_a))
 }
 
 /// `q̈ = D⁻¹·(u − Uᵀ·a')` and `a = a' + S·q̈`.
+/// `exact_d`: `D` is `Sᵀ·Iᴬ·S` with nothing added; a free joint's `U` and `D` are
+/// then both `Iᴬ` (`S = 1`), so `D⁻¹·Uᵀ·a' = a'`: `q̈ = D⁻¹·u − a'` and `a = D⁻¹·u`,
+/// without the product `Uᵀ·a'`.
 #[inline(always)]
 pub(crate) fn accelerate<L: Lane, const N: usize>(
+    exact_d: bool,
     a: Motion<L>,
     u: &[Force<L>; N],
     f: &MultiScratch<L>,
 ) -> ([L; 6], Motion<L>) {
+    if N == 6 && exact_d {
+        let u_vec: [L; N] = std::array::from_fn(|j| f.u[j]);
+        let mut x = [L::default(); 6];
+        x.copy_from_slice(&solve::<L, N>(f, &u_vec));
+        // a' in the joint's coordinates, linear first.
+        let a_j = [a.lin.x, a.lin.y, a.lin.z, a.ang.x, a.ang.y, a.ang.z];
+        return (
+            std::array::from_fn(|j| x[j] - a_j[j]),
+            joint_motion::<L, true>(&x),
+        );
+    }
     let r: [L; N] = std::array::from_fn(|j| f.u[j] - a.dot(u[j]));
     let qdd = solve::<L, N>(f, &r);
     let mut x = [L::default(); 6];
@@ -342,4 +383,51 @@ pub(crate) fn accelerate<L: Lane, const N: usize>(
         joint_motion::<L, false>(&x)
     };
     (x, a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::leaf_d_inv;
+    use crate::spatial::{ArticulatedInertia, RigidInertia};
+    use glam::{DMat3, DVec3};
+
+    fn body(mass: f64) -> RigidInertia {
+        let i_com = DMat3::from_cols(
+            DVec3::new(0.04, 0.003, -0.002),
+            DVec3::new(0.003, 0.05, 0.001),
+            DVec3::new(-0.002, 0.001, 0.03),
+        );
+        RigidInertia::from_com(mass, DVec3::new(0.1, -0.2, 0.05), i_com * mass)
+    }
+
+    /// A leaf's prepared `D⁻¹` times its `D` (the rigid inertia in the joint's
+    /// coordinates: linear first for a free joint, the angular block for a ball).
+    #[test]
+    fn a_leafs_prepared_d_inverse_inverts_its_rigid_inertia() {
+        let dense = ArticulatedInertia::from(body(1.7)).to_dense(); // angular first
+                                                                    // Joint coordinate j of a free joint is row (j + 3) % 6 of the dense matrix.
+        let free_d = |r: usize, c: usize| dense[(r + 3) % 6][(c + 3) % 6];
+        for (free, n) in [(true, 6), (false, 3)] {
+            let d_inv = leaf_d_inv(free, &body(1.7));
+            let d = |r: usize, c: usize| if free { free_d(r, c) } else { dense[r][c] };
+            for r in 0..n {
+                for c in 0..n {
+                    let p: f64 = (0..n).map(|k| d_inv[r][k] * d(k, c)).sum();
+                    let want = if r == c { 1.0 } else { 0.0 };
+                    // Entries of D from 1e-3 to 2, of D⁻¹ up to ~1e3: products of O(1)
+                    // summed six at a time, a few hundred ulp of 1.
+                    assert!((p - want).abs() < 1e-12, "free={free} ({r},{c}): {p}");
+                }
+            }
+        }
+    }
+
+    /// A massless leaf has no `D⁻¹`: NaN, which fails the step naming its link.
+    #[test]
+    fn a_massless_leaf_has_no_d_inverse() {
+        let massless = RigidInertia::from_com(0.0, DVec3::ZERO, DMat3::ZERO);
+        for free in [true, false] {
+            assert!(leaf_d_inv(free, &massless)[0][0].is_nan(), "free={free}");
+        }
+    }
 }

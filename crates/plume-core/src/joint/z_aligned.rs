@@ -276,7 +276,7 @@ pub(crate) fn project_to_parent<M: MulAdd, L: Lane>(
 
 #[cfg(test)]
 mod tests {
-    use super::{with_kind, LinkKind};
+    use super::LinkKind;
 
     #[test]
     fn with_kind_names_each_kind_by_its_index() {

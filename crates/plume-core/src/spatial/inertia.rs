@@ -1,6 +1,6 @@
 //! Rigid-body and articulated-body inertias.
 
-use super::fma::{axpy, cross_add, mat_vec, MulAdd, Separate};
+use super::fma::{axpy, cross, cross_add, mat_vec, MulAdd, Separate};
 use super::{Force, Lane, Motion, Sym3, Transform, M3, V3};
 use glam::{DMat3, DVec3};
 
@@ -244,13 +244,7 @@ impl<L: Lane> ArticulatedInertia<L> {
             cross_add::<M, L>(r, c1.col_y(), b1.y_axis),
             cross_add::<M, L>(r, c1.col_z(), b1.z_axis),
         );
-        // t − (X K)ᵢⱼ for row i of X: the row dotted with r × êⱼ.
-        let f = M::mul_add;
-        let sub = |t: L, x: V3<L>, j: usize| match j {
-            0 => f(x.z, r.y, f(-x.y, r.z, t)),
-            1 => f(x.x, r.z, f(-x.z, r.x, t)),
-            _ => f(x.y, r.x, f(-x.x, r.y, t)),
-        };
+        let sub = |t: L, x: V3<L>, j: usize| sub_row_times_cross::<M, L>(t, x, r, j);
         // A'ᵢⱼ = A₁ᵢⱼ − (B₁K)ⱼᵢ − (B'K)ᵢⱼ; B₁ is ready before B'.
         let entry = |t: L, i: usize, j: usize| sub(sub(t, b1.row(j), i), b.row(i), j);
         let a = Sym3 {
@@ -262,6 +256,41 @@ impl<L: Lane> ArticulatedInertia<L> {
             yz: entry(a1.yz, 1, 2),
         };
         Self { a, b, c: c1 }
+    }
+
+    /// [`Self::congruence_to_parent_m`] of `[0, 0; 0, C]`, an inertia with only its
+    /// linear block (what a spherical joint leaves of its child, `C − Bᵀ·A⁻¹·B`):
+    /// `C₁ = Eᵀ·C·E`, `B' = K·C₁`, `A' = −B'K`, the general congruence without the
+    /// products of its zero blocks (which floating point cannot drop by itself).
+    #[inline(always)]
+    pub(crate) fn linear_congruence_to_parent_m<M: MulAdd>(c: &Sym3<L>, x: &Transform<L>) -> Self {
+        let (c1, r) = (c.rotate_t_m::<M>(&x.e), x.r);
+        let b = M3::from_cols(
+            cross::<M, L>(r, c1.col_x()),
+            cross::<M, L>(r, c1.col_y()),
+            cross::<M, L>(r, c1.col_z()),
+        );
+        let entry = |i: usize, j: usize| sub_row_times_cross::<M, L>(L::splat(0.0), b.row(i), r, j);
+        let a = Sym3 {
+            xx: entry(0, 0),
+            yy: entry(1, 1),
+            zz: entry(2, 2),
+            xy: entry(0, 1),
+            xz: entry(0, 2),
+            yz: entry(1, 2),
+        };
+        Self { a, b, c: c1 }
+    }
+}
+
+/// `t − (X·K)ᵢⱼ` for row `x` of `X` and `K = [r]×`: the row dotted with `r × êⱼ`.
+#[inline(always)]
+fn sub_row_times_cross<M: MulAdd, L: Lane>(t: L, x: V3<L>, r: V3<L>, j: usize) -> L {
+    let f = M::mul_add;
+    match j {
+        0 => f(x.z, r.y, f(-x.y, r.z, t)),
+        1 => f(x.x, r.z, f(-x.z, r.x, t)),
+        _ => f(x.y, r.x, f(-x.x, r.y, t)),
     }
 }
 
@@ -376,6 +405,16 @@ mod tests {
         // O(1) entries through ~10 products: 1e-14 is a few ulp.
         let got = ia.congruence_to_parent_m::<M>(&x).to_dense();
         assert_close(&got, &want, 1e-14, "general");
+        // Only the linear block (what a spherical joint hands on): the same result
+        // as the dense congruence of [0, 0; 0, C], to the same few ulp.
+        let linear = ArticulatedInertia {
+            a: Sym3::zero(),
+            b: M3::from_cols(V3::zero(), V3::zero(), V3::zero()),
+            c: ia.c,
+        };
+        let want_lin = dense::congruence(&dense::motion_transform(&x), &linear.to_dense());
+        let got_lin = ArticulatedInertia::linear_congruence_to_parent_m::<M>(&ia.c, &x).to_dense();
+        assert_close(&got_lin, &want_lin, 1e-14, "linear");
         let rz = pose(DMat3::from_rotation_z(0.9), x.r);
         let want_rz = dense::congruence(&dense::motion_transform(&rz), &ia.to_dense());
         let got_rz = ia.congruence_rz_to_parent_m::<M>(&rz).to_dense();

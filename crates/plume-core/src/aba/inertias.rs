@@ -201,8 +201,8 @@ pub(crate) fn multi_inward<
     if !DAMP && !blk.layout.has_children[i] {
         // A leaf's D is a block of its rigid inertia: inverted when the group was built.
         let d_inv = blk.leaf_d_inv(i);
-        for r in 0..N {
-            factor.d_inv[r][..N].copy_from_slice(&d_inv[r][..N]);
+        for (row, from) in factor.d_inv.iter_mut().zip(d_inv).take(N) {
+            row[..N].copy_from_slice(&from[..N]);
         }
         factor.u[..N].copy_from_slice(&u_vec);
     } else {

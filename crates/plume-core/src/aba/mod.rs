@@ -31,9 +31,10 @@
 //!
 //! **Multi-dof joints.** Spherical and free joints (`joint::multi`) run in the same
 //! three passes: their `U` has three or six columns, `D` is inverted per step (by
-//! 3×3 adjugates), and their parents receive `Iᴬ − U·D⁻¹·Uᵀ`. A group without them
-//! never reaches that code: its passes are compiled without the multi-dof bodies
-//! (the `MULTI` switch), so it pays for them neither in time nor in code size.
+//! 3×3 adjugates; an undamped leaf's once, when its group is built), and their
+//! parents receive `Iᴬ − U·D⁻¹·Uᵀ`. A group without them never reaches that code:
+//! its passes are compiled without the multi-dof bodies (the `MULTI` switch), and
+//! read link `i`'s coordinates at row `i` without the `q_at`, `v_at` tables.
 //!
 //! [`ChainGroup`]: crate::chain::ChainGroup
 

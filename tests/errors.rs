@@ -132,7 +132,7 @@ fn messages_read_link_dot_field() {
     .unwrap_err();
     let msg = err.to_string();
     assert!(
-        msg.starts_with("link \"upper\".inertia: not positive definite (eigenvalue -1"),
+        msg.starts_with("link \"upper\".inertia: not positive semi-definite (eigenvalue -1"),
         "{msg}"
     );
     assert_eq!(

@@ -2,7 +2,7 @@
 //! tree, the dof count, and which components the links carry (plume stores an optional
 //! component, and runs its code, only where a scene uses it).
 
-use crate::EXIT_BAD_INPUT;
+use crate::{LoadArgs, EXIT_BAD_INPUT};
 use plume_core::components::{
     Body, ChainSlot, JointAcceleration, JointArmature, JointDamping, JointForce, JointPosition,
     JointSpring, JointVelocity, LinkName, Member, MultiJointState, ParentLink,
@@ -12,8 +12,8 @@ use plume_core::{ArticulationId, Joint, JointKind, LinkSpec, World};
 use plume_scene::Scene;
 use std::path::Path;
 
-pub fn check(path: &Path) -> u8 {
-    let scene = match Scene::load(path) {
+pub fn check(path: &Path, load: &LoadArgs) -> u8 {
+    let scene = match load.load(path) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -54,7 +54,7 @@ fn report(scene: &Scene, world: &mut World, id: ArticulationId) -> String {
     tree(&mut out, scene, None, "");
     for f in &scene.fixed_frames {
         let parent = f.parent.as_deref().unwrap_or("world");
-        out += &format!("welded frame: {} on {parent} (a fixed joint: its mass, if any, is lumped into {parent})\n", f.name);
+        out += &format!("welded frame: {} on {parent} (a fixed joint: its mass and inertia, if any, are lumped into {parent})\n", f.name);
     }
     out += "components:\n";
     out += &components(world, id);

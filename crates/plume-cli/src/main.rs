@@ -31,7 +31,8 @@ mod report;
 mod run;
 
 use clap::{Args, Parser, Subcommand};
-use std::path::PathBuf;
+use plume_scene::Scene;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Exit code: the trace could not be written.
@@ -62,6 +63,8 @@ enum Command {
     Check {
         /// The scene file (`.toml` or `.urdf`).
         scene: PathBuf,
+        #[command(flatten)]
+        load: LoadArgs,
     },
     /// Reports over a scene.
     #[command(subcommand)]
@@ -129,16 +132,43 @@ pub struct CompareArgs {
     pub out: Option<PathBuf>,
 }
 
+/// How a scene file is read (shared by `run` and `check`).
+#[derive(Args, Clone, Copy, Debug, Default)]
+pub struct LoadArgs {
+    /// For a URDF robot: put its root link on a free joint (6 dof, its inertial
+    /// simulated) instead of bolting it to the world.
+    #[arg(long)]
+    pub floating_base: bool,
+    /// Refuse the scene when plume has a note on it (something read but not
+    /// simulated, an inertia no real body has): each note becomes an error.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+impl LoadArgs {
+    /// Load `path` as these options say; the message is the error to print.
+    pub fn load(&self, path: &Path) -> Result<Scene, String> {
+        let scene = Scene::load_with(path, self.floating_base).map_err(|e| e.to_string())?;
+        if self.strict && !scene.notes.is_empty() {
+            let file = &scene.file;
+            let notes: Vec<String> = scene.notes.iter().map(|n| format!("{file}: {n}")).collect();
+            return Err(format!(
+                "{}\n(--strict refuses what plume only notes)",
+                notes.join("\nerror: ")
+            ));
+        }
+        Ok(scene)
+    }
+}
+
 /// Options of `plume run`.
 #[derive(Args)]
 pub struct RunArgs {
     /// The scene file (`.toml` or `.urdf`).
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// Trace file to write [default: the scene file's stem + .mcap, in the current directory].
-    /// For a URDF robot: put its root link on a free joint (6 dof, its inertial
-    /// simulated) instead of bolting it to the world.
-    #[arg(long)]
-    pub floating_base: bool,
     #[arg(long, short)]
     pub out: Option<PathBuf>,
     /// Number of steps to run [default: the scene's duration / dt].
@@ -173,7 +203,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let code = match cli.command {
         Command::Run(args) => run::run(&args),
-        Command::Check { scene } => check::check(&scene),
+        Command::Check { scene, load } => check::check(&scene, &load),
         Command::Report(ReportKind::Accuracy(args)) => report::accuracy(&args),
         Command::Report(ReportKind::Stability(args)) => report::stability(&args),
         Command::Compare(args) => compare::compare(&args),

@@ -96,7 +96,7 @@ pub fn run(args: &RunArgs) -> u8 {
 
 /// Load the scene and apply the command-line overrides; every error is bad input.
 fn prepare(args: &RunArgs) -> Result<(Scene, u64), String> {
-    let mut scene = Scene::load_with(&args.scene, args.floating_base).map_err(|e| e.to_string())?;
+    let mut scene = args.load.load(&args.scene)?;
     if let Some(dt) = args.dt {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(format!("--dt: must be finite and > 0 (got {dt})"));

@@ -281,6 +281,81 @@ fn bad_scene(case: &str, from: &str, to: &str, line: usize, path: &str) {
 }
 
 #[test]
+fn a_robot_file_checks_and_runs_with_and_without_a_floating_base() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = scene_path("arm.urdf");
+    let arm = arm.to_str().unwrap();
+    for (flags, first, dof) in [
+        (&[][..], "base_yaw", "4 dof"),
+        (&["--floating-base"][..], "base_link: free", "10 dof"),
+    ] {
+        let check = plume(&[&["check", arm][..], flags].concat(), dir.path());
+        let report = text(&check.stdout);
+        assert!(check.status.success(), "{flags:?}: {}", text(&check.stderr));
+        assert!(
+            report.contains(first) && report.contains(dof),
+            "{flags:?}: {report}"
+        );
+        let run = plume(
+            &[&["run", arm, "--steps", "5", "--quiet"][..], flags].concat(),
+            dir.path(),
+        );
+        assert!(run.status.success(), "{flags:?}: {}", text(&run.stderr));
+    }
+}
+
+#[test]
+fn a_noted_scene_runs_and_strict_refuses_it() {
+    // An inertia that breaks the triangle inequality is simulated with a note (line 16
+    // holds upper's inertia); --strict turns that note into an error.
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(scene_path("double_pendulum_45.toml")).unwrap();
+    let inertia =
+        "inertia = [0.16666666666666666, 0.16666666666666666, 0.16666666666666666, 0.0, 0.0, 0.0]";
+    let file = dir.path().join("flat.toml");
+    std::fs::write(
+        &file,
+        good.replacen(inertia, "inertia = [0.1, 0.1, 0.3, 0.0, 0.0, 0.0]", 1),
+    )
+    .unwrap();
+    let name = file.to_str().unwrap();
+    let note = format!("{name}: line 16: link \"upper\".inertia: principal moments");
+    let out = plume(&["check", name], dir.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("note: line 16: link \"upper\".inertia: principal moments"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = plume(&["run", name, "--steps", "3"], dir.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains(&format!("note: {note}")),
+        "{}",
+        text(&out.stderr)
+    );
+    for cmd in ["run", "check"] {
+        let out = plume(&[cmd, name, "--strict"], dir.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {stderr}");
+        assert!(
+            stderr.contains(&format!("error: {note}")) && stderr.contains("--strict"),
+            "{cmd}: {stderr}"
+        );
+    }
+    // A scene without notes is not refused by --strict.
+    let out = plume(
+        &[
+            "check",
+            scene_path("double_pendulum_45.toml").to_str().unwrap(),
+            "--strict",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+#[test]
 fn each_bad_scene_exits_2_and_names_its_field_and_line() {
     // Lines of the base scene: 14 = upper's mass, 15 = com, 16 = inertia, 19 = axis,
     // 27 = lower's parent, 26 = lower's name, 7 = dt.
@@ -325,13 +400,6 @@ fn each_bad_scene_exits_2_and_names_its_field_and_line() {
         "not_pd",
         inertia,
         "inertia = [0.1, 0.1, 0.1, 0.3, 0.0, 0.0]",
-        16,
-        "link \"upper\".inertia",
-    );
-    bad_scene(
-        "triangle",
-        inertia,
-        "inertia = [0.1, 0.1, 0.3, 0.0, 0.0, 0.0]",
         16,
         "link \"upper\".inertia",
     );

@@ -233,6 +233,7 @@ impl ArticulationSpec {
             out.push(CheckedLink { parent, ..checked });
         }
         check_subtree_masses(&self.links, &out)?;
+        check_leaf_inertias(&self.links, &out)?;
         Ok(out)
     }
 }
@@ -253,6 +254,60 @@ fn check_subtree_masses(links: &[LinkSpec], checked: &[CheckedLink]) -> Result<(
                 "mass",
                 "the joint moves only massless links (its articulated inertia D would be \
                  singular): give the link or a descendant a mass",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A link without children has `D` = its own inertia seen through its joint (plus
+/// armature), the same for the whole run. Where that is zero to round-off — a point
+/// mass on a revolute axis, a thin rod along it, a free body without rotational
+/// inertia — `q̈` would be NaN or round-off-sized noise, so the link is refused here,
+/// naming it. (A link with children gets inertia from them; its `D` is checked where
+/// it is inverted.)
+fn check_leaf_inertias(links: &[LinkSpec], checked: &[CheckedLink]) -> Result<(), BuildError> {
+    let mut has_children = vec![false; links.len()];
+    for c in checked {
+        if let Some(p) = c.parent {
+            has_children[p] = true;
+        }
+    }
+    for (i, l) in links.iter().enumerate() {
+        let (b, joint) = (&l.body, &checked[i].joint);
+        if has_children[i] || b.mass == 0.0 {
+            continue; // massless leaves are check_subtree_masses's
+        }
+        // The rotational inertia about the joint's origin (parallel-axis theorem).
+        let c = b.com;
+        let shift = DMat3::from_diagonal(DVec3::splat(c.length_squared()))
+            - DMat3::from_cols(c * c.x, c * c.y, c * c.z);
+        let about_origin = b.inertia + shift * b.mass;
+        let armature = l.armature.unwrap_or(0.0);
+        let (seen, what) = match joint.kind {
+            JointKind::Fixed => continue,
+            JointKind::Prismatic => (b.mass + armature, "its mass"),
+            JointKind::Revolute => (
+                joint.axis.dot(about_origin * joint.axis) + armature,
+                "its inertia about the axis",
+            ),
+            JointKind::Spherical => (
+                sym3_eigenvalues(&about_origin)[0],
+                "its smallest moment about the ball's centre",
+            ),
+            JointKind::Free => (
+                sym3_eigenvalues(&b.inertia)[0],
+                "its smallest principal moment",
+            ),
+        };
+        if !(seen > b.round_off()) {
+            return Err(BuildError::field(
+                &l.name,
+                "inertia",
+                format!(
+                    "the joint sees no inertia in this link without children ({what} is \
+                     {seen:e}): q̈ would be undefined; give it an inertia the joint can turn"
+                ),
             ));
         }
     }
@@ -404,9 +459,12 @@ fn check_vec(field: &'static str, v: DVec3) -> Result<(), FieldError> {
     }
 }
 
-/// Mass > 0; com finite; inertia symmetric, positive definite and obeying the triangle
-/// inequality on its principal moments (a real body's `I₁ + I₂ ≥ I₃`). Or a massless
-/// link: mass 0 and inertia exactly 0 (a frame that only joins joints).
+/// Mass > 0; com finite; inertia symmetric and positive semi-definite (a point mass has
+/// none; whether the joints' articulated inertias stay positive definite is checked
+/// when the dynamics run). Or a massless link: mass 0 and inertia exactly 0 (a frame
+/// that only joins joints). Principal moments that break the triangle inequality
+/// (see [`Body::triangle_violation`]) are the scene's to report: the dynamics are
+/// defined for them. Round-off is [`Body::round_off`].
 pub(crate) fn validate_body(b: &Body) -> Result<(), FieldError> {
     if !b.mass.is_finite() || b.mass < 0.0 {
         return Err(("mass", format!("must be finite and ≥ 0 (got {})", b.mass)));
@@ -439,19 +497,10 @@ pub(crate) fn validate_body(b: &Body) -> Result<(), FieldError> {
     if asym > 1e-12 * scale {
         return Err(("inertia", format!("not symmetric (|I − Iᵀ| = {asym:e})")));
     }
-    let [l1, l2, l3] = sym3_eigenvalues(&m);
-    if l1 <= 0.0 {
+    if let Some([l1, _, _]) = b.negative_moment() {
         return Err((
             "inertia",
-            format!("not positive definite (eigenvalue {l1})"),
-        ));
-    }
-    // Principal moments obey λ₁ + λ₂ ≥ λ₃ (sorted ascending); allow 1e-9 relative slack
-    // so that a thin rod or flat plate (equality) passes after round-off.
-    if l1 + l2 < l3 * (1.0 - 1e-9) {
-        return Err((
-            "inertia",
-            format!("violates the triangle inequality (principal moments {l1}, {l2}, {l3})"),
+            format!("not positive semi-definite (eigenvalue {l1})"),
         ));
     }
     Ok(())
@@ -523,6 +572,50 @@ mod tests {
     }
 
     #[test]
+    fn a_leaf_whose_joint_sees_no_inertia_is_refused() {
+        let leaf = |com: DVec3, joint: Joint| {
+            ArticulationSpec::new()
+                .link(LinkSpec::new(
+                    "a",
+                    Body::new(1.0, DVec3::X, DMat3::ZERO),
+                    Joint::revolute(DVec3::Z),
+                ))
+                .link(LinkSpec::new("tip", Body::new(1.0, com, DMat3::ZERO), joint).parent("a"))
+                .validate()
+        };
+        // A point mass off the axis swings (D = m·r²); on the axis, nothing turns it.
+        assert!(leaf(DVec3::X, Joint::revolute(DVec3::Z)).is_ok());
+        assert!(leaf(DVec3::X, Joint::prismatic(DVec3::Z)).is_ok());
+        for (com, joint) in [
+            (DVec3::Z, Joint::revolute(DVec3::Z)),
+            // A ball or a free joint cannot turn a point mass about the line through it.
+            (DVec3::X, Joint::spherical()),
+            (DVec3::X, Joint::free()),
+        ] {
+            let Err(BuildError::Field {
+                link,
+                field,
+                reason,
+            }) = leaf(com, joint)
+            else {
+                panic!("{com} {joint:?}: accepted");
+            };
+            assert_eq!((link.as_str(), field), ("tip", "inertia"));
+            assert!(reason.contains("sees no inertia"), "{reason}");
+        }
+        // Armature is inertia the joint sees.
+        let spec = ArticulationSpec::new().link(
+            LinkSpec::new(
+                "a",
+                Body::new(1.0, DVec3::ZERO, DMat3::ZERO),
+                Joint::revolute(DVec3::Z),
+            )
+            .armature(0.1),
+        );
+        assert!(spec.validate().is_ok());
+    }
+
+    #[test]
     fn body_errors_name_the_field() {
         let good = Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
         assert!(validate_body(&good).is_ok());
@@ -535,9 +628,37 @@ mod tests {
         assert_eq!(validate_body(&nan_com).unwrap_err().0, "com");
         let not_pd = Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 1.0, 2.0, 0.0, 0.0]);
         let e = validate_body(&not_pd).unwrap_err();
-        assert!(e.1.contains("positive definite"), "{e:?}");
+        assert!(e.1.contains("positive semi-definite"), "{e:?}");
+        // Defined dynamics, even if no real body has them: accepted (scenes note them).
         let triangle = Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 3.0, 0.0, 0.0, 0.0]);
-        assert!(validate_body(&triangle).unwrap_err().1.contains("triangle"));
+        assert!(validate_body(&triangle).is_ok());
+        assert_eq!(triangle.triangle_violation(), Some([1.0, 1.0, 3.0]));
+        assert_eq!(good.triangle_violation(), None);
+        let point = Body::new(1.0, DVec3::X, DMat3::ZERO);
+        assert!(validate_body(&point).is_ok());
+        let dusty = Body::from_entries(
+            0.5,
+            DVec3::new(0.0, 0.0, 0.03),
+            [-5.4e-20, -5.4e-20, 0.0, 0.0, 0.0, 0.0],
+        );
+        assert!(
+            validate_body(&dusty).is_ok(),
+            "round-off around a point mass"
+        );
+        assert_eq!(
+            dusty.triangle_violation(),
+            None,
+            "round-off is no violation"
+        );
+        let at_origin = Body {
+            com: DVec3::ZERO,
+            ..dusty
+        };
+        assert!(
+            validate_body(&at_origin).is_err(),
+            "nothing to measure round-off against"
+        );
+        assert_eq!(point.triangle_violation(), None);
         let mut asym = good;
         asym.inertia.y_axis.x = 0.5;
         assert!(validate_body(&asym).unwrap_err().1.contains("symmetric"));

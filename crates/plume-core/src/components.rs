@@ -17,10 +17,11 @@ use glam::{DMat3, DVec3};
 pub struct LinkName(pub String);
 
 /// A link's rigid body, in the link frame: mass, centre of mass, and the rotational
-/// inertia about the centre of mass (a symmetric positive-definite matrix).
+/// inertia about the centre of mass (a symmetric positive semi-definite matrix: zero
+/// for a point mass).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Body {
-    /// Mass in kg, finite and > 0.
+    /// Mass in kg, finite and > 0 (or 0 for a massless link, whose inertia is 0 too).
     pub mass: f64,
     /// Centre of mass in the link frame.
     pub com: DVec3,
@@ -44,6 +45,43 @@ impl Body {
             DVec3::new(ixz, iyz, izz),
         );
         Self { mass, com, inertia }
+    }
+
+    /// The principal moments of inertia (the inertia's eigenvalues), ascending.
+    pub fn principal_moments(&self) -> [f64; 3] {
+        crate::articulation::sym3_eigenvalues(&self.inertia)
+    }
+
+    /// The principal moments when they break the triangle inequality `I₁ + I₂ ≥ I₃`
+    /// that every real body's obey, beyond round-off (1e-9 of `I₃`, so that a thin rod
+    /// or a flat plate, the equality, passes; and [`Body::round_off`]); `None` when
+    /// they keep it. Such an inertia still has defined dynamics: plume simulates it,
+    /// scenes note it.
+    pub fn triangle_violation(&self) -> Option<[f64; 3]> {
+        let [l1, l2, l3] = self.principal_moments();
+        (l3 - (l1 + l2) > 1e-9 * l3 + self.round_off()).then_some([l1, l2, l3])
+    }
+
+    /// The principal moments when the smallest is negative beyond [`Body::round_off`]:
+    /// an inertia no body has, with which some motions would have negative kinetic
+    /// energy; `None` when the inertia is positive semi-definite.
+    pub fn negative_moment(&self) -> Option<[f64; 3]> {
+        let moments = self.principal_moments();
+        (moments[0] < -self.round_off()).then_some(moments)
+    }
+
+    /// The size of round-off in this body's inertia: 1e-12 of what a joint sees, the
+    /// inertia about the link origin `I + m·(|c|²·1 − c·cᵀ)` (of size `max|Iᵢⱼ| + m·|c|²`).
+    /// The closed-form eigenvalues of a rotated singular inertia (a rod) land a few ulp
+    /// of it either side of 0, and a point mass written with round-off in a file
+    /// (iCub's `-5.42101e-20`) is far inside it.
+    pub fn round_off(&self) -> f64 {
+        let m = self.inertia;
+        let largest = [m.x_axis, m.y_axis, m.z_axis]
+            .iter()
+            .map(|c| c.abs().max_element())
+            .fold(0.0, f64::max);
+        1e-12 * (largest + self.mass * self.com.length_squared())
     }
 }
 

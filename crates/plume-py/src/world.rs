@@ -358,6 +358,13 @@ impl World {
         &self.scene.source
     }
 
+    /// What plume read but does not simulate, and inertias no real body has (simulated
+    /// as given): one line each, as `plume check` prints them.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.scene.notes.clone()
+    }
+
     /// (kinetic, potential) energy in J at the current state; potential is −Σ mᵢ g·cᵢ
     /// with cᵢ each link's world centre of mass.
     fn energy(&self) -> PyResult<(f64, f64)> {

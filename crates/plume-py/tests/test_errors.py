@@ -53,7 +53,7 @@ def test_bad_scene_raises_value_error_with_the_cli_message(plume_cli, tmp_path, 
 def test_field_path_and_line_in_the_message():
     text = BASE.replace(INERTIA, "inertia = [0.1, 0.1, 0.1, 0.3, 0.0, 0.0]", 1)
     line = next(i for i, s in enumerate(text.splitlines(), 1) if s.startswith("inertia = [0.1,"))
-    with pytest.raises(ValueError, match=rf'^<string>:{line}: link "upper"\.inertia: not positive definite'):
+    with pytest.raises(ValueError, match=rf'^<string>:{line}: link "upper"\.inertia: not positive semi-definite'):
         plume.World.from_toml(text)
 
 

@@ -127,6 +127,18 @@ fn bad_scenes_and_settings_are_typed_errors() {
 }
 
 #[test]
+fn a_point_mass_plume_simulates_is_refused_where_rapier_cannot_hold_it() {
+    // A point mass swinging off its axis: defined in plume, but rapier would take its
+    // zero moments as infinite.
+    let mut spec = thesis_pendulum(1, DEG45);
+    spec.links[0].body.inertia = glam::DMat3::ZERO;
+    assert!(spec.validate().is_ok());
+    let err = RapierWorld::from_spec(&spec, G, DT).unwrap_err();
+    assert!(matches!(err, RapierError::Unsupported { .. }), "{err}");
+    assert!(err.to_string().contains("infinite"), "{err}");
+}
+
+#[test]
 fn several_articulations_are_separate_multibodies() {
     // One base per articulation, so rapier factors each one's mass matrix on its own.
     let mut w = RapierWorld::new(G, DT).unwrap();

@@ -2,7 +2,7 @@
 //!
 //! A scene author fixes a file, so every message says where: the file, the line, the
 //! field path inside the file (`link "upper".inertia`, `world.dt`) and what is wrong —
-//! `double.toml:14: link "upper".inertia: not positive definite (eigenvalue -0.2)`.
+//! `double.toml:14: link "upper".inertia: not positive semi-definite (eigenvalue -0.2)`.
 
 use thiserror::Error;
 
@@ -37,6 +37,18 @@ impl SceneError {
         match self {
             SceneError::Invalid { path, .. } => Some(path),
             SceneError::Read { .. } => None,
+        }
+    }
+
+    /// The same finding as a [`Scene::notes`](crate::Scene::notes) line, for what plume
+    /// accepts but points out: `line 16: link "upper".inertia: …` (the file is said by
+    /// whoever prints the notes).
+    pub(crate) fn into_note(self) -> String {
+        match self {
+            SceneError::Invalid {
+                line, path, reason, ..
+            } => format!("line {line}: {path}: {reason}"),
+            SceneError::Read { file, source } => format!("{file}: {source}"),
         }
     }
 

@@ -18,13 +18,20 @@ pub(crate) fn express_in(body: &Body, c_in_a: &Placement) -> Body {
 /// Two bodies in the same frame, welded into one: masses add, the com is the
 /// mass-weighted mean, and each inertia is carried from its own com to the common one
 /// by the parallel-axis theorem, `I_c = I + m·(|d|²·1 − d·dᵀ)` with `d` the offset.
-/// A massless body adds nothing (URDF links without `<inertial>` are frames).
+/// A massless body adds only its rotational inertia, which is the same about every
+/// point (as Pinocchio welds it); a URDF link without `<inertial>` adds nothing.
 pub(crate) fn weld(a: &Body, b: &Body) -> Body {
     if b.mass == 0.0 {
-        return *a;
+        return Body {
+            inertia: a.inertia + b.inertia,
+            ..*a
+        };
     }
     if a.mass == 0.0 {
-        return *b;
+        return Body {
+            inertia: a.inertia + b.inertia,
+            ..*b
+        };
     }
     let mass = a.mass + b.mass;
     let com = (a.com * a.mass + b.com * b.mass) / mass;
@@ -33,6 +40,15 @@ pub(crate) fn weld(a: &Body, b: &Body) -> Body {
     };
     let inertia = a.inertia + shift(a.mass, a.com - com) + b.inertia + shift(b.mass, b.com - com);
     Body { mass, com, inertia }
+}
+
+/// What a scene notes about an inertia whose principal moments `[I₁, I₂, I₃]`
+/// (ascending) break the triangle inequality ([`Body::triangle_violation`]).
+pub(crate) fn triangle_note([l1, l2, l3]: [f64; 3]) -> String {
+    format!(
+        "principal moments {l1:.4e}, {l2:.4e}, {l3:.4e} break the triangle inequality \
+         I₁ + I₂ ≥ I₃ that every real body keeps; simulated as given"
+    )
 }
 
 fn outer(u: DVec3, v: DVec3) -> DMat3 {
@@ -71,6 +87,25 @@ mod tests {
         };
         assert_eq!(weld(&b, &frame), b);
         assert_eq!(weld(&frame, &b), b);
+    }
+
+    #[test]
+    fn a_massless_flywheel_keeps_its_rotational_inertia() {
+        // Zero mass with a rotational inertia J: no com to move, and J is the same
+        // about every point, so it adds as it is, wherever it sits.
+        let b = Body::from_entries(
+            2.0,
+            DVec3::new(0.1, 0.0, 0.0),
+            [1.0, 2.0, 2.5, 0.0, 0.0, 0.0],
+        );
+        let wheel = Body::from_entries(
+            0.0,
+            DVec3::new(5.0, 5.0, 5.0),
+            [0.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+        );
+        let want = Body::from_entries(2.0, b.com, [1.5, 2.0, 2.5, 0.0, 0.0, 0.0]);
+        assert_eq!(weld(&b, &wheel), want);
+        assert_eq!(weld(&wheel, &b), want);
     }
 
     #[test]

@@ -11,7 +11,9 @@
 //!
 //! The point of this crate is that a bad file fails *before anything runs* and says
 //! where: every [`SceneError`] reads `file:line: field.path: reason`. A loaded
-//! [`Scene`] is therefore always buildable.
+//! [`Scene`] is therefore always buildable. What plume accepts but a reader should
+//! know (something read but not simulated, an inertia no real body has) is in
+//! [`Scene::notes`].
 //!
 //! Data flows one way: text → [`Scene`] (checked, with plume-core's own
 //! [`ArticulationSpec::validate`] as the last word) → [`Scene::build`] → a
@@ -44,6 +46,7 @@
 
 mod error;
 mod inertia;
+mod lenient;
 mod locate;
 mod shape;
 mod toml_scene;
@@ -115,7 +118,9 @@ pub struct Scene {
     pub shapes: Vec<Shape>,
     /// Frames welded to links (URDF fixed joints), for display.
     pub fixed_frames: Vec<FixedFrame>,
-    /// Things read but not simulated (URDF joint limits, friction…), one line each.
+    /// Things read but not simulated (URDF joint limits, friction…) and inertias no
+    /// real body has (simulated as given), one line each; a line that concerns one
+    /// element starts with its line in the file (`line 16: link "upper".inertia: …`).
     pub notes: Vec<String>,
 }
 

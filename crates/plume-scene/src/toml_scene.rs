@@ -9,6 +9,7 @@
 //! back to the key in the file.
 
 use crate::error::{Reporter, SceneError};
+use crate::inertia::triangle_note;
 use crate::locate::{key, Doc, Seg};
 use crate::shape::{Shape, ShapeKind};
 use crate::{integrator_names, Scene, SceneFormat};
@@ -202,6 +203,16 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Scene, SceneError> {
         shapes.push(shape);
     }
     spec.validate().map_err(|e| ctx.core_err(&raw, e))?;
+    let notes = spec
+        .links
+        .iter()
+        .enumerate()
+        .filter_map(|(i, l)| {
+            let moments = l.body.triangle_violation()?;
+            let at = [key("link"), Seg::Index(i), key("inertia")];
+            Some(ctx.err(&at, triangle_note(moments)).into_note())
+        })
+        .collect();
 
     Ok(Scene {
         file: file.to_owned(),
@@ -215,7 +226,7 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Scene, SceneError> {
         spec,
         shapes,
         fixed_frames: Vec::new(),
-        notes: Vec::new(),
+        notes,
     })
 }
 

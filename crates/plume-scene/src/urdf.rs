@@ -14,8 +14,12 @@
 //! joint (as Pinocchio's `buildModelFromUrdf(path, JointModelFreeFlyer())` does), so
 //! its inertial is simulated. What plume cannot represent is refused, not dropped:
 //! `planar` joints and `<mimic>`. What it reads but does not simulate (joint
-//! limits, friction, the root link's own inertia) is listed in [`Scene::notes`].
-//! Visuals and collisions are ignored. `continuous` is a revolute joint.
+//! limits, friction, the root link's own inertia) is listed in [`Scene::notes`], and
+//! so is an inertia no real body has but whose dynamics are defined (principal moments
+//! that break the triangle inequality): simulated as given, as Pinocchio does.
+//! Visuals, collisions, materials and the `<gazebo>`, `<transmission>` and `<sensor>`
+//! extensions are never read (see [`lenient`]), so they cannot make a file
+//! unreadable. `continuous` is a revolute joint.
 //!
 //! The import runs in three steps: `index` checks every joint against the links,
 //! `walk` goes down the tree from the root building plume links and welding fixed
@@ -23,7 +27,8 @@
 //! offending `<link>` or `<joint>` element.
 
 use crate::error::{Reporter, SceneError};
-use crate::inertia::{express_in, weld};
+use crate::inertia::{express_in, triangle_note, weld};
+use crate::lenient;
 use crate::shape::Shape;
 use crate::toml_scene::placement;
 use crate::{FixedFrame, Scene, SceneFormat};
@@ -40,11 +45,18 @@ pub const URDF_DT: f64 = 1.0 / 240.0;
 pub const URDF_DURATION: f64 = 10.0;
 
 pub(crate) fn parse(file: &str, text: &str, floating_base: bool) -> Result<Scene, SceneError> {
+    let raw = Reporter { file, text };
+    let readable = lenient::without_unused_elements(text)
+        .map_err(|(at, e)| raw.at(at, "robot", format!("not well-formed XML: {e}")))?;
+    // Same offsets and lines as `text`, without the elements and comments plume skips.
     let src = Source {
-        report: Reporter { file, text },
-        text,
+        report: Reporter {
+            file,
+            text: &readable,
+        },
+        text: &readable,
     };
-    let robot = urdf_rs::read_from_string(text)
+    let robot = urdf_rs::read_from_string(&readable)
         .map_err(|e| src.err(0, "robot", format!("not a readable URDF: {e}")))?;
     let index = index(&robot, &src)?;
     let imported = walk(&robot, &index, &src, floating_base)?;
@@ -246,6 +258,7 @@ fn walk(
     let root_owner = if floating_base {
         // The root moves freely in the world: a plume link of its own.
         let body = link_body(&robot.links[index.links[root]].inertial);
+        note_inertia(&mut out.notes, src, root, &body);
         out.spec = out.spec.link(LinkSpec::new(root, body, Joint::free()));
         out.joint_names.push(root.to_owned());
         Some(0)
@@ -285,6 +298,10 @@ fn walk(
                     format!("link \"{child}\".inertial"),
                     "not finite",
                 ));
+            }
+            let welded_to_world = j.joint_type == JointType::Fixed && up.owner.is_none();
+            if !welded_to_world {
+                note_inertia(&mut out.notes, src, child, &body);
             }
             let axis = DVec3::from(j.axis.xyz.0);
             let joint = match j.joint_type {
@@ -383,6 +400,23 @@ fn walk(
         ));
     }
     Ok(out)
+}
+
+/// Note a simulated link's own inertial (before any welding) when no real body has
+/// it: principal moments that break the triangle inequality (simulated as given, as
+/// Pinocchio does), or a negative one (plume-core refuses the welded total that is
+/// simulated when that total has one too).
+fn note_inertia(notes: &mut Vec<String>, src: &Source<'_>, link: &str, body: &Body) {
+    let reason = if let Some([l1, l2, l3]) = body.negative_moment() {
+        format!("principal moments {l1:.4e}, {l2:.4e}, {l3:.4e} include a negative one, which no real body has (simulated as part of a welded total that has none)")
+    } else if let Some(moments) = body.triangle_violation() {
+        triangle_note(moments)
+    } else {
+        return;
+    };
+    let at = src.link(link);
+    let note = src.err(at, format!("link \"{link}\".inertial"), reason);
+    notes.push(note.into_note());
 }
 
 /// A URDF `<inertial>` in its link's frame: the com at the inertial origin, the

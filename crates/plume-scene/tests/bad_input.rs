@@ -151,22 +151,14 @@ fn mass_must_be_positive_unless_the_link_is_massless() {
 }
 
 #[test]
-fn inertia_must_be_positive_definite_and_obey_the_triangle_inequality() {
+fn inertia_must_be_positive_semi_definite() {
     let not_pd = "inertia = [0.1, 0.1, 0.1, 0.3, 0.0, 0.0]";
     refused(
         UPPER_INERTIA,
         not_pd,
         not_pd,
         "link \"upper\".inertia",
-        "not positive definite (eigenvalue -0.19",
-    );
-    let flat = "inertia = [0.1, 0.1, 0.3, 0.0, 0.0, 0.0]";
-    refused(
-        UPPER_INERTIA,
-        flat,
-        flat,
-        "link \"upper\".inertia",
-        "triangle inequality",
+        "not positive semi-definite (eigenvalue -0.19",
     );
     let short = "inertia = [0.1, 0.1, 0.1]";
     refused(
@@ -335,4 +327,26 @@ fn a_missing_file_is_a_read_error() {
             .starts_with("/nonexistent/scene.toml: cannot read"),
         "{err}"
     );
+}
+
+#[test]
+fn an_inertia_no_real_body_has_is_simulated_with_a_note() {
+    // Principal moments 0.1, 0.1, 0.3 break I₁ + I₂ ≥ I₃, but the matrix is positive
+    // definite: the dynamics are defined (Pinocchio accepts it too), so the scene loads
+    // and its notes say where and what.
+    let flat = "inertia = [0.1, 0.1, 0.3, 0.0, 0.0, 0.0]";
+    let text = GOOD.replacen(UPPER_INERTIA, flat, 1);
+    let scene = Scene::from_toml_str("double.toml", &text).unwrap();
+    let line = 1 + text[..text.find(flat).unwrap()].matches('\n').count();
+    assert_eq!(scene.notes.len(), 1, "{:?}", scene.notes);
+    let note = &scene.notes[0];
+    assert!(
+        note.starts_with(&format!("line {line}: link \"upper\".inertia: principal moments 1.0000e-1, 1.0000e-1, 3.0000e-1")),
+        "{note}"
+    );
+    assert!(note.contains("triangle inequality"), "{note}");
+    assert!(Scene::from_toml_str("double.toml", GOOD)
+        .unwrap()
+        .notes
+        .is_empty());
 }

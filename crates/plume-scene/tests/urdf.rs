@@ -229,6 +229,82 @@ fn structural_errors_name_the_element() {
         "<robot name=\"r\"><link name=\"a\"></robot>",
         "<robot",
         "robot",
+        "not well-formed XML",
+    );
+    // Well-formed XML that is not URDF: still refused, by the URDF reader.
+    refused(
+        "<robot><joint/></robot>",
+        "<robot",
+        "robot",
         "not a readable URDF",
     );
+}
+
+#[test]
+fn what_plume_never_reads_cannot_make_a_file_unreadable() {
+    // A `<texture />` without a filename (as iCub's files have), a vendor's gazebo and
+    // transmission blocks, a sensor: none is read, so none can refuse the robot, and the
+    // dynamics are those of the bare file.
+    let decorated = TWO_LINKS
+        .replace(
+            "<link name=\"arm\">",
+            "<material name=\"skin\"><texture /></material>\n  <link name=\"arm\">\n    \
+             <visual><geometry><box size=\"1 1 1\"/></geometry><material name=\"skin\"><texture/></material></visual>\n    \
+             <collision><geometry><mesh/></geometry></collision>",
+        )
+        .replace(
+            "</robot>",
+            "  <gazebo reference=\"arm\"><mu1>0.2</mu1></gazebo>\n  \
+             <transmission name=\"t\"><type>x</type></transmission>\n  <sensor name=\"s\" type=\"camera\"/>\n</robot>",
+        );
+    let plain = Scene::from_urdf_str("robot.urdf", TWO_LINKS).unwrap();
+    let read = Scene::from_urdf_str("robot.urdf", &decorated).unwrap();
+    assert_eq!(read.spec.links, plain.spec.links);
+    assert!(read.notes.is_empty(), "{:?}", read.notes);
+    // Errors are placed on the robot's own element, not on a same-named one inside a
+    // skipped element or a comment that comes first.
+    let shadowed = decorated
+        .replace(
+            "<link name=\"base\"/>",
+            "<!-- <joint name=\"j1\"> --><transmission><joint name=\"j1\"/></transmission>\n  <link name=\"base\"/>",
+        )
+        .replace("<child link=\"arm\"/>", "<child link=\"hand\"/>");
+    refused(
+        &shadowed,
+        "<joint name=\"j1\" type",
+        "joint \"j1\".child",
+        "no link \"hand\"",
+    );
+}
+
+#[test]
+fn a_welded_massless_link_keeps_its_rotational_inertia() {
+    // A zero-mass link with a rotational inertia (a rotor whose mass is booked
+    // elsewhere) welded onto the arm adds that inertia, as Pinocchio welds it.
+    let rotor = TWO_LINKS.replace(
+        "</robot>",
+        r#"  <link name="rotor">
+    <inertial><origin xyz="0.5 0 0"/><mass value="0"/><inertia ixx="0.02" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="weld" type="fixed"><parent link="arm"/><child link="rotor"/></joint>
+</robot>"#,
+    );
+    let s = Scene::from_urdf_str("robot.urdf", &rotor).unwrap();
+    let body = &s.spec.links[0].body;
+    assert_eq!((body.mass, body.com), (1.0, glam::DVec3::ZERO));
+    assert_eq!(body.inertia.x_axis.x, 0.1 + 0.02);
+    assert_eq!((body.inertia.y_axis.y, body.inertia.z_axis.z), (0.1, 0.1));
+}
+
+#[test]
+fn an_inertia_no_real_body_has_is_simulated_with_a_note() {
+    let flat = TWO_LINKS.replace("izz=\"0.1\"", "izz=\"0.3\"");
+    let s = Scene::from_urdf_str("robot.urdf", &flat).unwrap();
+    assert_eq!(s.spec.links[0].body.inertia.z_axis.z, 0.3);
+    let line = 1 + flat[..flat.find("<link name=\"arm\"").unwrap()]
+        .matches('\n')
+        .count();
+    assert_eq!(s.notes.len(), 1, "{:?}", s.notes);
+    let want = format!("line {line}: link \"arm\".inertial: principal moments 1.0000e-1, 1.0000e-1, 3.0000e-1 break the triangle inequality");
+    assert!(s.notes[0].starts_with(&want), "{}", s.notes[0]);
 }

@@ -6,7 +6,8 @@
 //! columns of `Iᴬ`, `D = Sᵀ·U` a 3×3 or 6×6 block, and the velocity product is
 //! `c = v ×m S q̇`.
 //!
-//! `D` (positive definite for a joint that moves mass) is inverted explicitly, by
+//! `D` (positive definite for a joint that moves mass with an inertia it can turn;
+//! checked at build for links without children) is inverted explicitly, by
 //! adjugates of 3×3 blocks: a spherical joint's `D` is one such block, a free
 //! joint's is inverted blockwise through the Schur complement of its angular block.
 //! Each block costs one division and the products around it are independent of one

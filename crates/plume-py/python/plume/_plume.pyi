@@ -127,6 +127,10 @@ class World:
     @property
     def scene_text(self) -> str:
         """The scene's text, exactly as loaded."""
+    @property
+    def notes(self) -> list[str]:
+        """What plume read but does not simulate, and inertias no real body has
+        (simulated as given): one line each, as `plume check` prints them."""
     def energy(self) -> tuple[float, float]:
         """(kinetic, potential) energy in J at the current state."""
     def link_poses(self) -> _F64:

@@ -226,6 +226,19 @@ fn check_representable(
             values.extend(e.torque.to_array().map(|x| ("external.torque", x)));
             values.extend(e.point.to_array().map(|x| ("external.point", x)));
         }
+        // parry stores a principal moment's inverse and takes 1/0 as 0, i.e. a zero
+        // moment (a point mass, a rod) becomes an *infinite* one in rapier, and its
+        // multibody solver then inverts a singular matrix: refuse what it cannot hold.
+        let [smallest, ..] = l.body.principal_moments();
+        if l.body.mass > 0.0 && smallest <= l.body.round_off() {
+            return Err(RapierError::Unsupported {
+                link: l.name.clone(),
+                reason: format!(
+                    "inertia: a principal moment is {smallest:e}; rapier reads a zero moment as \
+                     infinite (plume simulates it)"
+                ),
+            });
+        }
         for (field, x) in values {
             let r = x as Real;
             // A massless link (mass 0 exactly, as plume allows) is a massless body in

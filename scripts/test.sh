@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test of the project, Rust and Python: the README's test command.
 # Needs the Rust toolchain, Python ≥ 3.9 with pip, and maturin; installs the rest
-# (numpy, pytest, mcap, matplotlib) into .venv.
+# (numpy, pytest, mcap, matplotlib, and Pinocchio's `pin` with `example-robot-data` for
+# the robot-file comparison) into .venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace

@@ -300,7 +300,7 @@ fn check_leaf_inertias(links: &[LinkSpec], checked: &[CheckedLink]) -> Result<()
                 "its smallest principal moment",
             ),
         };
-        if !(seen > b.round_off()) {
+        if seen <= b.round_off() {
             return Err(BuildError::field(
                 &l.name,
                 "inertia",

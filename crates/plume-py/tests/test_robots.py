@@ -58,13 +58,17 @@ REFUSED = {
     # Two rotational inertias with a negative eigenvalue (LHipPitch_link: ixx·izz < ixz²),
     # so some motions would have negative kinetic energy. Pinocchio computes with them
     # regardless; plume refuses what makes the dynamics meaningless, naming file:line.
-    "romeo_description/urdf/romeo_laas_small.urdf": r'romeo_laas_small\.urdf:\d+: link "\w+"\.inertia: not positive semi-definite',
+    "romeo_description/urdf/romeo_laas_small.urdf": (
+        r'romeo_laas_small\.urdf:\d+: link "\w+"\.inertia: not positive semi-definite'
+    ),
 }
 
-# q̈ agreement, relative to max(1, |q̈|∞): both sides run an O(n) recursion in f64, and
-# the worst-conditioned robots here (hands with gram-scale finger links on 50 kg bodies)
-# lose up to ~1e3 ulp of the largest entry; 1e-9 is the issue's bound.
-RTOL = 1e-9
+# q̈ agreement, relative to max(1, |q̈|∞). Both sides run an O(n) recursion in f64;
+# most robots agree to ~1e-14, and the worst-conditioned one, iCub (gram-scale links
+# and point masses with round-off inertias beside 30 kg of body), to 4.3e-12 (seen with
+# pin 4.1.0 on x86-64). 1e-10 leaves 20× for other instruction sets' rounding and is
+# ten times tighter than the robot-files issue asks.
+RTOL = 1e-10
 STATES = 3
 
 
@@ -105,7 +109,8 @@ def random_state(model, rng):
     # Pinocchio marks "no limit" with DBL_MAX (a free flyer's wrench) or 0.
     effort = np.asarray(model.effortLimit)
     bounded = (effort > 0) & (effort < 1e6)
-    tau = np.where(bounded, rng.uniform(-1.0, 1.0, model.nv) * np.where(bounded, effort, 1.0), rng.normal(size=model.nv))
+    scaled = rng.uniform(-1.0, 1.0, model.nv) * np.where(bounded, effort, 1.0)
+    tau = np.where(bounded, scaled, rng.normal(size=model.nv))
     return q, qd, tau
 
 
@@ -142,7 +147,11 @@ def from_plume(layout, qdd, nv):
 
 def joint_of(model, iv):
     """The name of the Pinocchio joint that velocity coordinate `iv` belongs to."""
-    return next(model.names[j] for j in range(1, model.njoints) if model.joints[j].idx_v <= iv < model.joints[j].idx_v + model.joints[j].nv)
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        if jm.idx_v <= iv < jm.idx_v + jm.nv:
+            return model.names[j]
+    raise IndexError(iv)
 
 
 CASES = [
@@ -187,7 +196,8 @@ def test_robot_loads_and_matches_pinocchio(path, floating_base):
         diff = np.abs(got - expected)
         err = diff.max() / scale
         worst = max(worst, err)
-        assert err <= RTOL, f"{rel}: q̈ differs from Pinocchio's by {err:.2e} (relative) at {joint_of(model, diff.argmax())}"
+        where = joint_of(model, int(diff.argmax()))
+        assert err <= RTOL, f"{rel}: q̈ differs from Pinocchio's by {err:.2e} (relative) at {where}"
     print(f"robot {rel}: matched (largest relative difference {worst:.1e})")
 
 

@@ -68,8 +68,11 @@ fn each_bad_field_is_named() {
             "inertia",
         ),
         (
+            // A point mass on its own revolute axis, with nothing below it: the joint
+            // sees no inertia. (Moments that break the triangle inequality, [1, 1, 5],
+            // are accepted: the scene notes them.)
             LinkSpec {
-                body: Body::from_entries(1.0, DVec3::ZERO, [1.0, 1.0, 5.0, 0.0, 0.0, 0.0]),
+                body: Body::new(1.0, DVec3::ZERO, DMat3::ZERO),
                 ..ok()
             },
             "inertia",

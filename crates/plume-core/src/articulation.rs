@@ -9,6 +9,7 @@
 use crate::components::{Body, ExternalForce, JointSpring};
 use crate::error::BuildError;
 use crate::joint::{lie, Joint, JointKind};
+use crate::spatial::RigidInertia;
 use glam::{DMat3, DVec3};
 use std::collections::HashSet;
 
@@ -278,11 +279,10 @@ fn check_leaf_inertias(links: &[LinkSpec], checked: &[CheckedLink]) -> Result<()
         if has_children[i] || b.mass == 0.0 {
             continue; // massless leaves are check_subtree_masses's
         }
-        // The rotational inertia about the joint's origin (parallel-axis theorem).
-        let c = b.com;
-        let shift = DMat3::from_diagonal(DVec3::splat(c.length_squared()))
-            - DMat3::from_cols(c * c.x, c * c.y, c * c.z);
-        let about_origin = b.inertia + shift * b.mass;
+        // The rotational inertia about the joint's origin.
+        let about_origin = RigidInertia::from_com(b.mass, b.com, b.inertia)
+            .i_o
+            .to_mat();
         let armature = l.armature.unwrap_or(0.0);
         let (seen, what) = match joint.kind {
             JointKind::Fixed => continue,

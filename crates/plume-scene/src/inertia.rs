@@ -21,16 +21,11 @@ pub(crate) fn express_in(body: &Body, c_in_a: &Placement) -> Body {
 /// A massless body adds only its rotational inertia, which is the same about every
 /// point (as Pinocchio welds it); a URDF link without `<inertial>` adds nothing.
 pub(crate) fn weld(a: &Body, b: &Body) -> Body {
-    if b.mass == 0.0 {
+    if a.mass == 0.0 || b.mass == 0.0 {
+        let massive = if b.mass == 0.0 { a } else { b };
         return Body {
             inertia: a.inertia + b.inertia,
-            ..*a
-        };
-    }
-    if a.mass == 0.0 {
-        return Body {
-            inertia: a.inertia + b.inertia,
-            ..*b
+            ..*massive
         };
     }
     let mass = a.mass + b.mass;

@@ -6,7 +6,7 @@
 //! optional joint components. [`crate::World::add_articulation`] validates the whole
 //! spec before anything is stored, so a bad spec leaves the world untouched.
 
-use crate::components::{Body, ExternalForce, JointSpring};
+use crate::components::{Body, ExternalForce, JointLimit, JointSpring};
 use crate::error::BuildError;
 use crate::joint::{lie, Joint, JointKind};
 use crate::spatial::RigidInertia;
@@ -72,6 +72,8 @@ pub struct LinkSpec {
     pub spring: Option<JointSpring>,
     /// Armature (1-dof joints); `None` stores no armature component.
     pub armature: Option<f64>,
+    /// Range of motion with its stop (1-dof joints); `None` stores no limit component.
+    pub limit: Option<JointLimit>,
     /// External force held on the link; `None` stores no component.
     pub external: Option<ExternalForce>,
 }
@@ -91,6 +93,7 @@ impl LinkSpec {
             damping: None,
             spring: None,
             armature: None,
+            limit: None,
             external: None,
         }
     }
@@ -142,6 +145,14 @@ impl LinkSpec {
     #[must_use]
     pub fn armature(mut self, armature: f64) -> Self {
         self.armature = Some(armature);
+        self
+    }
+
+    /// Limit the joint to `lower ≤ q ≤ upper` with the default stop (1-dof joints;
+    /// see [`JointLimit`]; [`JointLimit::with_stop`] for another stop).
+    #[must_use]
+    pub fn limit(mut self, limit: JointLimit) -> Self {
+        self.limit = Some(limit);
         self
     }
 
@@ -345,16 +356,19 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
     {
         return Err((
             "joint.type",
-            "a fixed joint has no q, qd, tau, damping, spring or armature".into(),
+            "a fixed joint has no q, qd, tau, damping, spring, armature or limit".into(),
         ));
     }
     if kind == JointKind::Fixed {
-        let has_parts =
-            l.tau.is_some() || l.damping.is_some() || l.spring.is_some() || l.armature.is_some();
+        let has_parts = l.tau.is_some()
+            || l.damping.is_some()
+            || l.spring.is_some()
+            || l.armature.is_some()
+            || l.limit.is_some();
         if has_parts {
             return Err((
                 "joint.type",
-                "a fixed joint has no q, qd, tau, damping, spring or armature".into(),
+                "a fixed joint has no q, qd, tau, damping, spring, armature or limit".into(),
             ));
         }
         return Ok(CheckedLink {
@@ -390,6 +404,12 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
                 format!("a {name} joint takes no armature (not supported yet)"),
             ));
         }
+        if l.limit.is_some() {
+            return Err((
+                "limit",
+                format!("a {name} joint takes no limit (not supported yet)"),
+            ));
+        }
     }
     let qd = if l.qd.is_empty() {
         vec![0.0; nv]
@@ -418,6 +438,9 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
     if let Some(a) = l.armature {
         check_non_negative("armature", a)?;
     }
+    if let Some(limit) = l.limit {
+        check_limit(limit)?;
+    }
     if let Some(e) = l.external {
         check_vec("external.force", e.force)?;
         check_vec("external.torque", e.torque)?;
@@ -434,6 +457,29 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
 }
 
 type FieldError = (&'static str, String);
+
+/// A range `lower ≤ upper` (no NaN; an infinite end is no end) and a stop of finite,
+/// non-negative stiffness and damping.
+pub(crate) fn check_limit(l: JointLimit) -> Result<(), FieldError> {
+    for (field, v) in [("lower", l.lower), ("upper", l.upper)] {
+        if v.is_nan() {
+            return Err((field, "not a number".into()));
+        }
+    }
+    if l.lower == f64::INFINITY || l.upper == f64::NEG_INFINITY || l.lower > l.upper {
+        return Err((
+            "lower",
+            format!("lower ({}) must be ≤ upper ({})", l.lower, l.upper),
+        ));
+    }
+    if let Some(k) = l.stiffness {
+        check_non_negative("limit_stiffness", k)?;
+    }
+    if let Some(b) = l.damping {
+        check_non_negative("limit_damping", b)?;
+    }
+    Ok(())
+}
 
 fn check_finite(field: &'static str, v: f64) -> Result<(), FieldError> {
     if v.is_finite() {

@@ -5,7 +5,7 @@
 //! [`JointPosition`], [`JointVelocity`] and [`JointAcceleration`], and a spherical or
 //! free link has [`MultiJointState`] instead. The rest are optional and exist only
 //! where a scene uses them: [`JointForce`], [`JointDamping`], [`JointSpring`],
-//! [`JointArmature`] (1-dof), [`MultiJointForce`], [`MultiJointDamping`] (multi-dof)
+//! [`JointArmature`], [`JointLimit`] (1-dof), [`MultiJointForce`], [`MultiJointDamping`] (multi-dof)
 //! and [`ExternalForce`] (any link). A world without damping stores no damping column
 //! and runs no damping code.
 
@@ -131,6 +131,51 @@ pub struct JointSpring {
     pub stiffness: f64,
     /// Rest position.
     pub rest: f64,
+}
+
+/// A joint's range of motion `lower ≤ q ≤ upper` (1-dof joints; either end may be
+/// infinite), enforced as a one-sided spring-damper stop.
+///
+/// A step that starts past an end, or whose predicted position `q + dt·q̇` lies past
+/// it, puts a spring of `stiffness` with its rest on that end, and a damper of
+/// `damping`, on the joint for that step; they are taken implicitly like [`JointSpring`] and [`JointDamping`] (folded
+/// into the joint's `D` and `u`), so the stop is stable at any stiffness and step.
+/// Inside the range the stop adds nothing. `None` picks the default stop: critically
+/// damped with a time constant of `2·dt` for the joint's inertia `M_ii` at the
+/// configuration the chains were built in (`stiffness = M_ii/(2·dt)²`,
+/// `damping = M_ii/dt`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimit {
+    /// Lower end (rad or m; `-∞` for none).
+    pub lower: f64,
+    /// Upper end (rad or m; `+∞` for none), ≥ `lower`.
+    pub upper: f64,
+    /// The stop's stiffness ≥ 0 (N·m/rad or N/m); `None`: the default.
+    pub stiffness: Option<f64>,
+    /// The stop's damping ≥ 0 (N·m·s/rad or N·s/m); `None`: the default.
+    pub damping: Option<f64>,
+}
+
+impl JointLimit {
+    /// The range `lower..=upper` with the default stop.
+    pub fn new(lower: f64, upper: f64) -> Self {
+        Self {
+            lower,
+            upper,
+            stiffness: None,
+            damping: None,
+        }
+    }
+
+    /// The same range with the stop's stiffness and damping given.
+    #[must_use]
+    pub fn with_stop(self, stiffness: Option<f64>, damping: Option<f64>) -> Self {
+        Self {
+            stiffness,
+            damping,
+            ..self
+        }
+    }
 }
 
 /// Armature (reflected rotor inertia) ≥ 0 added to the joint's diagonal of M.

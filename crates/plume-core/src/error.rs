@@ -137,4 +137,12 @@ pub enum StateError {
     /// An id that names no articulation, or an entity that is not a moving link.
     #[error("{0}")]
     NotFound(String),
+    /// A value out of its range for another reason (a joint limit's `lower > upper`).
+    #[error("{quantity}: {message}")]
+    Invalid {
+        /// Which quantity was being set.
+        quantity: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
 }

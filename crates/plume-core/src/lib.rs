@@ -45,7 +45,7 @@ mod world;
 
 pub use articulation::{ArticulationSpec, LinkSpec};
 pub use components::ArticulationId;
-pub use components::{Body, JointSpring};
+pub use components::{Body, JointLimit, JointSpring};
 pub use error::{BuildError, StateError, StepError};
 pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};

@@ -5,8 +5,8 @@
 //! ([`crate::World::model`]), so it is never stale when you ask for it.
 
 use crate::components::{
-    Body, ExternalForce, JointArmature, JointDamping, JointForce, JointSpring, LinkName,
-    MultiJointDamping, MultiJointForce, ParentLink,
+    Body, ExternalForce, JointArmature, JointDamping, JointForce, JointLimit, JointSpring,
+    LinkName, MultiJointDamping, MultiJointForce, ParentLink,
 };
 use crate::ecs::{Entity, Registry};
 use crate::joint::Joint;
@@ -38,6 +38,9 @@ pub struct ModelLink {
     pub spring: Option<JointSpring>,
     /// Armature (1-dof joints), if the component exists.
     pub armature: Option<f64>,
+    /// Joint limit (1-dof joints), if the component exists. The reference algorithms
+    /// leave it out: a stop is a force of the step ([`crate::JointLimit`]).
+    pub limit: Option<JointLimit>,
     /// External force on the link, if the component exists.
     pub external: Option<ExternalForce>,
 }
@@ -103,6 +106,7 @@ impl ArticulationModel {
                 ),
                 spring: reg.get::<JointSpring>(e).copied(),
                 armature: reg.get::<JointArmature>(e).map(|c| c.0),
+                limit: reg.get::<JointLimit>(e).copied(),
                 external: reg.get::<ExternalForce>(e).copied(),
             });
             nq += kq;

@@ -203,6 +203,7 @@ fn passes<
         state,
         scratch,
         saved: _,
+        limits: _,
     } = g;
     let segment = L::segment(segments);
     let scratch = L::scratch(scratch);

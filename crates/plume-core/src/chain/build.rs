@@ -1,8 +1,8 @@
 //! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
 
 use super::{
-    ChainGroup, ChainState, Features, JointInputs, LaneScratch, Layout, LinkConst, LinkKind,
-    ScratchRows, Segment, Segments, EXTERNAL,
+    ChainGroup, ChainState, Features, JointInputs, LaneScratch, Layout, LimitRows, LinkConst,
+    LinkKind, ScratchRows, Segment, Segments, EXTERNAL,
 };
 use crate::ecs::Entity;
 use crate::joint::{JointKind, Placement};
@@ -69,10 +69,11 @@ fn features_of(model: &ArticulationModel) -> Features {
     let any = |f: fn(&crate::model::ModelLink) -> bool| model.links.iter().any(f);
     Features {
         tau: any(|l| l.tau.is_some()),
-        damping: any(|l| l.damping.is_some()),
-        spring: any(|l| l.spring.is_some()),
+        damping: any(|l| l.damping.is_some() || l.limit.is_some()),
+        spring: any(|l| l.spring.is_some() || l.limit.is_some()),
         armature: any(|l| l.armature.is_some()),
         external: any(|l| l.external.is_some()),
+        limit: any(|l| l.limit.is_some()),
     }
 }
 
@@ -222,6 +223,7 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
         state: state(),
         scratch,
         saved: state(),
+        limits: LimitRows::default(),
     }
 }
 

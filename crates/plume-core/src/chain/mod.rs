@@ -26,8 +26,10 @@
 //! [`ArticulationModel`]: crate::model::ArticulationModel
 
 mod build;
+mod limits;
 
 pub(crate) use build::build_groups;
+pub(crate) use limits::{LimitRow, LimitRows};
 
 use crate::ecs::Entity;
 use crate::joint::multi;
@@ -53,6 +55,9 @@ pub struct Features {
     pub armature: bool,
     /// Some link has an external force.
     pub external: bool,
+    /// Some link has a joint limit (which also switches springs and dampers on: the
+    /// stops are folded into them, see [`LimitRows`]).
+    pub limit: bool,
 }
 
 /// Topology and membership of a group, shared by all its members.
@@ -463,6 +468,8 @@ pub(crate) struct ChainGroup {
     pub scratch: ScratchRows,
     /// The state before the step in progress, to put back if it fails.
     pub saved: ChainState,
+    /// The limited joints' stops (filled by the world, which knows the components).
+    pub limits: LimitRows,
 }
 
 impl ChainGroup {

@@ -15,7 +15,7 @@
 
 use crate::aba::forward_dynamics;
 use crate::articulation::ArticulationSpec;
-use crate::chain::{build_groups, ChainGroup, ChainState, Features};
+use crate::chain::{build_groups, ChainGroup, ChainState, Features, LimitRow};
 use crate::components::*;
 use crate::ecs::{Entity, Registry};
 use crate::error::{BuildError, StateError, StepError};
@@ -260,6 +260,9 @@ impl World {
             }
             if let Some(a) = link.armature {
                 self.insert(e, JointArmature(a));
+            }
+            if let Some(l) = link.limit {
+                self.insert(e, l);
             }
             if let Some(x) = link.external {
                 self.insert(e, x);
@@ -681,6 +684,18 @@ impl World {
         Ok(())
     }
 
+    /// Set or remove a link's joint limit (1-dof joints; `lower ≤ upper`, stop
+    /// stiffness and damping ≥ 0; see [`JointLimit`]).
+    pub fn set_limit(&mut self, link: Entity, limit: Option<JointLimit>) -> Result<(), StateError> {
+        self.moving_link(link)?;
+        if let Some(l) = limit {
+            crate::articulation::check_limit(l)
+                .map_err(|(quantity, message)| StateError::Invalid { quantity, message })?;
+        }
+        self.set_optional(link, limit);
+        Ok(())
+    }
+
     /// Set or remove a link's armature (≥ 0).
     pub fn set_armature(&mut self, link: Entity, armature: Option<f64>) -> Result<(), StateError> {
         self.moving_link(link)?;
@@ -725,6 +740,8 @@ impl World {
         let a_base = self.base_acceleration();
         for g in &mut self.groups {
             g.save_state();
+            // No step: a stop acts where the joint is past its end.
+            g.limits.apply(&mut g.inputs, &g.state.q, &g.state.qd, 0.0);
             forward_dynamics(g, a_base);
         }
         if let Err(e) = systems::check(
@@ -812,6 +829,7 @@ impl World {
             scratch.save();
         }
         for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
+            g.limits.apply(&mut g.inputs, &g.state.q, &g.state.qd, dt);
             if let Err(e) = integrator.step(g, scratch, a_base, dt, self.implicit_joints) {
                 self.restore_state(); // the groups' state is mid-step
                 return Err(match e {
@@ -862,8 +880,16 @@ impl World {
         // gathered (and a write first syncs, so the ECS is then not behind).
         if self.ecs_written {
             debug_assert!(!self.ecs_stale, "writes sync first");
+            // A gather writes only the rows whose component exists: the limited rows
+            // get their own spring and damper back first, and keep the gathered ones.
+            for g in &mut self.groups {
+                g.limits.restore(&mut g.inputs);
+            }
             self.systems
                 .gather(&self.registry, &mut self.groups, self.features);
+            for g in &mut self.groups {
+                g.limits.capture(&g.inputs);
+            }
             self.ecs_written = false;
         }
     }
@@ -874,6 +900,8 @@ impl World {
         self.groups = build_groups(models, self.simd);
         self.scratch.clear();
         self.features = Features::default();
+        let inertias = self.limit_inertias();
+        let mut limits: Vec<Vec<LimitRow>> = vec![Vec::new(); self.groups.len()];
         for (gi, g) in self.groups.iter().enumerate() {
             let f = g.layout.features;
             self.features.tau |= f.tau;
@@ -889,16 +917,50 @@ impl World {
                         q: (l.q_at[i] * l.lanes + m) as u32,
                         v: (l.v_at[i] * l.lanes + m) as u32,
                     };
-                    *self
-                        .registry
-                        .get_mut::<ChainSlot>(l.entity[i * l.lanes + m])
-                        .expect("live link") = slot;
+                    let e = l.entity[i * l.lanes + m];
+                    if let Some(&limit) = self.registry.get::<JointLimit>(e) {
+                        limits[gi].push(LimitRow {
+                            q: slot.q as usize,
+                            v: slot.v as usize,
+                            lower: limit.lower,
+                            upper: limit.upper,
+                            stiffness: limit.stiffness,
+                            damping: limit.damping,
+                            inertia: inertias[&e],
+                            base: [0.0; 3],
+                        });
+                    }
+                    *self.registry.get_mut::<ChainSlot>(e).expect("live link") = slot;
                 }
             }
+        }
+        for (g, rows) in self.groups.iter_mut().zip(limits) {
+            g.limits.rows = rows;
         }
         self.built_version = Some(self.registry.structure_version());
         self.ecs_written = true;
         self.chain_builds += 1;
+    }
+
+    /// Each limited joint's inertia `M_ii` (armature included) at the current
+    /// configuration, which scales its default stop (CRBA per articulation that has a
+    /// limit: O(n²) once per rebuild, never per step).
+    fn limit_inertias(&self) -> std::collections::HashMap<Entity, f64> {
+        let mut out = std::collections::HashMap::new();
+        for id in self.articulation_ids() {
+            let links = self.links(id);
+            if !links.iter().any(|&e| self.registry.has::<JointLimit>(e)) {
+                continue;
+            }
+            let model = self.model(id);
+            let m = reference::crba(&model, &self.q(id));
+            for l in &model.links {
+                if let (Some(_), Some(v)) = (l.limit, l.v_index) {
+                    out.insert(l.entity, m[v][v]); // CRBA puts armature on the diagonal
+                }
+            }
+        }
+        out
     }
 }
 

@@ -1,0 +1,177 @@
+//! Joint limits as one-sided stops, folded into a group's spring and damper inputs.
+//!
+//! A limited joint's stop is a spring with its rest on the end it is past or about to
+//! pass, and a damper, present only for a step that starts past that end or whose
+//! predicted position `q + dt·q̇` lies past it. The first condition keeps a stiff stop
+//! engaged while the joint sits in it: on the prediction alone, a stop that puts the
+//! joint back on its end in one step would let go the next step, and the joint would
+//! chatter on the end. The passes already take joint springs and dampers implicitly (they add
+//! `h·b + h²·k` to `D`), so the stop needs no pass of its own: before each step
+//! [`LimitRows::apply`] writes, for each limited row, the joint's own spring and
+//! damping (its *base*, as the ECS gave them) plus the stop's, if it is engaged. Two
+//! springs on one coordinate are one spring:
+//! `k₁(q − r₁) + k₂(q − r₂) = (k₁ + k₂)(q − (k₁r₁ + k₂r₂)/(k₁ + k₂))`.
+//!
+//! A group with limits therefore runs the passes with springs and dampers switched
+//! on, and pays, per step, this loop over its limited rows; a group without limits
+//! has no rows and pays nothing.
+
+use super::JointInputs;
+
+/// One limited 1-dof joint of one member: its rows and its stop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LimitRow {
+    /// Configuration row (into `ChainState::q`).
+    pub q: usize,
+    /// Velocity row (into `ChainState::qd` and the joint inputs).
+    pub v: usize,
+    pub lower: f64,
+    pub upper: f64,
+    /// The stop's stiffness and damping; `None`: the default for the step.
+    pub stiffness: Option<f64>,
+    pub damping: Option<f64>,
+    /// The joint's inertia `M_ii` that the default stop is scaled by.
+    pub inertia: f64,
+    /// The joint's own damping, stiffness and rest (what the ECS gave).
+    pub base: [f64; 3],
+}
+
+/// Every limited joint of a group.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct LimitRows {
+    pub rows: Vec<LimitRow>,
+}
+
+impl LimitRow {
+    /// The stop's `(stiffness, damping, rest)` for a step of `dt` from `(q, q̇)`, if `q`
+    /// or the predicted position `q + dt·q̇` lies past an end. The default stop is critically
+    /// damped with time constant `2·dt` for inertia `M_ii`: `ω = 1/(2·dt)`,
+    /// `k = M_ii·ω²`, `b = 2·M_ii·ω`. At `dt = 0` (an evaluation of q̈ alone) the
+    /// position itself decides, and the default stop is taken at the default step.
+    fn stop(&self, q: f64, qd: f64, dt: f64) -> Option<(f64, f64, f64)> {
+        let predicted = q + dt * qd;
+        let rest = if q > self.upper || predicted > self.upper {
+            self.upper
+        } else if q < self.lower || predicted < self.lower {
+            self.lower
+        } else {
+            return None;
+        };
+        let omega = 0.5 / if dt > 0.0 { dt } else { DEFAULT_DT };
+        let k = self.stiffness.unwrap_or(self.inertia * omega * omega);
+        let b = self.damping.unwrap_or(2.0 * self.inertia * omega);
+        Some((k, b, rest))
+    }
+}
+
+/// The step the default stop is scaled for when no step is taken (q̈ alone).
+const DEFAULT_DT: f64 = 1.0 / 240.0;
+
+impl LimitRows {
+    /// Write each limited row's base back, so that the inputs are what the ECS gave
+    /// (before a gather, which writes only the rows whose component exists).
+    pub fn restore(&self, inputs: &mut JointInputs) {
+        for r in &self.rows {
+            let [b, k, rest] = r.base;
+            inputs.damping[r.v] = b;
+            inputs.stiffness[r.v] = k;
+            inputs.rest[r.v] = rest;
+        }
+    }
+
+    /// Take each limited row's base from the inputs (after a gather).
+    pub fn capture(&mut self, inputs: &JointInputs) {
+        for r in &mut self.rows {
+            r.base = [inputs.damping[r.v], inputs.stiffness[r.v], inputs.rest[r.v]];
+        }
+    }
+
+    /// Set each limited row's damping and spring for a step of `dt` from `(q, q̇)`:
+    /// the base, plus the stop where it is engaged.
+    pub fn apply(&self, inputs: &mut JointInputs, q: &[f64], qd: &[f64], dt: f64) {
+        for r in &self.rows {
+            let [b0, k0, rest0] = r.base;
+            let (b, k, rest) = match r.stop(q[r.q], qd[r.v], dt) {
+                None => (b0, k0, rest0),
+                Some((ks, bs, rs)) => {
+                    let k = k0 + ks;
+                    let rest = if k > 0.0 {
+                        (k0 * rest0 + ks * rs) / k
+                    } else {
+                        rs
+                    };
+                    (b0 + bs, k, rest)
+                }
+            };
+            inputs.damping[r.v] = b;
+            inputs.stiffness[r.v] = k;
+            inputs.rest[r.v] = rest;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(lower: f64, upper: f64) -> LimitRow {
+        LimitRow {
+            q: 0,
+            v: 0,
+            lower,
+            upper,
+            stiffness: None,
+            damping: None,
+            inertia: 2.0,
+            base: [0.0; 3],
+        }
+    }
+
+    #[test]
+    fn a_stop_engages_only_past_an_end_and_is_critically_damped_by_default() {
+        let r = row(-1.0, 1.0);
+        let dt = 0.01;
+        assert_eq!(r.stop(0.0, 50.0, dt), None); // predicted 0.5: inside
+        assert_eq!(r.stop(0.99, -5.0, dt), None); // leaving the upper end
+                                                  // Still past the end but leaving it: held until back inside.
+        assert_eq!(r.stop(1.01, -5.0, dt).map(|s| s.2), Some(1.0));
+        let (k, b, rest) = r.stop(0.99, 2.0, dt).expect("predicted 1.01 > 1");
+        assert_eq!(rest, 1.0);
+        // b² = 4·k·M: critical damping; √(k/M) = 1/(2·dt): time constant 2·dt.
+        assert!((b * b - 4.0 * k * r.inertia).abs() <= 1e-9 * b * b);
+        assert!(((k / r.inertia).sqrt() * 2.0 * dt - 1.0).abs() < 1e-12);
+        let (_, _, rest) = r.stop(-1.2, 0.0, dt).expect("past the lower end");
+        assert_eq!(rest, -1.0);
+    }
+
+    #[test]
+    fn a_stop_adds_to_the_joints_own_spring_as_one_spring() {
+        let mut rows = LimitRows {
+            rows: vec![LimitRow {
+                stiffness: Some(30.0),
+                damping: Some(4.0),
+                ..row(f64::NEG_INFINITY, 1.0)
+            }],
+        };
+        let mut inputs = JointInputs {
+            tau: vec![],
+            damping: vec![0.5],
+            stiffness: vec![10.0],
+            rest: vec![0.2],
+            armature: vec![],
+            external: vec![],
+        };
+        rows.capture(&inputs);
+        rows.apply(&mut inputs, &[1.5], &[0.0], 0.01);
+        assert_eq!(inputs.damping[0], 4.5);
+        assert_eq!(inputs.stiffness[0], 40.0);
+        // 10·(q − 0.2) + 30·(q − 1) = 40·(q − 0.8)
+        assert!((inputs.rest[0] - 0.8).abs() < 1e-15);
+        // Back inside: the joint's own spring and damper alone.
+        rows.apply(&mut inputs, &[0.0], &[0.0], 0.01);
+        assert_eq!(
+            (inputs.damping[0], inputs.stiffness[0], inputs.rest[0]),
+            (0.5, 10.0, 0.2)
+        );
+    }
+}

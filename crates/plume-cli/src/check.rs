@@ -4,8 +4,8 @@
 
 use crate::{LoadArgs, EXIT_BAD_INPUT};
 use plume_core::components::{
-    Body, ChainSlot, JointAcceleration, JointArmature, JointDamping, JointForce, JointPosition,
-    JointSpring, JointVelocity, LinkName, Member, MultiJointState, ParentLink,
+    Body, ChainSlot, JointAcceleration, JointArmature, JointDamping, JointForce, JointLimit,
+    JointPosition, JointSpring, JointVelocity, LinkName, Member, MultiJointState, ParentLink,
 };
 use plume_core::ecs::Component;
 use plume_core::{ArticulationId, Joint, JointKind, LinkSpec, World};
@@ -141,6 +141,15 @@ fn describe(l: &LinkSpec) -> String {
     if let Some(a) = l.armature {
         s += &format!(", armature {a}");
     }
+    if let Some(lim) = l.limit {
+        s += &format!(", limits [{}, {}]", lim.lower, lim.upper);
+        if let Some(k) = lim.stiffness {
+            s += &format!(" (stop stiffness {k})");
+        }
+        if let Some(b) = lim.damping {
+            s += &format!(" (stop damping {b})");
+        }
+    }
     s
 }
 
@@ -161,6 +170,7 @@ fn components(world: &mut World, id: ArticulationId) -> String {
         ("JointDamping", holders::<JointDamping>(world, id)),
         ("JointSpring", holders::<JointSpring>(world, id)),
         ("JointArmature", holders::<JointArmature>(world, id)),
+        ("JointLimit", holders::<JointLimit>(world, id)),
     ];
     let all = world.links(id).len();
     let mut out = String::new();

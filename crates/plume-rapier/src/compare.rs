@@ -207,7 +207,8 @@ pub fn energy_unit(model: &ArticulationModel, gravity: DVec3) -> Option<f64> {
 }
 
 /// Run `spec` under `gravity` for `duration` s at step `dt` in plume (semi-implicit
-/// Euler) and in rapier (one substep per step), and compare.
+/// Euler) and in rapier (one substep per step), and compare. Joint limits are left
+/// out of both (each engine models a stop its own way).
 pub fn compare(
     spec: &ArticulationSpec,
     gravity: DVec3,
@@ -231,6 +232,19 @@ pub fn compare_with(
         }
     }
     let steps = ((duration / dt).round() as u64).max(1);
+    // Both engines run without joint limits: rapier's are velocity constraints and
+    // plume's spring-damper stops, two models of a stop that would blur a comparison
+    // of the dynamics between the stops.
+    let spec = &ArticulationSpec {
+        links: spec
+            .links
+            .iter()
+            .map(|l| plume_core::LinkSpec {
+                limit: None,
+                ..l.clone()
+            })
+            .collect(),
+    };
     let plume_world = || -> Result<_, RapierError> {
         let mut w = World::new(gravity);
         w.set_integrator(options.integrator);

@@ -1,8 +1,8 @@
 //! `scenes/arm.urdf`, where `plume compare` shows the engines 0.49 apart after 1 s at
 //! the scene's h = 1/240 s: the gap is not a modelling difference. The arm's q̈ agrees
 //! with rapier's from any state; the trajectories drift apart by O(h), most on the
-//! finger's prismatic joint, which no engine limits, so it slides metres down the
-//! swinging forearm.
+//! finger's prismatic joint, which the comparison leaves unlimited in both engines, so
+//! it slides metres down the swinging forearm.
 
 use plume_rapier::{compare_with, CompareOptions, RapierWorld};
 use plume_scene::Scene;
@@ -24,7 +24,12 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn arm_qdd_agrees_with_rapier_from_the_start_and_from_random_states() {
-    let scene = arm();
+    let mut scene = arm();
+    // The random states lie outside the arm's joint ranges, where plume's stops push
+    // and rapier (built without limits) has none: compare the dynamics without stops.
+    for l in &mut scene.spec.links {
+        l.limit = None;
+    }
     let n = scene.spec.links.len();
     let q0: Vec<f64> = scene
         .spec
@@ -109,7 +114,7 @@ fn arm_trajectories_differ_by_o_h_mostly_on_the_unlimited_finger() {
     assert!(c.to_string().contains("m   (finger)"), "{c}");
     let (fine, _, _) = gap_at_1s(1.0 / 960.0);
     // The largest difference is the finger's, and the finger is far outside its
-    // URDF range of [0, 0.04] m: limits are not simulated.
+    // URDF range of [0, 0.04] m: the comparison leaves limits out.
     assert_eq!(coarse, coarse_finger);
     assert!(finger_at < -1.0, "finger at {finger_at} m");
     // First order: a quarter of the step, about a quarter of the gap (seen: 4.2×).

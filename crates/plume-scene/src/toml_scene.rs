@@ -14,7 +14,9 @@ use crate::locate::{key, Doc, Seg};
 use crate::shape::{Shape, ShapeKind};
 use crate::{integrator_names, Scene, SceneFormat};
 use glam::{DMat3, DVec3};
-use plume_core::{ArticulationSpec, Body, BuildError, Joint, JointSpring, LinkSpec, Placement};
+use plume_core::{
+    ArticulationSpec, Body, BuildError, Joint, JointLimit, JointSpring, LinkSpec, Placement,
+};
 use serde::Deserialize;
 use std::collections::HashSet;
 use toml::de::DeTable;
@@ -106,6 +108,10 @@ struct RawJoint {
     stiffness: Option<f64>,
     rest: Option<f64>,
     armature: Option<f64>,
+    lower: Option<f64>,
+    upper: Option<f64>,
+    limit_stiffness: Option<f64>,
+    limit_damping: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -264,10 +270,17 @@ impl Ctx<'_> {
 /// Where in a `[[link]]` table plume-core's field lives.
 fn toml_path(field: &str, l: &RawLink) -> Vec<Seg> {
     match field {
-        "q" | "qd" | "tau" | "damping" | "stiffness" | "rest" | "armature" => {
-            vec![key("joint"), key(field)]
-        }
+        "q" | "qd" | "tau" | "damping" | "stiffness" | "rest" | "armature" | "lower" | "upper"
+        | "limit_stiffness" | "limit_damping" => vec![key("joint"), key(field)],
         "spring" => vec![key("joint"), key("stiffness")],
+        "limit" => {
+            let k = if l.joint.lower.is_some() {
+                "lower"
+            } else {
+                "upper"
+            };
+            vec![key("joint"), key(k)]
+        }
         "external.force" | "external.torque" | "external.point" => {
             field.split('.').map(key).collect()
         }
@@ -329,6 +342,27 @@ fn link_spec(l: &RawLink, index: usize) -> Result<(LinkSpec, Shape), FieldErr> {
         }),
         (None, Some(_)) => return Err((vec!["joint", "rest"], "rest without stiffness".into())),
         (None, None) => None,
+    };
+    link.limit = match (j.lower, j.upper) {
+        (None, None) => {
+            if let Some(k) = [
+                ("limit_stiffness", j.limit_stiffness),
+                ("limit_damping", j.limit_damping),
+            ]
+            .iter()
+            .find_map(|(k, v)| v.map(|_| *k))
+            {
+                return Err((vec!["joint", k], format!("{k} without lower or upper")));
+            }
+            None
+        }
+        (lower, upper) => Some(
+            JointLimit::new(
+                lower.unwrap_or(f64::NEG_INFINITY),
+                upper.unwrap_or(f64::INFINITY),
+            )
+            .with_stop(j.limit_stiffness, j.limit_damping),
+        ),
     };
     let shape = match &l.shape {
         None => Shape::joint_to_com(&body, Shape::palette(index)),

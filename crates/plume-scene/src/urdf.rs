@@ -13,8 +13,10 @@
 //! joints; with `floating_base` the root link itself hangs from the world on a free
 //! joint (as Pinocchio's `buildModelFromUrdf(path, JointModelFreeFlyer())` does), so
 //! its inertial is simulated. What plume cannot represent is refused, not dropped:
-//! `planar` joints and `<mimic>`. What it reads but does not simulate (joint
-//! limits, friction, the root link's own inertia) is listed in [`Scene::notes`], and
+//! `planar` joints and `<mimic>`. A revolute or prismatic joint's `<limit lower upper>`
+//! is simulated as a stop ([`plume_core::JointLimit`], the default stop). What it reads
+//! but does not simulate (effort and velocity limits, friction, the root link's own
+//! inertia) is listed in [`Scene::notes`], and
 //! so is an inertia no real body has but whose dynamics are defined (principal moments
 //! that break the triangle inequality): simulated as given, as Pinocchio does.
 //! Visuals, collisions, materials and the `<gazebo>`, `<transmission>` and `<sensor>`
@@ -33,7 +35,9 @@ use crate::shape::Shape;
 use crate::toml_scene::placement;
 use crate::{FixedFrame, Scene, SceneFormat};
 use glam::{DMat3, DVec3};
-use plume_core::{ArticulationSpec, Body, BuildError, Integrator, Joint, LinkSpec, Placement};
+use plume_core::{
+    ArticulationSpec, Body, BuildError, Integrator, Joint, JointLimit, LinkSpec, Placement,
+};
 use std::collections::HashMap;
 use urdf_rs::{JointType, Robot};
 
@@ -270,7 +274,7 @@ fn walk(
         }
         None
     };
-    let (mut limited, mut frictional) = (Vec::new(), Vec::new());
+    let (mut frictional, mut unbounded) = (Vec::new(), Vec::new());
     let mut mounts: HashMap<&str, Mount> = HashMap::new();
     mounts.insert(
         root,
@@ -353,9 +357,22 @@ fn walk(
                     frictional.push(j.name.clone());
                 }
             }
-            let has_limits = j.limit.lower != 0.0 || j.limit.upper != 0.0;
-            if j.joint_type != JointType::Continuous && has_limits {
-                limited.push(j.name.clone());
+            // `<limit lower upper>` of a revolute or prismatic joint (a continuous joint
+            // has none; both 0, the reader's default, is no range).
+            let (lower, upper) = (j.limit.lower, j.limit.upper);
+            let ranged = matches!(j.joint_type, JointType::Revolute | JointType::Prismatic);
+            if ranged && (lower != 0.0 || upper != 0.0) {
+                if lower > upper {
+                    return Err(src.err(
+                        src.joint(&j.name),
+                        format!("joint \"{}\".limit", j.name),
+                        format!("lower ({lower}) must be ≤ upper ({upper})"),
+                    ));
+                }
+                link = link.limit(JointLimit::new(lower, upper));
+            }
+            if j.limit.effort > 0.0 || j.limit.velocity > 0.0 {
+                unbounded.push(j.name.clone());
             }
             mounts.insert(
                 child,
@@ -387,10 +404,10 @@ fn walk(
             "no revolute, continuous or prismatic joint: nothing moves",
         ));
     }
-    if !limited.is_empty() {
+    if !unbounded.is_empty() {
         out.notes.push(format!(
-            "joint limits are not enforced ({})",
-            limited.join(", ")
+            "effort and velocity limits are not simulated ({})",
+            unbounded.join(", ")
         ));
     }
     if !frictional.is_empty() {

@@ -261,6 +261,27 @@ fn joint_parts_are_checked() {
         "≥ 0",
     );
     refused(
+        q,
+        "q = 0.78\nlower = 1.0\nupper = -1.0",
+        "lower",
+        "link \"upper\".joint.lower",
+        "lower (1) must be ≤ upper (-1)",
+    );
+    refused(
+        q,
+        "q = 0.78\nlimit_stiffness = 5.0",
+        "limit_stiffness",
+        "link \"upper\".joint.limit_stiffness",
+        "limit_stiffness without lower or upper",
+    );
+    refused(
+        q,
+        "q = 0.78\nupper = 1.0\nlimit_damping = -1.0",
+        "limit_damping",
+        "link \"upper\".joint.limit_damping",
+        "≥ 0",
+    );
+    refused(
         "type = \"revolute\"",
         "type = \"ball\"",
         "ball",

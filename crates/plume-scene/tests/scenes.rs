@@ -15,7 +15,7 @@ fn scene(name: &str) -> Scene {
     Scene::load(repo().join("scenes").join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-const SHIPPED: [&str; 14] = [
+const SHIPPED: [&str; 15] = [
     "pendulum_0.toml",
     "pendulum_45.toml",
     "pendulum_135.toml",
@@ -30,6 +30,7 @@ const SHIPPED: [&str; 14] = [
     "ragdoll.toml",
     "tumbling_box.toml",
     "space_arm.toml",
+    "pendulum_stop.toml",
 ];
 
 #[test]
@@ -58,6 +59,24 @@ fn every_shipped_scene_loads_and_builds() {
         .filter(|e| e.as_ref().unwrap().path().is_file())
         .count();
     assert_eq!(on_disk, SHIPPED.len());
+}
+
+#[test]
+fn the_stop_scene_comes_to_rest_where_its_comment_says() {
+    let s = scene("pendulum_stop.toml");
+    let (mut world, id) = s.build().unwrap();
+    let steps = (s.duration / s.dt).round() as usize;
+    let mut deepest = f64::NEG_INFINITY;
+    for _ in 0..steps {
+        world.step(s.dt).unwrap();
+        deepest = deepest.max(world.q(id)[0]);
+    }
+    let (q, qd) = (world.q(id)[0], world.qd(id)[0]);
+    // At rest 5.5 mrad past the stop at −0.5 rad (the scene's comment), never deeper
+    // than one step's travel at the 4.27 rad/s it arrives with (energy conservation).
+    assert!(qd.abs() < 1e-6, "still moving: {qd}");
+    assert!(((q + 0.5) * 1e3 - 5.5).abs() < 0.05, "rests at {q}");
+    assert!(deepest + 0.5 < 4.27 * s.dt, "went to {deepest}");
 }
 
 #[test]

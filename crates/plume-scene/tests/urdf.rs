@@ -59,6 +59,7 @@ fn the_urdf_arm_is_its_toml_twin() {
             u.name
         );
         assert_eq!(u.damping, t.damping, "{}", u.name);
+        assert_eq!(u.limit, t.limit, "{}", u.name);
     }
 
     let (mut a, ia) = urdf.build().unwrap();
@@ -102,7 +103,9 @@ fn welded_links_stay_visible_and_unsimulated_features_are_noted() {
     let notes = urdf.notes.join("\n");
     assert!(notes.contains("base_link"), "{notes}");
     assert!(
-        notes.contains("limits are not enforced (base_yaw, shoulder, finger_slide)"),
+        notes.contains(
+            "effort and velocity limits are not simulated (base_yaw, shoulder, finger_slide)"
+        ),
         "{notes}"
     );
     assert!(
@@ -179,6 +182,37 @@ fn floating_and_spherical_joints_import_and_a_floating_base_frees_the_root() {
     );
     let (world, id) = s.build().unwrap();
     assert_eq!((world.nq(id), world.nv(id)), (8, 7));
+}
+
+#[test]
+fn a_joint_range_is_simulated_and_a_reversed_one_refused() {
+    let limited = TWO_LINKS.replace(
+        "<axis xyz=\"0 0 1\"/>",
+        "<axis xyz=\"0 0 1\"/><limit lower=\"-0.5\" upper=\"1.5\" effort=\"3\" velocity=\"2\"/>",
+    );
+    let scene = Scene::from_urdf_str("robot.urdf", &limited).unwrap();
+    assert_eq!(
+        scene.spec.links[0].limit,
+        Some(plume_core::JointLimit::new(-0.5, 1.5))
+    );
+    assert!(scene
+        .notes
+        .iter()
+        .any(|n| n.contains("effort and velocity limits are not simulated (j1)")));
+    // A continuous joint has no range, whatever its <limit> says.
+    let continuous = limited.replace("type=\"revolute\"", "type=\"continuous\"");
+    let scene = Scene::from_urdf_str("robot.urdf", &continuous).unwrap();
+    assert_eq!(scene.spec.links[0].limit, None);
+    let reversed = limited.replace(
+        "lower=\"-0.5\" upper=\"1.5\"",
+        "lower=\"1.5\" upper=\"-0.5\"",
+    );
+    refused(
+        &reversed,
+        "<joint",
+        "joint \"j1\".limit",
+        "lower (1.5) must be ≤ upper (-0.5)",
+    );
 }
 
 #[test]

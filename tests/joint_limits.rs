@@ -1,9 +1,13 @@
-//! Joint limits: a one-sided spring-damper stop taken implicitly, so a joint driven
-//! onto its end stops there at any step and stiffness, gains no energy, and comes to
-//! rest on it; inside its range a limit changes nothing.
+//! Joint limits: a one-sided spring-damper stop, taken implicitly under the default
+//! integrator, so a joint driven onto its end stops there at any step and stiffness,
+//! gains no energy, and comes to rest on it; inside its range a limit changes nothing
+//! but rounding. The other integrators take the default stop explicitly and gain no
+//! energy from it either.
 
 use glam::{DMat3, DVec3};
-use plume::{ArticulationId, ArticulationSpec, Body, Joint, JointLimit, LinkSpec, World};
+use plume::{
+    ArticulationId, ArticulationSpec, Body, Integrator, Joint, JointLimit, LinkSpec, World,
+};
 
 const G: f64 = 9.81;
 /// Start of the swing: near horizontal, falling towards the stop.
@@ -13,7 +17,12 @@ const UPPER: f64 = -0.5;
 
 /// A 1 kg bob 1 m below a revolute joint about z, gravity along −y (q = 0 hangs).
 fn pendulum(limit: Option<JointLimit>) -> (World, ArticulationId) {
+    pendulum_with(limit, Integrator::SemiImplicitEuler)
+}
+
+fn pendulum_with(limit: Option<JointLimit>, integrator: Integrator) -> (World, ArticulationId) {
     let mut world = World::new(DVec3::new(0.0, -G, 0.0));
+    world.set_integrator(integrator);
     let body = Body::new(
         1.0,
         DVec3::new(0.0, -1.0, 0.0),
@@ -33,7 +42,11 @@ fn pendulum(limit: Option<JointLimit>) -> (World, ArticulationId) {
 /// semi-implicit Euler's own energy wanders at this `dt` (it is symplectic, not
 /// energy-exact).
 fn free_energy_wander(dt: f64, steps: usize) -> f64 {
-    let (mut world, id) = pendulum(None);
+    free_energy_wander_with(dt, steps, Integrator::SemiImplicitEuler)
+}
+
+fn free_energy_wander_with(dt: f64, steps: usize, integrator: Integrator) -> f64 {
+    let (mut world, id) = pendulum_with(None, integrator);
     let e0 = world.energy(id).total();
     (0..steps)
         .map(|_| {
@@ -123,16 +136,139 @@ fn a_stop_of_any_stiffness_and_damping_stays_finite_and_holds() {
 }
 
 #[test]
-fn a_joint_inside_its_range_moves_exactly_as_without_a_limit() {
+fn every_integrator_stops_the_pendulum_without_gaining_energy() {
+    let dt = 1.0 / 240.0;
+    let steps = (3.0 / dt) as usize;
+    for integrator in Integrator::ALL {
+        let (mut world, id) = pendulum_with(Some(JointLimit::new(-3.0, UPPER)), integrator);
+        let e0 = world.energy(id).total();
+        let wander = free_energy_wander_with(dt, steps, integrator);
+        let mut past = 0.0f64;
+        for step in 0..steps {
+            world.step(dt).unwrap();
+            past = past.max(world.q(id)[0] - UPPER);
+            let e = world.energy(id).total();
+            assert!(
+                e <= e0 + wander,
+                "{integrator:?}: step {step} energy {e} > {e0} + {wander}"
+            );
+        }
+        // The default stop (√(M/k) = 2·dt) takes the 3.96 rad/s bob in within
+        // v·2·dt, plus its static sag m·g·L·4·dt²/M.
+        let bound = 4.0 * 2.0 * dt + G * 4.0 * dt * dt;
+        assert!(past <= bound, "{integrator:?}: passed by {past} > {bound}");
+    }
+}
+
+#[test]
+fn a_changed_limit_takes_effect_at_the_next_step() {
+    let (mut world, id) = pendulum(Some(JointLimit::new(-3.0, 3.0)));
+    let bob = world.link_by_name(id, "bob").unwrap();
+    for _ in 0..10 {
+        world.step(1.0 / 240.0).unwrap();
+    }
+    // Narrowed in place (no structural change): the new end must hold at once.
+    world
+        .set_limit(bob, Some(JointLimit::new(-3.0, UPPER)))
+        .unwrap();
+    let mut past = 0.0f64;
+    for _ in 0..1200 {
+        world.step(1.0 / 240.0).unwrap();
+        past = past.max(world.q(id)[0] - UPPER);
+    }
+    assert!(past < 4.0 / 240.0, "passed the new end by {past}");
+}
+
+#[test]
+fn a_stop_on_a_floating_robot_reads_its_own_rows() {
+    // A free base carrying an arm: the arm's q row (after the base's 7) differs from
+    // its v row (after the base's 6). No gravity; a joint torque of 0.5 N·m turns the
+    // arm (and the base the other way) until the arm's upper end at 0.5 rad holds it.
+    let mut world = World::new(DVec3::ZERO);
+    let body = Body::new(
+        1.0,
+        DVec3::new(0.0, -0.5, 0.0),
+        DMat3::from_diagonal(DVec3::splat(0.02)),
+    );
+    let arm_joint = Joint::revolute(DVec3::Z).at(DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO);
+    let spec = ArticulationSpec::new()
+        .link(LinkSpec::new("base", body, Joint::free()))
+        .link(
+            LinkSpec::new("arm", body, arm_joint)
+                .parent("base")
+                .tau(0.5)
+                .limit(JointLimit::new(-0.5, 0.5)),
+        );
+    let id = world.add_articulation(&spec).unwrap();
+    let dt = 1.0 / 240.0;
+    let mut past = 0.0f64;
+    for _ in 0..960 {
+        world.step(dt).unwrap();
+        let q = world.q(id);
+        assert_eq!(q.len(), 8);
+        past = past.max(q[7] - 0.5);
+    }
+    let (q, qd) = (world.q(id)[7], world.qd(id)[6]);
+    // At rest on the end, pressed in by τ over the stop's stiffness (M_ii/(2·dt)² with
+    // M_ii ≥ 0.02 + 1·0.5²: a sag below 2e-4 rad); never deeper than a step's travel
+    // at the few rad/s the torque can build over half a radian.
+    assert!(qd.abs() < 1e-6, "arm still moving: {qd}");
+    assert!(q > 0.5 && q - 0.5 < 2e-4, "arm rests at {q}");
+    assert!(past < 0.05, "passed the end by {past}");
+}
+
+#[test]
+fn a_joint_inside_its_range_moves_as_without_a_limit_to_rounding() {
     let (mut free, a) = pendulum(None);
     let (mut limited, b) = pendulum(Some(JointLimit::new(-2.0, 2.0)));
     for _ in 0..2000 {
         free.step(1.0 / 240.0).unwrap();
         limited.step(1.0 / 240.0).unwrap();
-        // The stop's spring and damper are zero there: the same floating-point
+        // A root link: the stop's zero spring and damper are the same floating-point
         // operations on the same numbers, so the same bits.
         assert_eq!(free.q(a), limited.q(b));
         assert_eq!(free.qd(a), limited.qd(b));
+    }
+    // A chain: a group with limits runs the passes with springs and dampers switched
+    // on, which take a child's D by the general downdate rather than the exact
+    // z-projection, so the two agree to rounding. Over 1 s of a double pendulum that
+    // rounding (1e-16) stays below 1e-12.
+    let double = |limit: Option<JointLimit>| {
+        let mut world = World::new(DVec3::new(0.0, -G, 0.0));
+        let body = Body::new(
+            1.0,
+            DVec3::new(0.0, -1.0, 0.0),
+            DMat3::from_diagonal(DVec3::splat(0.01)),
+        );
+        let mut upper = LinkSpec::new("upper", body, Joint::revolute(DVec3::Z)).q(0.8);
+        let mut lower = LinkSpec::new(
+            "lower",
+            body,
+            Joint::revolute(DVec3::Z).at(DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO),
+        )
+        .parent("upper");
+        if let Some(l) = limit {
+            upper = upper.limit(l);
+            lower = lower.limit(l);
+        }
+        let id = world
+            .add_articulation(&ArticulationSpec::new().link(upper).link(lower))
+            .unwrap();
+        (world, id)
+    };
+    let (mut free, a) = double(None);
+    let (mut limited, b) = double(Some(JointLimit::new(-10.0, 10.0)));
+    for _ in 0..240 {
+        free.step(1.0 / 240.0).unwrap();
+        limited.step(1.0 / 240.0).unwrap();
+    }
+    for (x, y) in free.q(a).iter().zip(limited.q(b)) {
+        assert!(
+            (x - y).abs() < 1e-12,
+            "{:?} vs {:?}",
+            free.q(a),
+            limited.q(b)
+        );
     }
 }
 
@@ -189,9 +325,9 @@ fn limits_in_lanes_match_each_member_alone() {
     }
     for (k, (&id, (w, a))) in ids.iter().zip(&alone).enumerate() {
         let (x, y) = (batch.q(id)[0], w.q(*a)[0]);
-        // Lanes and the scalar path differ only in rounding (fused multiply-adds) over
-        // 600 steps of a stiff stop: well within 1e-9.
-        assert!((x - y).abs() < 1e-9, "member {k}: {x} vs {y}");
+        // A lane performs the single member's operations in the same order (README,
+        // Performance): the same bits.
+        assert_eq!(x, y, "member {k}");
         assert!(
             x < -1.0 + 0.1 * k as f64 + 1.0 / 240.0 * 4.0,
             "member {k} at {x}"

@@ -136,14 +136,18 @@ pub struct JointSpring {
 /// A joint's range of motion `lower ≤ q ≤ upper` (1-dof joints; either end may be
 /// infinite), enforced as a one-sided spring-damper stop.
 ///
-/// A step that starts past an end, or whose predicted position `q + dt·q̇` lies past
-/// it, puts a spring of `stiffness` with its rest on that end, and a damper of
-/// `damping`, on the joint for that step; they are taken implicitly like [`JointSpring`] and [`JointDamping`] (folded
-/// into the joint's `D` and `u`), so the stop is stable at any stiffness and step.
+/// A step that starts past an end puts a spring of `stiffness` with its rest on that
+/// end, and a damper of `damping`, on the joint for that step. Under semi-implicit
+/// Euler with implicit joints (the default) they are taken implicitly like
+/// [`JointSpring`] and [`JointDamping`] (folded into the joint's `D` and `u`), so the
+/// stop is stable at any stiffness and step, and it also engages when the predicted
+/// position `q + dt·q̇` lies past the end; the other schemes take it explicitly, and a
+/// stiffness they cannot resolve at their step diverges, as a joint spring would.
 /// Inside the range the stop adds nothing. `None` picks the default stop: critically
-/// damped with a time constant of `2·dt` for the joint's inertia `M_ii` at the
-/// configuration the chains were built in (`stiffness = M_ii/(2·dt)²`,
-/// `damping = M_ii/dt`).
+/// damped with a time constant of `2·dt` for the joint's inertia `M_ii`, taken when the
+/// joint's chain is first built with the limit (`stiffness = M_ii/(2·dt)²`,
+/// `damping = M_ii/dt`); [`crate::World::forward`], which takes no step, scales it for
+/// dt = 1/240 s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimit {
     /// Lower end (rad or m; `-∞` for none).

@@ -84,8 +84,8 @@ def pinocchio_model(path, floating_base):
 
 def random_state(model, rng):
     """A Pinocchio (q, q̇, τ) inside the joint and effort limits: Pinocchio's `aba`
-    knows neither, so a state outside them would compare dynamics plume may one day
-    change (limits are simulated by plume only past them)."""
+    knows neither, and plume's joint stops push only past an end (`World.forward`
+    engages a stop only where the joint already is past it)."""
     q = pin.neutral(model)
     for j in range(1, model.njoints):
         jm = model.joints[j]

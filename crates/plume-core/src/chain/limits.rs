@@ -44,12 +44,13 @@ pub(crate) struct LimitRows {
 
 impl LimitRow {
     /// The stop's `(stiffness, damping, rest)` for a step of `dt` from `(q, q̇)`, if `q`
-    /// or the predicted position `q + dt·q̇` lies past an end. The default stop is critically
-    /// damped with time constant `2·dt` for inertia `M_ii`: `ω = 1/(2·dt)`,
-    /// `k = M_ii·ω²`, `b = 2·M_ii·ω`. At `dt = 0` (an evaluation of q̈ alone) the
-    /// position itself decides, and the default stop is taken at the default step.
-    fn stop(&self, q: f64, qd: f64, dt: f64) -> Option<(f64, f64, f64)> {
-        let predicted = q + dt * qd;
+    /// or (with `predict`, for a stop taken implicitly) the predicted position
+    /// `q + dt·q̇` lies past an end. The default stop is critically damped with time
+    /// constant `2·dt` for inertia `M_ii`: `ω = 1/(2·dt)`, `k = M_ii·ω²`,
+    /// `b = 2·M_ii·ω`. At `dt = 0` (an evaluation of q̈ alone) the default stop is
+    /// taken at the default step.
+    fn stop(&self, q: f64, qd: f64, dt: f64, predict: bool) -> Option<(f64, f64, f64)> {
+        let predicted = if predict { q + dt * qd } else { q };
         let rest = if q > self.upper || predicted > self.upper {
             self.upper
         } else if q < self.lower || predicted < self.lower {
@@ -64,7 +65,8 @@ impl LimitRow {
     }
 }
 
-/// The step the default stop is scaled for when no step is taken (q̈ alone).
+/// The step the default stop is scaled for when no step is taken (q̈ alone,
+/// [`crate::World::forward`]), as documented on [`crate::JointLimit`].
 const DEFAULT_DT: f64 = 1.0 / 240.0;
 
 impl LimitRows {
@@ -87,11 +89,11 @@ impl LimitRows {
     }
 
     /// Set each limited row's damping and spring for a step of `dt` from `(q, q̇)`:
-    /// the base, plus the stop where it is engaged.
-    pub fn apply(&self, inputs: &mut JointInputs, q: &[f64], qd: &[f64], dt: f64) {
+    /// the base, plus the stop where it is engaged (`predict`: see [`LimitRow::stop`]).
+    pub fn apply(&self, inputs: &mut JointInputs, q: &[f64], qd: &[f64], dt: f64, predict: bool) {
         for r in &self.rows {
             let [b0, k0, rest0] = r.base;
-            let (b, k, rest) = match r.stop(q[r.q], qd[r.v], dt) {
+            let (b, k, rest) = match r.stop(q[r.q], qd[r.v], dt, predict) {
                 None => (b0, k0, rest0),
                 Some((ks, bs, rs)) => {
                     let k = k0 + ks;
@@ -131,16 +133,18 @@ mod tests {
     fn a_stop_engages_only_past_an_end_and_is_critically_damped_by_default() {
         let r = row(-1.0, 1.0);
         let dt = 0.01;
-        assert_eq!(r.stop(0.0, 50.0, dt), None); // predicted 0.5: inside
-        assert_eq!(r.stop(0.99, -5.0, dt), None); // leaving the upper end
-                                                  // Still past the end but leaving it: held until back inside.
-        assert_eq!(r.stop(1.01, -5.0, dt).map(|s| s.2), Some(1.0));
-        let (k, b, rest) = r.stop(0.99, 2.0, dt).expect("predicted 1.01 > 1");
+        assert_eq!(r.stop(0.0, 50.0, dt, true), None); // predicted 0.5: inside
+        assert_eq!(r.stop(0.99, -5.0, dt, true), None); // leaving the upper end
+                                                        // Still past the end but leaving it: held until back inside.
+        assert_eq!(r.stop(1.01, -5.0, dt, true).map(|s| s.2), Some(1.0));
+        // Taken explicitly, a stop waits until the joint is past the end.
+        assert_eq!(r.stop(0.99, 2.0, dt, false), None);
+        let (k, b, rest) = r.stop(0.99, 2.0, dt, true).expect("predicted 1.01 > 1");
         assert_eq!(rest, 1.0);
         // b² = 4·k·M: critical damping; √(k/M) = 1/(2·dt): time constant 2·dt.
         assert!((b * b - 4.0 * k * r.inertia).abs() <= 1e-9 * b * b);
         assert!(((k / r.inertia).sqrt() * 2.0 * dt - 1.0).abs() < 1e-12);
-        let (_, _, rest) = r.stop(-1.2, 0.0, dt).expect("past the lower end");
+        let (_, _, rest) = r.stop(-1.2, 0.0, dt, false).expect("past the lower end");
         assert_eq!(rest, -1.0);
     }
 
@@ -162,13 +166,13 @@ mod tests {
             external: vec![],
         };
         rows.capture(&inputs);
-        rows.apply(&mut inputs, &[1.5], &[0.0], 0.01);
+        rows.apply(&mut inputs, &[1.5], &[0.0], 0.01, true);
         assert_eq!(inputs.damping[0], 4.5);
         assert_eq!(inputs.stiffness[0], 40.0);
         // 10·(q − 0.2) + 30·(q − 1) = 40·(q − 0.8)
         assert!((inputs.rest[0] - 0.8).abs() < 1e-15);
         // Back inside: the joint's own spring and damper alone.
-        rows.apply(&mut inputs, &[0.0], &[0.0], 0.01);
+        rows.apply(&mut inputs, &[0.0], &[0.0], 0.01, true);
         assert_eq!(
             (inputs.damping[0], inputs.stiffness[0], inputs.rest[0]),
             (0.5, 10.0, 0.2)

@@ -26,6 +26,7 @@ use crate::reference::{self, Energy};
 use crate::simd::Simd;
 use crate::spatial::Motion;
 use glam::DVec3;
+use std::collections::HashMap;
 pub use systems::Limits;
 use systems::{Quantity, Systems};
 
@@ -69,6 +70,10 @@ pub struct World {
     chain_builds: u64,
     steps: u64,
     time: f64,
+    /// Each limited joint's `M_ii`, which scales its default stop: taken when its chain
+    /// is first built with the limit, and kept (so an unrelated rebuild does not change
+    /// the stop mid-run) until the limit or the joint's armature is set again.
+    limit_inertia: HashMap<Entity, f64>,
 }
 
 impl World {
@@ -92,6 +97,7 @@ impl World {
             chain_builds: 0,
             steps: 0,
             time: 0.0,
+            limit_inertia: HashMap::new(),
         }
     }
 
@@ -693,6 +699,9 @@ impl World {
                 .map_err(|(quantity, message)| StateError::Invalid { quantity, message })?;
         }
         self.set_optional(link, limit);
+        // Replacing a limit in place is no structural change: rebuild the stops anyway.
+        self.limit_inertia.remove(&link);
+        self.built_version = None;
         Ok(())
     }
 
@@ -703,6 +712,11 @@ impl World {
             non_negative("armature", a)?;
         }
         self.set_optional(link, armature.map(JointArmature));
+        if self.registry.has::<JointLimit>(link) {
+            // The default stop is scaled by M_ii, which holds the armature.
+            self.limit_inertia.remove(&link);
+            self.built_version = None;
+        }
         Ok(())
     }
 
@@ -741,7 +755,8 @@ impl World {
         for g in &mut self.groups {
             g.save_state();
             // No step: a stop acts where the joint is past its end.
-            g.limits.apply(&mut g.inputs, &g.state.q, &g.state.qd, 0.0);
+            g.limits
+                .apply(&mut g.inputs, &g.state.q, &g.state.qd, 0.0, false);
             forward_dynamics(g, a_base);
         }
         if let Err(e) = systems::check(
@@ -828,8 +843,13 @@ impl World {
             g.save_state();
             scratch.save();
         }
+        // Only a stop taken implicitly may engage on the predicted position: its force is
+        // then the one at the end of the step. An explicit scheme evaluates it where the
+        // joint is, so inside the range it would pull the joint towards the end.
+        let predict = integrator == Integrator::SemiImplicitEuler && self.implicit_joints;
         for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
-            g.limits.apply(&mut g.inputs, &g.state.q, &g.state.qd, dt);
+            g.limits
+                .apply(&mut g.inputs, &g.state.q, &g.state.qd, dt, predict);
             if let Err(e) = integrator.step(g, scratch, a_base, dt, self.implicit_joints) {
                 self.restore_state(); // the groups' state is mid-step
                 return Err(match e {
@@ -900,7 +920,8 @@ impl World {
         self.groups = build_groups(models, self.simd);
         self.scratch.clear();
         self.features = Features::default();
-        let inertias = self.limit_inertias();
+        self.cache_limit_inertias();
+        let inertias = &self.limit_inertia;
         let mut limits: Vec<Vec<LimitRow>> = vec![Vec::new(); self.groups.len()];
         for (gi, g) in self.groups.iter().enumerate() {
             let f = g.layout.features;
@@ -909,6 +930,7 @@ impl World {
             self.features.spring |= f.spring;
             self.features.armature |= f.armature;
             self.features.external |= f.external;
+            self.features.limit |= f.limit;
             let l = &g.layout;
             for i in 0..l.n {
                 for m in 0..l.lanes {
@@ -942,25 +964,30 @@ impl World {
         self.chain_builds += 1;
     }
 
-    /// Each limited joint's inertia `M_ii` (armature included) at the current
-    /// configuration, which scales its default stop (CRBA per articulation that has a
-    /// limit: O(n²) once per rebuild, never per step).
-    fn limit_inertias(&self) -> std::collections::HashMap<Entity, f64> {
-        let mut out = std::collections::HashMap::new();
+    /// Take `M_ii` (armature included) at the current configuration for each limited
+    /// joint that has none yet: CRBA per articulation that needs one, O(n²), at a
+    /// rebuild and never per step. The rebuild syncs first, so q is read from the ECS.
+    fn cache_limit_inertias(&mut self) {
+        debug_assert!(!self.ecs_stale, "a rebuild reads the ECS");
+        let mut found = Vec::new();
         for id in self.articulation_ids() {
-            let links = self.links(id);
-            if !links.iter().any(|&e| self.registry.has::<JointLimit>(e)) {
+            let missing = |e: &Entity| {
+                self.registry.has::<JointLimit>(*e) && !self.limit_inertia.contains_key(e)
+            };
+            if !self.links(id).iter().any(missing) {
                 continue;
             }
             let model = self.model(id);
             let m = reference::crba(&model, &self.q(id));
             for l in &model.links {
                 if let (Some(_), Some(v)) = (l.limit, l.v_index) {
-                    out.insert(l.entity, m[v][v]); // CRBA puts armature on the diagonal
+                    found.push((l.entity, m[v][v])); // CRBA puts armature on the diagonal
                 }
             }
         }
-        out
+        for (e, m) in found {
+            self.limit_inertia.entry(e).or_insert(m);
+        }
     }
 }
 

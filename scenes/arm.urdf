@@ -4,9 +4,9 @@
      massless tool frame, and a one-finger gripper on a prismatic joint. Gravity is -z
      (URDF's convention). It exercises what plume imports: revolute, continuous,
      prismatic and fixed joints, <inertial> origins with rpy and off-diagonal inertia,
-     <dynamics damping>, <limit lower upper> (simulated as stops). Fixed children are
-     welded into their parent's inertia; effort and velocity limits and friction are
-     read and reported as not simulated; visuals are ignored. -->
+     <dynamics damping>, <limit lower upper> (simulated as stops) and <limit effort>
+     (clamps tau). Fixed children are welded into their parent's inertia; velocity limits
+     and friction are read and reported as not simulated; visuals are ignored. -->
 <robot name="plume_arm">
   <link name="base_link">
     <inertial>

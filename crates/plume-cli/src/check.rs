@@ -4,8 +4,9 @@
 
 use crate::{LoadArgs, EXIT_BAD_INPUT};
 use plume_core::components::{
-    Body, ChainSlot, JointAcceleration, JointArmature, JointDamping, JointForce, JointLimit,
-    JointPosition, JointSpring, JointVelocity, LinkName, Member, MultiJointState, ParentLink,
+    Body, ChainSlot, EffortLimit, JointAcceleration, JointArmature, JointDamping, JointForce,
+    JointLimit, JointPosition, JointSpring, JointVelocity, LinkName, Member, MultiJointState,
+    ParentLink,
 };
 use plume_core::ecs::Component;
 use plume_core::{ArticulationId, Joint, JointKind, LinkSpec, World};
@@ -150,6 +151,9 @@ fn describe(l: &LinkSpec) -> String {
             s += &format!(" (stop damping {b})");
         }
     }
+    if let Some(e) = l.effort {
+        s += &format!(", effort ≤ {e}");
+    }
     s
 }
 
@@ -171,6 +175,7 @@ fn components(world: &mut World, id: ArticulationId) -> String {
         ("JointSpring", holders::<JointSpring>(world, id)),
         ("JointArmature", holders::<JointArmature>(world, id)),
         ("JointLimit", holders::<JointLimit>(world, id)),
+        ("EffortLimit", holders::<EffortLimit>(world, id)),
     ];
     let all = world.links(id).len();
     let mut out = String::new();

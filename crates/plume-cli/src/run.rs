@@ -8,6 +8,7 @@
 
 use crate::{RunArgs, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILED, EXIT_INTERRUPTED};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use plume_core::components::LinkName;
 use plume_core::{ArticulationId, Energy, Integrator, StepError, World};
 use plume_scene::{integrator_names, Scene};
 use plume_trace::{TraceError, TraceWriter};
@@ -77,6 +78,9 @@ pub fn run(args: &RunArgs) -> u8 {
         }
     };
     if !args.quiet {
+        if let Some(note) = effort_note(&mut world) {
+            eprintln!("note: {}: {note}", scene.file);
+        }
         print!("{}", summary(&scene, &out, steps, &world, &stats, wall));
     }
     let t = world.time();
@@ -249,6 +253,26 @@ fn progress_bar(steps: u64) -> ProgressBar {
     let template = "{bar:40} {pos}/{len} steps, {elapsed} elapsed, eta {eta}";
     bar.set_style(ProgressStyle::with_template(template).expect("a valid template"));
     bar
+}
+
+/// The run's note on effort limits, if any clamped a joint force: said once, naming
+/// the first joint clamped.
+fn effort_note(world: &mut World) -> Option<String> {
+    let c = world.first_effort_clamp()?;
+    let count = world.effort_clamps();
+    let name = world
+        .registry()
+        .get::<LinkName>(c.link)
+        .map_or_else(|| format!("{:?}", c.link), |n| n.0.clone());
+    let more = if count > 1 {
+        format!(" ({count} joint forces clamped in all)")
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "link \"{name}\": tau = {} clamped to its effort limit ±{} from t = {} s{more}",
+        c.tau, c.effort, c.time
+    ))
 }
 
 fn summary(

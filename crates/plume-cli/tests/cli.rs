@@ -305,6 +305,40 @@ fn a_robot_file_checks_and_runs_with_and_without_a_floating_base() {
 }
 
 #[test]
+fn a_run_says_once_that_an_effort_limit_clamped_a_joint_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(scene_path("double_pendulum_45.toml")).unwrap();
+    let q = "q = 0.7853981633974483";
+    assert!(good.contains(q));
+    let file = dir.path().join("weak.toml");
+    let weak = good.replacen(q, &format!("{q}\ntau = 5.0\neffort = 1.5"), 1);
+    std::fs::write(&file, &weak).unwrap();
+    let name = file.to_str().unwrap();
+    let out = plume(&["check", name], dir.path());
+    assert!(
+        text(&out.stdout).contains("effort ≤ 1.5") && text(&out.stdout).contains("EffortLimit"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = plume(&["run", name, "--steps", "30"], dir.path());
+    let stderr = text(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let note = format!(
+        "note: {name}: link \"upper\": tau = 5 clamped to its effort limit ±1.5 from t = 0 s"
+    );
+    assert_eq!(stderr.matches(&note).count(), 1, "{stderr}");
+    // Within its limit, nothing is said.
+    std::fs::write(&file, weak.replace("tau = 5.0", "tau = 1.0")).unwrap();
+    let out = plume(&["run", name, "--steps", "30"], dir.path());
+    assert!(out.status.success());
+    assert!(
+        !text(&out.stderr).contains("effort"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
 fn a_noted_scene_runs_and_strict_refuses_it() {
     // An inertia that breaks the triangle inequality is simulated with a note (line 16
     // holds upper's inertia); --strict turns that note into an error.

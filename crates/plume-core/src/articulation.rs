@@ -74,6 +74,9 @@ pub struct LinkSpec {
     pub armature: Option<f64>,
     /// Range of motion with its stop (1-dof joints); `None` stores no limit component.
     pub limit: Option<JointLimit>,
+    /// Largest |τ| the joint applies (1-dof joints; see [`crate::EffortLimit`]); `None`
+    /// stores no effort component.
+    pub effort: Option<f64>,
     /// External force held on the link; `None` stores no component.
     pub external: Option<ExternalForce>,
 }
@@ -94,6 +97,7 @@ impl LinkSpec {
             spring: None,
             armature: None,
             limit: None,
+            effort: None,
             external: None,
         }
     }
@@ -153,6 +157,14 @@ impl LinkSpec {
     #[must_use]
     pub fn limit(mut self, limit: JointLimit) -> Self {
         self.limit = Some(limit);
+        self
+    }
+
+    /// Clamp the applied τ to `−effort ≤ τ ≤ effort` (1-dof joints; `effort > 0`, `+∞`
+    /// for none; see [`crate::EffortLimit`]).
+    #[must_use]
+    pub fn effort(mut self, effort: f64) -> Self {
+        self.effort = Some(effort);
         self
     }
 
@@ -356,7 +368,7 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
     {
         return Err((
             "joint.type",
-            "a fixed joint has no q, qd, tau, damping, spring, armature or limit".into(),
+            "a fixed joint has no q, qd, tau, damping, spring, armature, limit or effort".into(),
         ));
     }
     if kind == JointKind::Fixed {
@@ -364,11 +376,13 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
             || l.damping.is_some()
             || l.spring.is_some()
             || l.armature.is_some()
-            || l.limit.is_some();
+            || l.limit.is_some()
+            || l.effort.is_some();
         if has_parts {
             return Err((
                 "joint.type",
-                "a fixed joint has no q, qd, tau, damping, spring, armature or limit".into(),
+                "a fixed joint has no q, qd, tau, damping, spring, armature, limit or effort"
+                    .into(),
             ));
         }
         return Ok(CheckedLink {
@@ -410,6 +424,12 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
                 format!("a {name} joint takes no limit (not supported yet)"),
             ));
         }
+        if l.effort.is_some() {
+            return Err((
+                "effort",
+                format!("a {name} joint takes no effort limit (not supported yet)"),
+            ));
+        }
     }
     let qd = if l.qd.is_empty() {
         vec![0.0; nv]
@@ -440,6 +460,9 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
     }
     if let Some(limit) = l.limit {
         check_limit(limit)?;
+    }
+    if let Some(effort) = l.effort {
+        check_effort(effort)?;
     }
     if let Some(e) = l.external {
         check_vec("external.force", e.force)?;
@@ -477,6 +500,15 @@ pub(crate) fn check_limit(l: JointLimit) -> Result<(), FieldError> {
     }
     if let Some(b) = l.damping {
         check_non_negative("limit_damping", b)?;
+    }
+    Ok(())
+}
+
+/// An effort limit `> 0` (`+∞`: none). Zero is refused: a joint that applies no
+/// force is one without `tau`.
+pub(crate) fn check_effort(effort: f64) -> Result<(), FieldError> {
+    if effort.is_nan() || effort <= 0.0 {
+        return Err(("effort", format!("must be > 0 (got {effort})")));
     }
     Ok(())
 }

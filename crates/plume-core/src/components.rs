@@ -5,7 +5,8 @@
 //! [`JointPosition`], [`JointVelocity`] and [`JointAcceleration`], and a spherical or
 //! free link has [`MultiJointState`] instead. The rest are optional and exist only
 //! where a scene uses them: [`JointForce`], [`JointDamping`], [`JointSpring`],
-//! [`JointArmature`], [`JointLimit`] (1-dof), [`MultiJointForce`], [`MultiJointDamping`] (multi-dof)
+//! [`JointArmature`], [`JointLimit`], [`EffortLimit`] (1-dof), [`MultiJointForce`],
+//! [`MultiJointDamping`] (multi-dof)
 //! and [`ExternalForce`] (any link). A world without damping stores no damping column
 //! and runs no damping code.
 
@@ -181,6 +182,13 @@ impl JointLimit {
         }
     }
 }
+
+/// The largest joint force a 1-dof joint's actuator applies: the applied τ is
+/// clamped to `−effort ≤ τ ≤ effort` (`effort > 0`, or `+∞` for no limit) before the
+/// passes read it. The [`JointForce`] component keeps what was commanded; the world
+/// counts the clamps ([`crate::World::effort_clamps`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EffortLimit(pub f64);
 
 /// Armature (reflected rotor inertia) ≥ 0 added to the joint's diagonal of M.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -45,11 +45,11 @@ mod world;
 
 pub use articulation::{ArticulationSpec, LinkSpec};
 pub use components::ArticulationId;
-pub use components::{Body, JointLimit, JointSpring};
+pub use components::{Body, EffortLimit, JointLimit, JointSpring};
 pub use error::{BuildError, StateError, StepError};
 pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};
 pub use model::ArticulationModel;
 pub use reference::Energy;
 pub use simd::Simd;
-pub use world::{Limits, World};
+pub use world::{EffortClamp, Limits, World};

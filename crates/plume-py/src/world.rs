@@ -365,6 +365,13 @@ impl World {
         self.scene.notes.clone()
     }
 
+    /// How many commanded joint forces have been clamped to their effort limit: one per
+    /// joint each time a τ beyond its limit is set (or, held, first reaches a step).
+    #[getter]
+    fn effort_clamps(&self) -> u64 {
+        self.sim.effort_clamps()
+    }
+
     /// (kinetic, potential) energy in J at the current state; potential is −Σ mᵢ g·cᵢ
     /// with cᵢ each link's world centre of mass.
     fn energy(&self) -> PyResult<(f64, f64)> {

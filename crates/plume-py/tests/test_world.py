@@ -62,6 +62,20 @@ def test_from_toml_and_from_urdf_build_from_text():
     np.testing.assert_array_equal(arm.gravity, [0.0, 0.0, -9.81])  # URDF convention: z up
 
 
+def test_an_effort_limit_clamps_tau_and_counts_the_clamps():
+    q = "q = 0.7853981633974483"
+    weak = DOUBLE.read_text().replace(q, q + "\neffort = 1.5", 1)
+    limited, free = plume.World.from_toml(weak), plume.World.from_toml(DOUBLE.read_text())
+    for world, tau in ((limited, [4.0, 0.2]), (free, [1.5, 0.2])):
+        world.tau = tau
+        for _ in range(20):
+            world.step()
+    # Clamped to 1.5 before the passes: the same motion, bit for bit, as τ = 1.5.
+    np.testing.assert_array_equal(limited.q, free.q)
+    np.testing.assert_array_equal(limited.tau, [4.0, 0.2])  # what was commanded
+    assert (limited.effort_clamps, free.effort_clamps) == (1, 0)
+
+
 def test_state_arrays_are_float64_copies_in_joint_order(double):
     for name in ("q", "qd", "qdd", "tau"):
         value = getattr(double, name)

@@ -118,7 +118,7 @@ pub struct Scene {
     pub shapes: Vec<Shape>,
     /// Frames welded to links (URDF fixed joints), for display.
     pub fixed_frames: Vec<FixedFrame>,
-    /// Things read but not simulated (URDF effort and velocity limits, friction…) and inertias no
+    /// Things read but not simulated (URDF velocity limits, friction…) and inertias no
     /// real body has (simulated as given), one line each; a line that concerns one
     /// element starts with its line in the file (`line 16: link "upper".inertia: …`).
     pub notes: Vec<String>,

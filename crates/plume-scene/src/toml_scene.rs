@@ -112,6 +112,7 @@ struct RawJoint {
     upper: Option<f64>,
     limit_stiffness: Option<f64>,
     limit_damping: Option<f64>,
+    effort: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -271,7 +272,7 @@ impl Ctx<'_> {
 fn toml_path(field: &str, l: &RawLink) -> Vec<Seg> {
     match field {
         "q" | "qd" | "tau" | "damping" | "stiffness" | "rest" | "armature" | "lower" | "upper"
-        | "limit_stiffness" | "limit_damping" => vec![key("joint"), key(field)],
+        | "limit_stiffness" | "limit_damping" | "effort" => vec![key("joint"), key(field)],
         "spring" => vec![key("joint"), key("stiffness")],
         "limit" => {
             let k = if l.joint.lower.is_some() {
@@ -335,6 +336,7 @@ fn link_spec(l: &RawLink, index: usize) -> Result<(LinkSpec, Shape), FieldErr> {
         link = link.external(e.force.into(), e.torque.into(), e.point.map(DVec3::from));
     }
     link.armature = j.armature;
+    link.effort = j.effort;
     link.spring = match (j.stiffness, j.rest) {
         (Some(stiffness), rest) => Some(JointSpring {
             stiffness,

@@ -14,9 +14,11 @@
 //! joint (as Pinocchio's `buildModelFromUrdf(path, JointModelFreeFlyer())` does), so
 //! its inertial is simulated. What plume cannot represent is refused, not dropped:
 //! `planar` joints and `<mimic>`. A revolute or prismatic joint's `<limit lower upper>`
-//! is simulated as a stop ([`plume_core::JointLimit`], the default stop). What it reads
-//! but does not simulate (effort and velocity limits, friction, the root link's own
-//! inertia) is listed in [`Scene::notes`], and
+//! is simulated as a stop ([`plume_core::JointLimit`], the default stop), and a 1-dof
+//! joint's `<limit effort>` clamps its τ ([`plume_core::EffortLimit`]; `effort="0"`,
+//! also what a missing attribute reads as, is no limit). What it reads but does not
+//! simulate (velocity limits, friction, the root link's own inertia) is listed in
+//! [`Scene::notes`], and
 //! so is an inertia no real body has but whose dynamics are defined (principal moments
 //! that break the triangle inequality): simulated as given, as Pinocchio does.
 //! Visuals, collisions, materials and the `<gazebo>`, `<transmission>` and `<sensor>`
@@ -371,7 +373,19 @@ fn walk(
                 }
                 link = link.limit(JointLimit::new(lower, upper));
             }
-            if j.limit.effort > 0.0 || j.limit.velocity > 0.0 {
+            // `<limit effort>` clamps a 1-dof joint's τ; 0, the reader's default, is none.
+            let one_dof = ranged || matches!(j.joint_type, JointType::Continuous);
+            if one_dof && j.limit.effort != 0.0 {
+                if j.limit.effort.is_nan() || j.limit.effort < 0.0 {
+                    return Err(src.err(
+                        src.joint(&j.name),
+                        format!("joint \"{}\".limit.effort", j.name),
+                        format!("must be ≥ 0 (got {})", j.limit.effort),
+                    ));
+                }
+                link = link.effort(j.limit.effort);
+            }
+            if j.limit.velocity > 0.0 {
                 unbounded.push(j.name.clone());
             }
             mounts.insert(
@@ -406,7 +420,7 @@ fn walk(
     }
     if !unbounded.is_empty() {
         out.notes.push(format!(
-            "effort and velocity limits are not simulated ({})",
+            "velocity limits are not simulated ({})",
             unbounded.join(", ")
         ));
     }

@@ -282,6 +282,13 @@ fn joint_parts_are_checked() {
         "≥ 0",
     );
     refused(
+        q,
+        "q = 0.78\neffort = -2.0",
+        "effort",
+        "link \"upper\".joint.effort",
+        "must be > 0 (got -2)",
+    );
+    refused(
         "type = \"revolute\"",
         "type = \"ball\"",
         "ball",

@@ -60,6 +60,7 @@ fn the_urdf_arm_is_its_toml_twin() {
         );
         assert_eq!(u.damping, t.damping, "{}", u.name);
         assert_eq!(u.limit, t.limit, "{}", u.name);
+        assert_eq!(u.effort, t.effort, "{}", u.name);
     }
 
     let (mut a, ia) = urdf.build().unwrap();
@@ -103,9 +104,7 @@ fn welded_links_stay_visible_and_unsimulated_features_are_noted() {
     let notes = urdf.notes.join("\n");
     assert!(notes.contains("base_link"), "{notes}");
     assert!(
-        notes.contains(
-            "effort and velocity limits are not simulated (base_yaw, shoulder, finger_slide)"
-        ),
+        notes.contains("velocity limits are not simulated (base_yaw, shoulder, finger_slide)"),
         "{notes}"
     );
     assert!(
@@ -198,11 +197,23 @@ fn a_joint_range_is_simulated_and_a_reversed_one_refused() {
     assert!(scene
         .notes
         .iter()
-        .any(|n| n.contains("effort and velocity limits are not simulated (j1)")));
+        .any(|n| n.contains("velocity limits are not simulated (j1)")));
+    assert_eq!(scene.spec.links[0].effort, Some(3.0));
     // A continuous joint has no range, whatever its <limit> says.
     let continuous = limited.replace("type=\"revolute\"", "type=\"continuous\"");
     let scene = Scene::from_urdf_str("robot.urdf", &continuous).unwrap();
     assert_eq!(scene.spec.links[0].limit, None);
+    // ... but its effort limit holds; effort="0" (what a missing attribute reads as) is none.
+    assert_eq!(scene.spec.links[0].effort, Some(3.0));
+    let zero = limited.replace("effort=\"3\"", "effort=\"0\"");
+    let scene = Scene::from_urdf_str("robot.urdf", &zero).unwrap();
+    assert_eq!(scene.spec.links[0].effort, None);
+    refused(
+        &limited.replace("effort=\"3\"", "effort=\"-3\""),
+        "<joint",
+        "joint \"j1\".limit.effort",
+        "must be ≥ 0 (got -3)",
+    );
     let reversed = limited.replace(
         "lower=\"-0.5\" upper=\"1.5\"",
         "lower=\"1.5\" upper=\"-0.5\"",

@@ -12,11 +12,16 @@
 //! springs on one coordinate are one spring:
 //! `k₁(q − r₁) + k₂(q − r₂) = (k₁ + k₂)(q − (k₁r₁ + k₂r₂)/(k₁ + k₂))`.
 //!
-//! A group with limits therefore runs the passes with springs and dampers switched
-//! on, and pays, per step, this loop over its limited rows; a group without limits
-//! has no rows and pays nothing.
+//! Effort limits ([`EffortRow`]) clamp the applied τ rows after each gather.
+//!
+//! The passes run with springs and dampers switched on only for a step in which some
+//! stop is engaged ([`LimitRows::engaged`]); in every other step they are the passes of
+//! the same group without limits, so a limit that is not reached changes no bit of the
+//! motion and costs only this loop over the limited rows. A group without limits has
+//! no rows and pays nothing.
 
 use super::JointInputs;
+use crate::ecs::Entity;
 
 /// One limited 1-dof joint of one member: its rows and its stop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,10 +41,34 @@ pub(crate) struct LimitRow {
     pub base: [f64; 3],
 }
 
+/// One effort-limited 1-dof joint of one member: its τ row, clamped to ±`effort`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct EffortRow {
+    /// Velocity row (into the joint inputs' `tau`).
+    pub v: usize,
+    pub effort: f64,
+    /// The link, to name it when a clamp is reported.
+    pub link: Entity,
+}
+
+/// The first joint force an [`LimitRows::clamp_efforts`] clamped, and how many it
+/// clamped in all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Clamped {
+    pub link: Entity,
+    pub tau: f64,
+    pub effort: f64,
+    pub count: u64,
+}
+
 /// Every limited joint of a group.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct LimitRows {
     pub rows: Vec<LimitRow>,
+    pub efforts: Vec<EffortRow>,
+    /// Some stop is engaged for the current step (set by [`Self::apply`]): the passes
+    /// take the spring and damper inputs.
+    pub engaged: bool,
 }
 
 impl LimitRow {
@@ -88,14 +117,50 @@ impl LimitRows {
         }
     }
 
+    /// Clamp each effort-limited row's applied τ to ±effort (after a gather, which
+    /// writes the commanded τ). A group without joint forces has no τ rows to clamp.
+    pub fn clamp_efforts(&self, inputs: &mut JointInputs) -> Option<Clamped> {
+        if inputs.tau.is_empty() {
+            return None;
+        }
+        let mut clamped: Option<Clamped> = None;
+        for r in &self.efforts {
+            let tau = inputs.tau[r.v];
+            if tau.abs() > r.effort {
+                inputs.tau[r.v] = r.effort.copysign(tau);
+                match &mut clamped {
+                    Some(c) => c.count += 1,
+                    None => {
+                        clamped = Some(Clamped {
+                            link: r.link,
+                            tau,
+                            effort: r.effort,
+                            count: 1,
+                        })
+                    }
+                }
+            }
+        }
+        clamped
+    }
+
     /// Set each limited row's damping and spring for a step of `dt` from `(q, q̇)`:
     /// the base, plus the stop where it is engaged (`predict`: see [`LimitRow::stop`]).
-    pub fn apply(&self, inputs: &mut JointInputs, q: &[f64], qd: &[f64], dt: f64, predict: bool) {
+    pub fn apply(
+        &mut self,
+        inputs: &mut JointInputs,
+        q: &[f64],
+        qd: &[f64],
+        dt: f64,
+        predict: bool,
+    ) {
+        self.engaged = false;
         for r in &self.rows {
             let [b0, k0, rest0] = r.base;
             let (b, k, rest) = match r.stop(q[r.q], qd[r.v], dt, predict) {
                 None => (b0, k0, rest0),
                 Some((ks, bs, rs)) => {
+                    self.engaged = true;
                     let k = k0 + ks;
                     let rest = if k > 0.0 {
                         (k0 * rest0 + ks * rs) / k
@@ -156,6 +221,8 @@ mod tests {
                 damping: Some(4.0),
                 ..row(f64::NEG_INFINITY, 1.0)
             }],
+            efforts: vec![],
+            engaged: false,
         };
         let mut inputs = JointInputs {
             tau: vec![],
@@ -167,15 +234,46 @@ mod tests {
         };
         rows.capture(&inputs);
         rows.apply(&mut inputs, &[1.5], &[0.0], 0.01, true);
+        assert!(rows.engaged);
         assert_eq!(inputs.damping[0], 4.5);
         assert_eq!(inputs.stiffness[0], 40.0);
         // 10·(q − 0.2) + 30·(q − 1) = 40·(q − 0.8)
         assert!((inputs.rest[0] - 0.8).abs() < 1e-15);
         // Back inside: the joint's own spring and damper alone.
         rows.apply(&mut inputs, &[0.0], &[0.0], 0.01, true);
+        assert!(!rows.engaged);
         assert_eq!(
             (inputs.damping[0], inputs.stiffness[0], inputs.rest[0]),
             (0.5, 10.0, 0.2)
         );
+    }
+
+    #[test]
+    fn an_effort_limit_clamps_only_what_exceeds_it_and_counts_the_clamps() {
+        let link = |i| Entity::from_raw_parts(i, 0);
+        let rows = LimitRows {
+            rows: vec![],
+            efforts: (0..3)
+                .map(|i| EffortRow {
+                    v: i as usize,
+                    effort: 2.0,
+                    link: link(i),
+                })
+                .collect(),
+            engaged: false,
+        };
+        let mut inputs = JointInputs {
+            tau: vec![1.5, -7.0, 9.0, 100.0],
+            damping: vec![],
+            stiffness: vec![],
+            rest: vec![],
+            armature: vec![],
+            external: vec![],
+        };
+        let c = rows.clamp_efforts(&mut inputs).expect("two rows exceed 2");
+        // Row 3 has no effort limit; rows 1 and 2 keep their sign.
+        assert_eq!(inputs.tau, [1.5, -2.0, 2.0, 100.0]);
+        assert_eq!((c.link, c.tau, c.effort, c.count), (link(1), -7.0, 2.0, 2));
+        assert_eq!(rows.clamp_efforts(&mut inputs), None, "now inside");
     }
 }

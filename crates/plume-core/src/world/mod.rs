@@ -15,7 +15,7 @@
 
 use crate::aba::forward_dynamics;
 use crate::articulation::ArticulationSpec;
-use crate::chain::{build_groups, ChainGroup, ChainState, Features, LimitRow};
+use crate::chain::{build_groups, ChainGroup, ChainState, EffortRow, Features, LimitRow};
 use crate::components::*;
 use crate::ecs::{Entity, Registry};
 use crate::error::{BuildError, StateError, StepError};
@@ -74,6 +74,22 @@ pub struct World {
     /// is first built with the limit, and kept (so an unrelated rebuild does not change
     /// the stop mid-run) until the limit or the joint's armature is set again.
     limit_inertia: HashMap<Entity, f64>,
+    /// Commanded joint forces clamped to their [`EffortLimit`] so far, and the first.
+    effort_clamps: u64,
+    first_effort_clamp: Option<EffortClamp>,
+}
+
+/// A joint force that was clamped to its joint's [`EffortLimit`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EffortClamp {
+    /// The link whose joint it was.
+    pub link: Entity,
+    /// The commanded τ.
+    pub tau: f64,
+    /// The limit it was clamped to (in magnitude).
+    pub effort: f64,
+    /// The world's time when it reached the passes.
+    pub time: f64,
 }
 
 impl World {
@@ -98,6 +114,8 @@ impl World {
             steps: 0,
             time: 0.0,
             limit_inertia: HashMap::new(),
+            effort_clamps: 0,
+            first_effort_clamp: None,
         }
     }
 
@@ -269,6 +287,9 @@ impl World {
             }
             if let Some(l) = link.limit {
                 self.insert(e, l);
+            }
+            if let Some(effort) = link.effort {
+                self.insert(e, EffortLimit(effort));
             }
             if let Some(x) = link.external {
                 self.insert(e, x);
@@ -705,6 +726,37 @@ impl World {
         Ok(())
     }
 
+    /// Set or remove a link's effort limit (1-dof joints; `> 0`, `+∞` for none; see
+    /// [`EffortLimit`]).
+    pub fn set_effort_limit(
+        &mut self,
+        link: Entity,
+        effort: Option<f64>,
+    ) -> Result<(), StateError> {
+        self.moving_link(link)?;
+        if let Some(e) = effort {
+            crate::articulation::check_effort(e)
+                .map_err(|(quantity, message)| StateError::Invalid { quantity, message })?;
+        }
+        self.set_optional(link, effort.map(EffortLimit));
+        // Replacing a limit in place is no structural change: rebuild the rows anyway.
+        self.built_version = None;
+        Ok(())
+    }
+
+    /// How many commanded joint forces have been clamped to their [`EffortLimit`]: one
+    /// per joint each time the world reads a τ beyond its limit out of the ECS, which
+    /// it does before the first step after any write (a τ held over many steps counts
+    /// once, a τ set anew before every step once per step).
+    pub fn effort_clamps(&self) -> u64 {
+        self.effort_clamps
+    }
+
+    /// The first joint force clamped to its [`EffortLimit`], if any was.
+    pub fn first_effort_clamp(&self) -> Option<EffortClamp> {
+        self.first_effort_clamp
+    }
+
     /// Set or remove a link's armature (≥ 0).
     pub fn set_armature(&mut self, link: Entity, armature: Option<f64>) -> Result<(), StateError> {
         self.moving_link(link)?;
@@ -909,6 +961,15 @@ impl World {
                 .gather(&self.registry, &mut self.groups, self.features);
             for g in &mut self.groups {
                 g.limits.capture(&g.inputs);
+                if let Some(c) = g.limits.clamp_efforts(&mut g.inputs) {
+                    self.effort_clamps += c.count;
+                    self.first_effort_clamp.get_or_insert(EffortClamp {
+                        link: c.link,
+                        tau: c.tau,
+                        effort: c.effort,
+                        time: self.time,
+                    });
+                }
             }
             self.ecs_written = false;
         }
@@ -923,6 +984,7 @@ impl World {
         self.cache_limit_inertias();
         let inertias = &self.limit_inertia;
         let mut limits: Vec<Vec<LimitRow>> = vec![Vec::new(); self.groups.len()];
+        let mut efforts: Vec<Vec<EffortRow>> = vec![Vec::new(); self.groups.len()];
         for (gi, g) in self.groups.iter().enumerate() {
             let f = g.layout.features;
             self.features.tau |= f.tau;
@@ -952,12 +1014,20 @@ impl World {
                             base: [0.0; 3],
                         });
                     }
+                    if let Some(&EffortLimit(effort)) = self.registry.get::<EffortLimit>(e) {
+                        efforts[gi].push(EffortRow {
+                            v: slot.v as usize,
+                            effort,
+                            link: e,
+                        });
+                    }
                     *self.registry.get_mut::<ChainSlot>(e).expect("live link") = slot;
                 }
             }
         }
-        for (g, rows) in self.groups.iter_mut().zip(limits) {
+        for ((g, rows), efforts) in self.groups.iter_mut().zip(limits).zip(efforts) {
             g.limits.rows = rows;
+            g.limits.efforts = efforts;
         }
         self.built_version = Some(self.registry.structure_version());
         self.ecs_written = true;

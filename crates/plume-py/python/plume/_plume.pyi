@@ -131,6 +131,10 @@ class World:
     def notes(self) -> list[str]:
         """What plume read but does not simulate, and inertias no real body has
         (simulated as given): one line each, as `plume check` prints them."""
+    @property
+    def effort_clamps(self) -> int:
+        """How many commanded joint forces have been clamped to their effort limit: one
+        per joint each time a τ beyond its limit is set (or, held, first reaches a step)."""
     def energy(self) -> tuple[float, float]:
         """(kinetic, potential) energy in J at the current state."""
     def link_poses(self) -> _F64:

@@ -218,21 +218,19 @@ fn a_stop_on_a_floating_robot_reads_its_own_rows() {
 }
 
 #[test]
-fn a_joint_inside_its_range_moves_as_without_a_limit_to_rounding() {
+fn a_joint_inside_its_range_moves_bit_for_bit_as_without_a_limit() {
     let (mut free, a) = pendulum(None);
     let (mut limited, b) = pendulum(Some(JointLimit::new(-2.0, 2.0)));
     for _ in 0..2000 {
         free.step(1.0 / 240.0).unwrap();
         limited.step(1.0 / 240.0).unwrap();
-        // A root link: the stop's zero spring and damper are the same floating-point
-        // operations on the same numbers, so the same bits.
+        // No stop engaged: the passes are those of the pendulum without a limit.
         assert_eq!(free.q(a), limited.q(b));
         assert_eq!(free.qd(a), limited.qd(b));
     }
-    // A chain: a group with limits runs the passes with springs and dampers switched
-    // on, which take a child's D by the general downdate rather than the exact
-    // z-projection, so the two agree to rounding. Over 1 s of a double pendulum that
-    // rounding (1e-16) stays below 1e-12.
+    // A chain too: with springs and dampers switched on, the passes would take a child's
+    // D by the general downdate rather than the exact z-projection (equal only to
+    // rounding); they are switched on only in a step in which a stop is engaged.
     let double = |limit: Option<JointLimit>| {
         let mut world = World::new(DVec3::new(0.0, -G, 0.0));
         let body = Body::new(
@@ -261,15 +259,26 @@ fn a_joint_inside_its_range_moves_as_without_a_limit_to_rounding() {
     for _ in 0..240 {
         free.step(1.0 / 240.0).unwrap();
         limited.step(1.0 / 240.0).unwrap();
+        assert_eq!(free.q(a), limited.q(b));
+        assert_eq!(free.qd(a), limited.qd(b));
     }
-    for (x, y) in free.q(a).iter().zip(limited.q(b)) {
-        assert!(
-            (x - y).abs() < 1e-12,
-            "{:?} vs {:?}",
-            free.q(a),
-            limited.q(b)
-        );
+    // ... and a stop that engages is taken: with ends at ±0.5 rad (the upper joint starts
+    // at 0.8, past one) the chain is held back from its free swing.
+    let (mut free, a) = double(None);
+    let (mut limited, b) = double(Some(JointLimit::new(-0.5, 0.5)));
+    let mut differ = false;
+    for step in 0..240 {
+        free.step(1.0 / 240.0).unwrap();
+        limited.step(1.0 / 240.0).unwrap();
+        differ |= free.q(a) != limited.q(b);
+        // Back on its end within the stop's few time constants (2·dt each), then held:
+        // gravity's torque over the default stiffness sags it by well under 0.01 rad.
+        if step >= 20 {
+            let q = limited.q(b);
+            assert!(q.iter().all(|x| x.abs() <= 0.51), "step {step}: {q:?}");
+        }
     }
+    assert!(differ);
 }
 
 #[test]

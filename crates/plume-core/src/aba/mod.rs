@@ -72,7 +72,9 @@ macro_rules! dispatch_features {
     };
     (@arms $g:expr, $run:ident, $args:tt, $(($t:literal $d:literal $s:literal $a:literal))*) => {{
         let f = $g.layout.features;
-        match (f.tau, f.damping, f.spring, f.armature) {
+        // A step in which a joint limit's stop is engaged takes it as a spring and damper.
+        let stops = $g.limits.engaged;
+        match (f.tau, f.damping || stops, f.spring || stops, f.armature) {
             $(($t, $d, $s, $a) => dispatch_features!(@call $run, $t $d $s $a, $g, $args),)*
         }
     }};

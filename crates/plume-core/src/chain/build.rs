@@ -69,8 +69,8 @@ fn features_of(model: &ArticulationModel) -> Features {
     let any = |f: fn(&crate::model::ModelLink) -> bool| model.links.iter().any(f);
     Features {
         tau: any(|l| l.tau.is_some()),
-        damping: any(|l| l.damping.is_some() || l.limit.is_some()),
-        spring: any(|l| l.spring.is_some() || l.limit.is_some()),
+        damping: any(|l| l.damping.is_some()),
+        spring: any(|l| l.spring.is_some()),
         armature: any(|l| l.armature.is_some()),
         external: any(|l| l.external.is_some()),
         limit: any(|l| l.limit.is_some()),
@@ -210,9 +210,9 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
         segments,
         inputs: JointInputs {
             tau: on(features.tau),
-            damping: on(features.damping),
-            stiffness: on(features.spring),
-            rest: on(features.spring),
+            damping: on(features.damping || features.limit),
+            stiffness: on(features.spring || features.limit),
+            rest: on(features.spring || features.limit),
             armature: on(features.armature),
             external: if features.external {
                 vec![0.0; link_rows * EXTERNAL]

@@ -29,7 +29,7 @@ mod build;
 mod limits;
 
 pub(crate) use build::build_groups;
-pub(crate) use limits::{LimitRow, LimitRows};
+pub(crate) use limits::{EffortRow, LimitRow, LimitRows};
 
 use crate::ecs::Entity;
 use crate::joint::multi;
@@ -55,8 +55,9 @@ pub struct Features {
     pub armature: bool,
     /// Some link has an external force.
     pub external: bool,
-    /// Some link has a joint limit (which also switches springs and dampers on: the
-    /// stops are folded into them, see [`LimitRows`]).
+    /// Some link has a joint limit. Its stop is folded into the spring and damper inputs
+    /// (see [`LimitRows`]), which the group then holds whether or not `spring` and
+    /// `damping` are set; the passes switch them on for the steps a stop is engaged.
     pub limit: bool,
 }
 

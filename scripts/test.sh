@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 cargo test --workspace --features plume-rapier/f32
 # The Python tests compare with the `plume` command: the one the CLI's tests just built
 # (test profile), instead of building it again in the dev profile.
-export PLUME_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/plume"
+export PLUME_BIN="$(realpath "${CARGO_TARGET_DIR:-target}")/debug/plume"
 # Python: build the wheel into a local virtual environment, then run the bindings'
 # tests and the CLI's trace tests (MCAP read back by PyPI's independent `mcap` reader).
 python3 -m venv .venv

@@ -91,7 +91,7 @@ fn floats(v: &Value) -> Vec<f64> {
         .collect()
 }
 
-const SHIPPED: [(&str, u64); 11] = [
+const SHIPPED: [(&str, u64); 13] = [
     ("pendulum_0.toml", 30),
     ("pendulum_45.toml", 30),
     ("pendulum_135.toml", 30),
@@ -102,6 +102,8 @@ const SHIPPED: [(&str, u64); 11] = [
     ("motorised_arm.toml", 30),
     ("chain_64.toml", 10),
     ("tree.toml", 30),
+    ("pendulum_stop.toml", 30),
+    ("pendulum_effort.toml", 30),
     ("arm.urdf", 30),
 ];
 

@@ -5,8 +5,8 @@
 //! ([`crate::World::model`]), so it is never stale when you ask for it.
 
 use crate::components::{
-    Body, ExternalForce, JointArmature, JointDamping, JointForce, JointLimit, JointSpring,
-    LinkName, MultiJointDamping, MultiJointForce, ParentLink,
+    Body, EffortLimit, ExternalForce, JointArmature, JointDamping, JointForce, JointLimit,
+    JointSpring, LinkName, MultiJointDamping, MultiJointForce, ParentLink,
 };
 use crate::ecs::{Entity, Registry};
 use crate::joint::Joint;
@@ -41,6 +41,9 @@ pub struct ModelLink {
     /// Joint limit (1-dof joints), if the component exists. The reference algorithms
     /// leave it out: a stop is a force of the step ([`crate::JointLimit`]).
     pub limit: Option<JointLimit>,
+    /// Effort limit (1-dof joints), if the component exists: `tau` is what was
+    /// commanded, [`ArticulationModel::applied_forces`] what the joint applies.
+    pub effort: Option<f64>,
     /// External force on the link, if the component exists.
     pub external: Option<ExternalForce>,
 }
@@ -107,6 +110,7 @@ impl ArticulationModel {
                 spring: reg.get::<JointSpring>(e).copied(),
                 armature: reg.get::<JointArmature>(e).map(|c| c.0),
                 limit: reg.get::<JointLimit>(e).copied(),
+                effort: reg.get::<EffortLimit>(e).map(|c| c.0),
                 external: reg.get::<ExternalForce>(e).copied(),
             });
             nq += kq;
@@ -138,12 +142,16 @@ impl ArticulationModel {
         out
     }
 
-    /// The applied joint forces τ per velocity coordinate (0 where a joint has none).
+    /// The applied joint forces τ per velocity coordinate (0 where a joint has none),
+    /// clamped to each joint's effort limit as the passes apply them.
     pub fn applied_forces(&self) -> Vec<f64> {
         let mut out = vec![0.0; self.nv];
         for l in &self.links {
             if let (Some(j), Some(t)) = (l.v_index, &l.tau) {
                 out[j..j + t.len()].copy_from_slice(t);
+                if let Some(e) = l.effort {
+                    out[j] = out[j].clamp(-e, e); // effort limits are on 1-dof joints
+                }
             }
         }
         out

@@ -185,7 +185,8 @@ impl World {
         arrays::vector(py, self.sim.qdd(self.id))
     }
 
-    /// Applied joint forces (N·m or N), shape (dof,), held constant over each step.
+    /// Commanded joint forces (N·m or N), shape (dof,), held constant over each step (a
+    /// joint with an effort limit applies them clamped to it).
     #[getter]
     fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         arrays::vector(py, self.sim.tau(self.id))
@@ -366,7 +367,8 @@ impl World {
     }
 
     /// How many commanded joint forces have been clamped to their effort limit: one per
-    /// joint each time a τ beyond its limit is set (or, held, first reaches a step).
+    /// joint each time the world reads a τ beyond its limit, which it does before the
+    /// first step after any change to its state (setting `tau`, `q`, …).
     #[getter]
     fn effort_clamps(&self) -> u64 {
         self.sim.effort_clamps()

@@ -208,8 +208,8 @@ pub fn energy_unit(model: &ArticulationModel, gravity: DVec3) -> Option<f64> {
 
 /// Run `spec` under `gravity` for `duration` s at step `dt` in plume (semi-implicit
 /// Euler) and in rapier (one substep per step), and compare. Joint limits are left
-/// out of both (each engine models a stop its own way); a τ beyond its effort limit is
-/// clamped to it for both.
+/// out of both (each engine models a stop its own way); an effort limit clamps the
+/// scene's τ in both (rapier takes [`ArticulationModel::applied_forces`]).
 pub fn compare(
     spec: &ArticulationSpec,
     gravity: DVec3,
@@ -235,19 +235,13 @@ pub fn compare_with(
     let steps = ((duration / dt).round() as u64).max(1);
     // Both engines run without joint limits: rapier's are velocity constraints and
     // plume's spring-damper stops, two models of a stop that would blur a comparison
-    // of the dynamics between the stops. An effort limit is the same in both: the
-    // scene's constant τ, clamped to it, is what each engine applies.
+    // of the dynamics between the stops.
     let spec = &ArticulationSpec {
         links: spec
             .links
             .iter()
             .map(|l| plume_core::LinkSpec {
                 limit: None,
-                effort: None,
-                tau: l.tau.as_ref().map(|tau| {
-                    let e = l.effort.unwrap_or(f64::INFINITY);
-                    tau.iter().map(|t| t.clamp(-e, e)).collect()
-                }),
                 ..l.clone()
             })
             .collect(),

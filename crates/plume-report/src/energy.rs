@@ -21,6 +21,8 @@ impl EnergyMeter {
     /// applied force τ. Without damping this is what the exact dynamics conserve.
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let base = reference::energy(&self.model, self.gravity, q, qd).total();
+        // The τ the joints apply: clamped to their effort limits.
+        let tau = self.model.applied_forces();
         let joints: f64 = self
             .model
             .links
@@ -33,7 +35,7 @@ impl EnergyMeter {
                 let spring = l
                     .spring
                     .map_or(0.0, |s| 0.5 * s.stiffness * (q[i] - s.rest).powi(2));
-                let force = l.tau.as_ref().map_or(0.0, |t| -t[0] * q[i]);
+                let force = -tau[j] * q[i];
                 armature + spring + force
             })
             .sum();

@@ -385,7 +385,7 @@ fn walk(
                 }
                 link = link.effort(j.limit.effort);
             }
-            if j.limit.velocity > 0.0 {
+            if j.limit.velocity > 0.0 || (!one_dof && j.limit.effort != 0.0) {
                 unbounded.push(j.name.clone());
             }
             mounts.insert(
@@ -420,7 +420,7 @@ fn walk(
     }
     if !unbounded.is_empty() {
         out.notes.push(format!(
-            "velocity limits are not simulated ({})",
+            "velocity limits, and effort limits of floating and spherical joints, are not simulated ({})",
             unbounded.join(", ")
         ));
     }

@@ -15,7 +15,7 @@ fn scene(name: &str) -> Scene {
     Scene::load(repo().join("scenes").join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-const SHIPPED: [&str; 15] = [
+const SHIPPED: [&str; 16] = [
     "pendulum_0.toml",
     "pendulum_45.toml",
     "pendulum_135.toml",
@@ -31,6 +31,7 @@ const SHIPPED: [&str; 15] = [
     "tumbling_box.toml",
     "space_arm.toml",
     "pendulum_stop.toml",
+    "pendulum_effort.toml",
 ];
 
 #[test]
@@ -77,6 +78,32 @@ fn the_stop_scene_comes_to_rest_where_its_comment_says() {
     assert!(qd.abs() < 1e-6, "still moving: {qd}");
     assert!(((q + 0.5) * 1e3 - 5.5).abs() < 0.05, "rests at {q}");
     assert!(deepest + 0.5 < 4.27 * s.dt, "went to {deepest}");
+}
+
+#[test]
+fn the_effort_scene_settles_where_its_clamped_torque_balances_gravity() {
+    let s = scene("pendulum_effort.toml");
+    let (mut world, id) = s.build().unwrap();
+    for _ in 0..(s.duration / s.dt).round() as usize {
+        world.step(s.dt).unwrap();
+    }
+    let (q, qd) = (world.q(id)[0], world.qd(id)[0]);
+    // m·g·r·sin q = 4 N·m (the scene's comment). Damping ratio ~0.5 at ω ~2.9 rad/s: 10 s
+    // is ~15 decay times, which leaves ~1e-7 of the 0.6 rad swing.
+    let rest = (4.0 / (9.81 * std::f64::consts::FRAC_1_SQRT_2)).asin();
+    assert!((q - rest).abs() < 1e-5, "rests at {q}, not {rest}");
+    assert!(qd.abs() < 1e-5, "still moving: {qd}");
+    assert_eq!(world.effort_clamps(), 1);
+    // Unclamped, the commanded 20 N·m swings it over the top.
+    let mut unlimited = s.clone();
+    unlimited.spec.links[0].effort = None;
+    let (mut world, id) = unlimited.build().unwrap();
+    let mut highest = 0.0f64;
+    for _ in 0..(2.0 / s.dt) as usize {
+        world.step(s.dt).unwrap();
+        highest = highest.max(world.q(id)[0]);
+    }
+    assert!(highest > std::f64::consts::PI, "reached only {highest}");
 }
 
 #[test]

@@ -104,7 +104,7 @@ fn welded_links_stay_visible_and_unsimulated_features_are_noted() {
     let notes = urdf.notes.join("\n");
     assert!(notes.contains("base_link"), "{notes}");
     assert!(
-        notes.contains("velocity limits are not simulated (base_yaw, shoulder, finger_slide)"),
+        notes.contains("velocity limits, and effort limits of floating and spherical joints, are not simulated (base_yaw, shoulder, finger_slide)"),
         "{notes}"
     );
     assert!(
@@ -197,7 +197,8 @@ fn a_joint_range_is_simulated_and_a_reversed_one_refused() {
     assert!(scene
         .notes
         .iter()
-        .any(|n| n.contains("velocity limits are not simulated (j1)")));
+        .any(|n| n
+            .contains("effort limits of floating and spherical joints, are not simulated (j1)")));
     assert_eq!(scene.spec.links[0].effort, Some(3.0));
     // A continuous joint has no range, whatever its <limit> says.
     let continuous = limited.replace("type=\"revolute\"", "type=\"continuous\"");

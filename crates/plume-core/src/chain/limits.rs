@@ -15,10 +15,12 @@
 //! Effort limits ([`EffortRow`]) clamp the applied τ rows after each gather.
 //!
 //! The passes run with springs and dampers switched on only for a step in which some
-//! stop is engaged ([`LimitRows::engaged`]); in every other step they are the passes of
-//! the same group without limits, so a limit that is not reached changes no bit of the
-//! motion and costs only this loop over the limited rows. A group without limits has
-//! no rows and pays nothing.
+//! stop of the group is engaged ([`LimitRows::engaged`]); in every other step they are
+//! the passes of the same group without limits, so a limit that is not reached changes
+//! no bit of the motion and costs only this loop over the limited rows. (Members that
+//! share a group share the switch: a step in which one member's stop engages runs the
+//! spring-damper passes for all of them, equal to the plain ones to rounding.) A group
+//! without limits has no rows and pays nothing.
 
 use super::JointInputs;
 use crate::ecs::Entity;
@@ -39,6 +41,8 @@ pub(crate) struct LimitRow {
     pub inertia: f64,
     /// The joint's own damping, stiffness and rest (what the ECS gave).
     pub base: [f64; 3],
+    /// The stop was engaged for the last step: its inputs hold base plus stop.
+    pub engaged: bool,
 }
 
 /// One effort-limited 1-dof joint of one member: its τ row, clamped to ±`effort`.
@@ -146,6 +150,8 @@ impl LimitRows {
 
     /// Set each limited row's damping and spring for a step of `dt` from `(q, q̇)`:
     /// the base, plus the stop where it is engaged (`predict`: see [`LimitRow::stop`]).
+    /// A row whose stop is not engaged now and was not for the last step is not
+    /// written: most rows, most steps, cost one position check.
     pub fn apply(
         &mut self,
         inputs: &mut JointInputs,
@@ -155,12 +161,17 @@ impl LimitRows {
         predict: bool,
     ) {
         self.engaged = false;
-        for r in &self.rows {
+        for r in &mut self.rows {
+            let stop = r.stop(q[r.q], qd[r.v], dt, predict);
+            if stop.is_none() && !r.engaged {
+                continue; // the inputs hold the base already
+            }
+            r.engaged = stop.is_some();
+            self.engaged |= r.engaged;
             let [b0, k0, rest0] = r.base;
-            let (b, k, rest) = match r.stop(q[r.q], qd[r.v], dt, predict) {
+            let (b, k, rest) = match stop {
                 None => (b0, k0, rest0),
                 Some((ks, bs, rs)) => {
-                    self.engaged = true;
                     let k = k0 + ks;
                     let rest = if k > 0.0 {
                         (k0 * rest0 + ks * rs) / k
@@ -191,6 +202,7 @@ mod tests {
             damping: None,
             inertia: 2.0,
             base: [0.0; 3],
+            engaged: false,
         }
     }
 

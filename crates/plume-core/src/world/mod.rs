@@ -477,7 +477,8 @@ impl World {
         }
     }
 
-    /// Applied joint forces τ (nv entries; 0 where a joint has no force component).
+    /// Commanded joint forces τ (nv entries; 0 where a joint has no force component):
+    /// what was set, before an [`EffortLimit`] clamps what the joint applies.
     pub fn tau(&self, id: ArticulationId) -> Vec<f64> {
         let mut out = Vec::new();
         for e in self.moving_links(id) {
@@ -745,9 +746,10 @@ impl World {
     }
 
     /// How many commanded joint forces have been clamped to their [`EffortLimit`]: one
-    /// per joint each time the world reads a τ beyond its limit out of the ECS, which
-    /// it does before the first step after any write (a τ held over many steps counts
-    /// once, a τ set anew before every step once per step).
+    /// per joint each time the world reads a τ beyond its limit out of the ECS. It does
+    /// so before the first step after any write to the ECS (of τ or of anything else,
+    /// such as `set_q`) or rebuild, so a τ set anew before every step counts once per
+    /// step, and a τ held while nothing is written counts once.
     pub fn effort_clamps(&self) -> u64 {
         self.effort_clamps
     }
@@ -1012,6 +1014,7 @@ impl World {
                             damping: limit.damping,
                             inertia: inertias[&e],
                             base: [0.0; 3],
+                            engaged: false,
                         });
                     }
                     if let Some(&EffortLimit(effort)) = self.registry.get::<EffortLimit>(e) {

@@ -74,7 +74,8 @@ class World:
         """Joint accelerations from the last step or forward(), shape (dof,)."""
     @property
     def tau(self) -> _F64:
-        """Applied joint forces (N·m or N), shape (dof,)."""
+        """Commanded joint forces (N·m or N), shape (dof,); a joint with an effort limit
+        applies them clamped to it."""
     @tau.setter
     def tau(self, value: ArrayLike) -> None: ...
     @property
@@ -134,7 +135,8 @@ class World:
     @property
     def effort_clamps(self) -> int:
         """How many commanded joint forces have been clamped to their effort limit: one
-        per joint each time a τ beyond its limit is set (or, held, first reaches a step)."""
+        per joint each time the world reads a τ beyond its limit, which it does before
+        the first step after any change to its state (setting `tau`, `q`, ...)."""
     def energy(self) -> tuple[float, float]:
         """(kinetic, potential) energy in J at the current state."""
     def link_poses(self) -> _F64:

@@ -79,6 +79,21 @@ pub struct LinkSpec {
     pub effort: Option<f64>,
     /// External force held on the link; `None` stores no component.
     pub external: Option<ExternalForce>,
+    /// The joint this one follows (1-dof joints; see [`crate::components::Mimic`]);
+    /// `None`: the joint is a degree of freedom of its own.
+    pub mimic: Option<MimicSpec>,
+}
+
+/// What a mimic joint follows: `q = multiplier·q_leader + offset`, the leader named by
+/// its link (see [`crate::components::Mimic`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MimicSpec {
+    /// The leader's link name, in the same articulation (listed before or after).
+    pub joint: String,
+    /// Finite.
+    pub multiplier: f64,
+    /// Finite (rad or m).
+    pub offset: f64,
 }
 
 impl LinkSpec {
@@ -99,6 +114,7 @@ impl LinkSpec {
             limit: None,
             effort: None,
             external: None,
+            mimic: None,
         }
     }
 
@@ -168,6 +184,20 @@ impl LinkSpec {
         self
     }
 
+    /// Make the joint follow the joint of link `leader` as
+    /// `q = multiplier·q_leader + offset` (1-dof joints of the same unit; see
+    /// [`crate::components::Mimic`]). A follower takes no `q`, `qd`, `tau` or `effort`
+    /// of its own.
+    #[must_use]
+    pub fn mimic(mut self, leader: impl Into<String>, multiplier: f64, offset: f64) -> Self {
+        self.mimic = Some(MimicSpec {
+            joint: leader.into(),
+            multiplier,
+            offset,
+        });
+        self
+    }
+
     /// Hold a force and torque (world frame) on the link, the force acting at
     /// `point` in the link frame (`None`: the centre of mass).
     #[must_use]
@@ -196,6 +226,8 @@ pub(crate) struct CheckedLink {
     pub tau: Option<Vec<f64>>,
     /// nv entries, if any.
     pub damping: Option<Vec<f64>>,
+    /// The index of the link whose joint this one mimics, if it does.
+    pub mimic: Option<usize>,
 }
 
 /// An articulation: links listed parent-before-child.
@@ -258,6 +290,13 @@ impl ArticulationSpec {
         }
         check_subtree_masses(&self.links, &out)?;
         check_leaf_inertias(&self.links, &out)?;
+        for (i, l) in self.links.iter().enumerate() {
+            if let Some(m) = &l.mimic {
+                let leader = check_mimic(&self.links, i, m)
+                    .map_err(|(f, r)| BuildError::field(&l.name, f, r))?;
+                out[i].mimic = Some(leader);
+            }
+        }
         Ok(out)
     }
 }
@@ -392,6 +431,7 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
             qd: Vec::new(),
             tau: None,
             damping: None,
+            mimic: None,
         });
     }
     let mut q = if l.q.is_empty() {
@@ -476,7 +516,89 @@ fn validate_coords(l: &LinkSpec, joint: Joint) -> Result<CheckedLink, FieldError
         qd,
         tau,
         damping,
+        mimic: None,
     })
+}
+
+/// Link `i`'s mimic `m`: its leader's index, after checking that both joints are 1-dof
+/// joints of one unit, that the follower has no state or force of its own, that the
+/// numbers are finite, and that following leaders from `i` ends at a joint that is no
+/// follower.
+fn check_mimic(links: &[LinkSpec], i: usize, m: &MimicSpec) -> Result<usize, FieldError> {
+    let l = &links[i];
+    let unit = |kind: JointKind| match kind {
+        JointKind::Revolute => Some("revolute"),
+        JointKind::Prismatic => Some("prismatic"),
+        _ => None,
+    };
+    let Some(own) = unit(l.joint.kind) else {
+        return Err((
+            "mimic",
+            format!(
+                "only a revolute or prismatic joint can mimic another (this one is {})",
+                l.joint.kind.name()
+            ),
+        ));
+    };
+    for (field, given) in [
+        ("q", !l.q.is_empty()),
+        ("qd", !l.qd.is_empty()),
+        ("tau", l.tau.is_some()),
+        ("effort", l.effort.is_some()),
+    ] {
+        if given {
+            return Err((
+                field,
+                format!(
+                    "a mimic joint has no {field} of its own: it follows \"{}\"",
+                    m.joint
+                ),
+            ));
+        }
+    }
+    check_finite("mimic.multiplier", m.multiplier)?;
+    check_finite("mimic.offset", m.offset)?;
+    let find = |name: &str| links.iter().position(|o| o.name == name);
+    let Some(leader) = find(&m.joint) else {
+        return Err((
+            "mimic.joint",
+            format!("no link \"{}\" in this articulation", m.joint),
+        ));
+    };
+    match unit(links[leader].joint.kind) {
+        Some(u) if u == own => {}
+        other => {
+            return Err((
+                "mimic.joint",
+                format!(
+                    "\"{}\" is a {} joint; a {own} joint can only mimic a {own} one",
+                    m.joint,
+                    other.unwrap_or(links[leader].joint.kind.name())
+                ),
+            ))
+        }
+    }
+    let mut path = vec![l.name.as_str()];
+    let mut seen = vec![i];
+    let mut at = leader;
+    loop {
+        path.push(links[at].name.as_str());
+        if at == i {
+            return Err((
+                "mimic.joint",
+                format!("mimic joints form a cycle: {}", path.join(" → ")),
+            ));
+        }
+        if seen.contains(&at) {
+            break; // a cycle further on, reported at its own links
+        }
+        seen.push(at);
+        let Some(next) = links[at].mimic.as_ref().and_then(|n| find(&n.joint)) else {
+            break; // a leader of its own (an unknown leader is reported at its link)
+        };
+        at = next;
+    }
+    Ok(leader)
 }
 
 type FieldError = (&'static str, String);

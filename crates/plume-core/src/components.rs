@@ -5,7 +5,7 @@
 //! [`JointPosition`], [`JointVelocity`] and [`JointAcceleration`], and a spherical or
 //! free link has [`MultiJointState`] instead. The rest are optional and exist only
 //! where a scene uses them: [`JointForce`], [`JointDamping`], [`JointSpring`],
-//! [`JointArmature`], [`JointLimit`], [`EffortLimit`] (1-dof), [`MultiJointForce`],
+//! [`JointArmature`], [`JointLimit`], [`EffortLimit`], [`Mimic`] (1-dof), [`MultiJointForce`],
 //! [`MultiJointDamping`] (multi-dof)
 //! and [`ExternalForce`] (any link). A world without damping stores no damping column
 //! and runs no damping code.
@@ -145,7 +145,8 @@ pub struct JointSpring {
 /// position `q + dt·q̇` lies past the end; the other schemes take it explicitly, and a
 /// stiffness they cannot resolve at their step diverges, as a joint spring would.
 /// Inside the range the stop adds nothing. `None` picks the default stop: critically
-/// damped with a time constant of `2·dt` for the joint's inertia `M_ii`, taken when the
+/// damped with a time constant of `2·dt` for the joint's inertia `M_ii` (a [`Mimic`]
+/// joint's: its leader's `M_ll`, which includes the followers, over multiplier²), taken when the
 /// joint's chain is first built with the limit (`stiffness = M_ii/(2·dt)²`,
 /// `damping = M_ii/dt`); [`crate::World::forward`], which takes no step, scales it for
 /// dt = 1/240 s.
@@ -189,6 +190,23 @@ impl JointLimit {
 /// counts the clamps ([`crate::World::effort_clamps`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EffortLimit(pub f64);
+
+/// A mimic joint: this 1-dof joint follows `leader`, a 1-dof joint of the same unit in
+/// its articulation, as `q = multiplier·q_leader + offset` (so `q̇ = multiplier·q̇_leader`
+/// and `q̈ = multiplier·q̈_leader`). A follower is not a degree of freedom: `q`, `q̇`, `q̈`
+/// and `τ` of [`crate::World`] hold the other joints only, and the passes solve the
+/// exact reduced dynamics `Gᵀ·M·G·q̈ = Gᵀ·(τ − h)` (`G` the constant map from the
+/// independent joints to all of them; see `aba::mimic`). A follower of a follower
+/// follows the first leader that is no follower.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mimic {
+    /// The joint followed (its link entity).
+    pub leader: Entity,
+    /// `q = multiplier·q_leader + offset`.
+    pub multiplier: f64,
+    /// `q = multiplier·q_leader + offset` (rad or m).
+    pub offset: f64,
+}
 
 /// Armature (reflected rotor inertia) ≥ 0 added to the joint's diagonal of M.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

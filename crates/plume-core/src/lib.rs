@@ -43,9 +43,9 @@ pub mod simd;
 pub mod spatial;
 mod world;
 
-pub use articulation::{ArticulationSpec, LinkSpec};
+pub use articulation::{ArticulationSpec, LinkSpec, MimicSpec};
 pub use components::ArticulationId;
-pub use components::{Body, EffortLimit, JointLimit, JointSpring};
+pub use components::{Body, EffortLimit, JointLimit, JointSpring, Mimic};
 pub use error::{BuildError, StateError, StepError};
 pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};

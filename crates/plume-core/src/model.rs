@@ -6,7 +6,7 @@
 
 use crate::components::{
     Body, EffortLimit, ExternalForce, JointArmature, JointDamping, JointForce, JointLimit,
-    JointSpring, LinkName, MultiJointDamping, MultiJointForce, ParentLink,
+    JointSpring, LinkName, Mimic, MultiJointDamping, MultiJointForce, ParentLink,
 };
 use crate::ecs::{Entity, Registry};
 use crate::joint::Joint;
@@ -46,19 +46,33 @@ pub struct ModelLink {
     pub effort: Option<f64>,
     /// External force on the link, if the component exists.
     pub external: Option<ExternalForce>,
+    /// The joint this one follows, if it is a mimic joint ([`Mimic`]); its `q_index`
+    /// and `v_index` are then `None`: it is not a degree of freedom.
+    pub mimic: Option<ModelMimic>,
+}
+
+/// A mimic joint resolved to its first leader that is no follower:
+/// `q = multiplier·q_leader + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelMimic {
+    /// Index of the leader's link in [`ArticulationModel::links`].
+    pub leader: usize,
+    /// The product of the multipliers along the way.
+    pub multiplier: f64,
+    /// The offset composed along the way.
+    pub offset: f64,
 }
 
 impl ModelLink {
-    /// The range of this joint's coordinates in q.
+    /// The range of this joint's coordinates in q (empty for a fixed or mimic joint).
     pub fn q_range(&self) -> std::ops::Range<usize> {
-        let i = self.q_index.unwrap_or(0);
-        i..i + self.joint.kind.nq()
+        self.q_index.map_or(0..0, |i| i..i + self.joint.kind.nq())
     }
 
-    /// The range of this joint's coordinates in q̇, q̈ and τ.
+    /// The range of this joint's coordinates in q̇, q̈ and τ (empty for a fixed or mimic
+    /// joint).
     pub fn v_range(&self) -> std::ops::Range<usize> {
-        let i = self.v_index.unwrap_or(0);
-        i..i + self.joint.kind.nv()
+        self.v_index.map_or(0..0, |i| i..i + self.joint.kind.nv())
     }
 }
 
@@ -67,7 +81,7 @@ impl ModelLink {
 pub struct ArticulationModel {
     /// Links, each after its parent.
     pub links: Vec<ModelLink>,
-    /// Length of q (configuration coordinates).
+    /// Length of q (configuration coordinates; mimic joints have none).
     pub nq: usize,
     /// Length of q̇, q̈ and τ (degrees of freedom).
     pub nv: usize,
@@ -80,13 +94,19 @@ impl ArticulationModel {
     pub(crate) fn from_registry(reg: &Registry, entities: &[Entity]) -> Option<Self> {
         let mut links: Vec<ModelLink> = Vec::with_capacity(entities.len());
         let (mut nq, mut nv) = (0, 0);
+        let mut leaders = Vec::new();
         for &e in entities {
             let joint = *reg.get::<Joint>(e)?;
             let parent = match reg.get::<ParentLink>(e)?.0 {
                 None => None,
                 Some(p) => Some(links.iter().position(|l| l.entity == p)?),
             };
-            let (kq, kv) = (joint.kind.nq(), joint.kind.nv());
+            let mimic = reg.get::<Mimic>(e).copied();
+            leaders.push(mimic);
+            let (kq, kv) = match mimic {
+                Some(_) => (0, 0), // not a degree of freedom
+                None => (joint.kind.nq(), joint.kind.nv()),
+            };
             let moving = kv > 0;
             let per_dof = |multi: Option<[f64; 6]>, one: Option<f64>| {
                 multi.map(|m| m[..kv].to_vec()).or(one.map(|x| vec![x]))
@@ -112,11 +132,112 @@ impl ArticulationModel {
                 limit: reg.get::<JointLimit>(e).copied(),
                 effort: reg.get::<EffortLimit>(e).map(|c| c.0),
                 external: reg.get::<ExternalForce>(e).copied(),
+                mimic: None,
             });
             nq += kq;
             nv += kv;
         }
+        // Each follower's first leader that is no follower (checked acyclic when added):
+        // q = m₁·(m₂·q_r + o₂) + o₁.
+        for i in 0..links.len() {
+            let Some(first) = leaders[i] else { continue };
+            let index = |e: Entity| links.iter().position(|l| l.entity == e);
+            let mut m = ModelMimic {
+                leader: index(first.leader)?,
+                multiplier: first.multiplier,
+                offset: first.offset,
+            };
+            while let Some(next) = leaders[m.leader] {
+                m = ModelMimic {
+                    leader: index(next.leader)?,
+                    multiplier: m.multiplier * next.multiplier,
+                    offset: m.multiplier * next.offset + m.offset,
+                };
+            }
+            links[i].mimic = Some(m);
+        }
         Some(Self { links, nq, nv })
+    }
+
+    /// Whether some joint is a mimic joint.
+    pub fn has_mimic(&self) -> bool {
+        self.links.iter().any(|l| l.mimic.is_some())
+    }
+
+    /// The same tree with every mimic joint a degree of freedom of its own (indices
+    /// renumbered over all moving joints): the full model whose `q` is
+    /// [`Self::full_q`]. The model itself when it has no mimic joint.
+    pub fn without_mimic(&self) -> ArticulationModel {
+        let mut links = self.links.clone();
+        let (mut nq, mut nv) = (0, 0);
+        for l in &mut links {
+            l.mimic = None;
+            let moving = l.joint.kind.nv() > 0;
+            l.q_index = moving.then_some(nq);
+            l.v_index = moving.then_some(nv);
+            nq += l.joint.kind.nq();
+            nv += l.joint.kind.nv();
+        }
+        ArticulationModel { links, nq, nv }
+    }
+
+    /// The full model's configuration ([`Self::without_mimic`]) for `q`: each mimic
+    /// joint at `multiplier·q_leader + offset`.
+    pub fn full_q(&self, q: &[f64]) -> Vec<f64> {
+        self.expand(q, |l| l.q_range(), |m, x| m.multiplier * x + m.offset)
+    }
+
+    /// `G·v`: the full model's velocity (or acceleration) for `v`, each mimic joint's
+    /// `multiplier·v_leader`.
+    pub fn full_v(&self, v: &[f64]) -> Vec<f64> {
+        self.expand(v, |l| l.v_range(), |m, x| m.multiplier * x)
+    }
+
+    /// The full model's joint forces for `tau`: a mimic joint applies none of its own.
+    pub fn full_tau(&self, tau: &[f64]) -> Vec<f64> {
+        self.expand(tau, |l| l.v_range(), |_, _| 0.0)
+    }
+
+    fn expand(
+        &self,
+        x: &[f64],
+        range: fn(&ModelLink) -> std::ops::Range<usize>,
+        follow: fn(&ModelMimic, f64) -> f64,
+    ) -> Vec<f64> {
+        let mut out = Vec::with_capacity(x.len());
+        for l in &self.links {
+            match &l.mimic {
+                Some(m) => out.push(follow(m, x[range(&self.links[m.leader]).start])),
+                None if l.joint.kind.nv() > 0 => out.extend_from_slice(&x[range(l)]),
+                None => {}
+            }
+        }
+        out
+    }
+
+    /// `Gᵀ·f`: a generalised force of the full model ([`Self::without_mimic`]) as the
+    /// independent joints feel it (a mimic joint's share goes to its leader,
+    /// times the multiplier).
+    pub fn reduce_force(&self, f: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.nv];
+        let mut at = 0;
+        for l in &self.links {
+            let n = l.joint.kind.nv();
+            match (&l.mimic, l.v_index) {
+                (Some(m), _) => {
+                    let j = self.links[m.leader].v_index.expect("a leader is a dof");
+                    out[j] += m.multiplier * f[at];
+                }
+                (None, Some(j)) => {
+                    for k in 0..n {
+                        out[j + k] += f[at + k];
+                    }
+                }
+                (None, None) => {}
+            }
+            at += n;
+        }
+        out
     }
 
     /// Whether some link has an external force.
@@ -127,6 +248,10 @@ impl ArticulationModel {
     /// The passive joint forces per velocity coordinate: `−c·q̇ − k·(q − rest)` per
     /// joint (springs on 1-dof joints only).
     pub fn passive_forces(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        if self.has_mimic() {
+            let full = self.without_mimic();
+            return self.reduce_force(&full.passive_forces(&self.full_q(q), &self.full_v(qd)));
+        }
         let mut out = vec![0.0; self.nv];
         for l in &self.links {
             let Some(j) = l.v_index else { continue };

@@ -8,9 +8,10 @@ use crate::spatial::{Lane, Motion};
 
 /// For each link, parent first: `a' = X_up·a_λ + c`, `q̈ = (u − Uᵀ·a') / D`,
 /// `a = a' + S·q̈`. The world row holds `a_base`. `DAMP`: the multi-dof joints' `D`
-/// has a damping term (else a free joint's is `Iᴬ` itself).
+/// has a damping term (else a free joint's is `Iᴬ` itself). `BIAS`: add the velocity
+/// products `c` (off for the mimic pass's unit forces, which start from rest).
 #[inline(always)]
-pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool, const DAMP: bool>(
+pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool, const DAMP: bool, const BIAS: bool>(
     blk: &Block<L>,
     a_base: Motion,
     scratch: &mut LaneScratch<L>,
@@ -25,13 +26,13 @@ pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool, const DAMP: bool>(
     // the store.
     let mut a_prev = a_base;
     for i in 0..layout.n {
-        a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, DAMP>(blk, i, a_prev, scratch, factors, qdd));
+        a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, DAMP, BIAS>(blk, i, a_prev, scratch, factors, qdd));
     }
 }
 
 /// [`run`]'s body for link `i`, of kind `K` (see [`with_kind!`]): returns `a`.
 #[inline(always)]
-fn link<M: Isa, L: Lane, const K: u8, const DAMP: bool>(
+fn link<M: Isa, L: Lane, const K: u8, const DAMP: bool, const BIAS: bool>(
     blk: &Block<L>,
     i: usize,
     a_prev: Motion<L>,
@@ -48,7 +49,10 @@ fn link<M: Isa, L: Lane, const K: u8, const DAMP: bool>(
     };
     let s = &mut scratch[i + 1];
     // a' = X_up·a_λ + c; q̈ = (u − Uᵀ·a')/D; a = a' + S·q̈
-    let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent) + s.c;
+    let mut a = apply_x_up::<M, L>(kind, &s.x_up, a_parent);
+    if BIAS {
+        a += s.c;
+    }
     if kind.is_multi() {
         let f = &factors[blk.layout.multi_at[i]];
         let (x, nv) = if kind == LinkKind::Free {

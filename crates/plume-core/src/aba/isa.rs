@@ -17,10 +17,12 @@
 //! that says both how to multiply and add and which build of the out-of-line parts
 //! to call. [`Avx2`] and [`Avx512`] are named only inside the functions compiled with
 //! those features (`super::passes_avx2`, `super::passes_avx512`), which run only on
-//! CPUs that have them.
+//! CPUs that have them. The mimic couplings' pass (`super::mimic`), which depends on
+//! only the multi-dof and damping switches, is out of line the same way.
 
 use super::inertias::{multi_inward, MultiInward};
-use crate::chain::MultiScratch;
+use super::Block;
+use crate::chain::{LaneScratch, MimicRows, MultiScratch};
 use crate::joint::multi;
 use crate::spatial::fma::{Fused, MulAdd, Separate};
 use crate::spatial::{ArticulatedInertia, Force, Lane, Motion};
@@ -40,6 +42,14 @@ pub(crate) trait Isa: MulAdd {
         ia: &ArticulatedInertia<L>,
         factor: &MultiScratch<L>,
     ) -> ([L; 6], Motion<L>);
+
+    /// The mimic couplings' correction of a block's `q̈` (see `super::mimic::run`).
+    fn mimic<L: Lane, const MULTI: bool, const DAMP: bool>(
+        blk: &Block<'_, L>,
+        mimic: &mut MimicRows,
+        scratch: &mut LaneScratch<L>,
+        qdd: &mut [f64],
+    );
 }
 
 /// `multi::accelerate` with the joint's `U` columns read from `Iᴬ`.
@@ -55,7 +65,7 @@ fn outward<L: Lane, const N: usize, const DAMP: bool>(
 /// Declares an instruction-set marker: its multiply-add, and its out-of-line parts
 /// compiled with `$features` (none: the baseline target).
 macro_rules! isa {
-    ($(#[$doc:meta])* $name:ident, $mul_add:ty, $inward:ident, $outward:ident $(, $features:literal)?) => {
+    ($(#[$doc:meta])* $name:ident, $mul_add:ty, $inward:ident, $outward:ident, $mimic:ident $(, $features:literal)?) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug)]
         pub(crate) struct $name;
@@ -85,6 +95,17 @@ macro_rules! isa {
             outward::<L, N, DAMP>(a, ia, factor)
         }
 
+        $(#[target_feature(enable = $features)])?
+        #[inline(never)]
+        fn $mimic<L: Lane, const MULTI: bool, const DAMP: bool>(
+            blk: &Block<'_, L>,
+            mimic: &mut MimicRows,
+            scratch: &mut LaneScratch<L>,
+            qdd: &mut [f64],
+        ) {
+            super::mimic::run::<$name, L, MULTI, DAMP>(blk, mimic, scratch, qdd)
+        }
+
         impl Isa for $name {
             #[inline(always)]
             fn multi_inward<L: Lane, const N: usize, const TAU: bool, const DAMP: bool>(
@@ -110,31 +131,45 @@ macro_rules! isa {
                     $outward::<L, N, DAMP>(a, ia, factor)
                 }
             }
+
+            #[inline(always)]
+            fn mimic<L: Lane, const MULTI: bool, const DAMP: bool>(
+                blk: &Block<'_, L>,
+                mimic: &mut MimicRows,
+                scratch: &mut LaneScratch<L>,
+                qdd: &mut [f64],
+            ) {
+                // SAFETY: as above.
+                #[allow(unused_unsafe)]
+                unsafe {
+                    $mimic::<L, MULTI, DAMP>(blk, mimic, scratch, qdd)
+                }
+            }
         }
     };
 }
 
 isa!(
     /// The baseline target, with separate multiplies and adds (`Simd::Baseline`).
-    Baseline, Separate, inward_baseline, outward_baseline
+    Baseline, Separate, inward_baseline, outward_baseline, mimic_baseline
 );
 
 #[cfg(target_arch = "x86_64")]
 isa!(
     /// AVX2 with fused multiply-adds: four lanes, and the single members
     /// (`Simd::Avx2`, `Simd::Scalar`).
-    Avx2, Fused, inward_avx2, outward_avx2, "avx2,fma"
+    Avx2, Fused, inward_avx2, outward_avx2, mimic_avx2, "avx2,fma"
 );
 
 #[cfg(target_arch = "x86_64")]
 isa!(
     /// AVX-512: eight lanes (`Simd::Avx512`).
-    Avx512, Fused, inward_avx512, outward_avx512, "avx512f,avx2,fma"
+    Avx512, Fused, inward_avx512, outward_avx512, mimic_avx512, "avx512f,avx2,fma"
 );
 
 #[cfg(test)]
 isa!(
     /// Fused multiply-adds on the baseline target, for every lane width: the tests'
     /// portable run of the fused arithmetic on any CPU.
-    Portable, Fused, inward_portable, outward_portable
+    Portable, Fused, inward_portable, outward_portable, mimic_portable
 );

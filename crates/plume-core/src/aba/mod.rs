@@ -27,7 +27,9 @@
 //! The optional joint components (force, damping, spring, armature) are const
 //! generic switches, so a group without them compiles to passes without them.
 //! External forces ([`external`]) are one more outward loop between the first two
-//! passes, run only by groups that have them.
+//! passes, run only by groups that have them. Mimic joints ([`mimic`]) are a fourth
+//! pass, one more inward and outward sweep per coupling, run only by groups with
+//! couplings.
 //!
 //! **Multi-dof joints.** Spherical and free joints (`joint::multi`) run in the same
 //! three passes: their `U` has three or six columns, `D` is inverted per step (by
@@ -42,6 +44,7 @@ pub(crate) mod accelerations;
 pub(crate) mod external;
 pub(crate) mod inertias;
 pub(crate) mod isa;
+pub(crate) mod mimic;
 pub(crate) mod velocities;
 
 #[cfg(test)]
@@ -206,6 +209,7 @@ fn passes<
         scratch,
         saved: _,
         limits: _,
+        mimic,
     } = g;
     let segment = L::segment(segments);
     let scratch = L::scratch(scratch);
@@ -226,7 +230,10 @@ fn passes<
             external::run::<M, L>(&blk, &inputs.external, scratch);
         }
         inertias::run::<M, L, TAU, DAMP, SPRING, ARM, MULTI>(&blk, inputs, state, h, scratch);
-        accelerations::run::<M, L, MULTI, DAMP>(&blk, a_base, scratch, &mut state.qdd);
+        accelerations::run::<M, L, MULTI, DAMP, true>(&blk, a_base, scratch, &mut state.qdd);
+        if !layout.couplings.is_empty() {
+            M::mimic::<L, MULTI, DAMP>(&blk, mimic, scratch, &mut state.qdd);
+        }
     }
 }
 

@@ -1,8 +1,8 @@
 //! The chain builder: models → link-major chain groups, with joint axes re-based to +z.
 
 use super::{
-    ChainGroup, ChainState, Features, JointInputs, LaneScratch, Layout, LimitRows, LinkConst,
-    LinkKind, ScratchRows, Segment, Segments, EXTERNAL,
+    ChainGroup, ChainState, Coupling, Features, JointInputs, LaneScratch, Layout, LimitRows,
+    LinkConst, LinkKind, MimicRows, ScratchRows, Segment, Segments, EXTERNAL,
 };
 use crate::ecs::Entity;
 use crate::joint::{JointKind, Placement};
@@ -12,15 +12,17 @@ use crate::spatial::{RigidInertia, Transform, M3};
 use glam::{DMat3, DQuat, DVec3};
 use std::collections::HashMap;
 
-/// What grouping needs of one articulation: its parents, link kinds and features.
-type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features);
+/// What grouping needs of one articulation: its parents, link kinds, features and
+/// mimic couplings.
+type Key = (Vec<Option<usize>>, Vec<LinkKind>, Features, Vec<Coupling>);
 
-/// One articulation on its way into a group: its link entities, constants and
-/// re-basing rotations.
+/// One articulation on its way into a group: its link entities, constants,
+/// re-basing rotations and its couplings' (multiplier, offset).
 struct Member {
     entities: Vec<Entity>,
     consts: Vec<LinkConst>,
     rebases: Vec<DMat3>,
+    mimic: Vec<(f64, f64)>,
 }
 
 /// Group the articulations by (topology, features) and build each group to run on
@@ -33,7 +35,17 @@ pub(crate) fn build_groups(
 ) -> Vec<ChainGroup> {
     let mut index: HashMap<Key, usize> = HashMap::new();
     let mut groups: Vec<(Key, Vec<Member>)> = Vec::new();
-    for model in models {
+    for reduced in models {
+        // The passes run the full tree; the couplings tie the followers to their leaders.
+        let model = reduced.without_mimic();
+        let links = reduced.links.iter().enumerate();
+        let (couplings, mimic): (Vec<Coupling>, Vec<(f64, f64)>) = links
+            .filter_map(|(follower, l)| {
+                let m = l.mimic?;
+                let leader = m.leader;
+                Some((Coupling { follower, leader }, (m.multiplier, m.offset)))
+            })
+            .unzip();
         let rebases = rebases(&model);
         let consts = link_consts(&model, &rebases);
         let key = (
@@ -45,11 +57,13 @@ pub(crate) fn build_groups(
                 .map(|(l, c)| link_kind(l.joint.kind, c))
                 .collect(),
             features_of(&model),
+            couplings,
         );
         let member = Member {
             entities: model.links.iter().map(|l| l.entity).collect(),
             consts,
             rebases,
+            mimic,
         };
         match index.get(&key) {
             Some(&g) => groups[g].1.push(member),
@@ -132,7 +146,11 @@ fn link_consts(model: &ArticulationModel, rebases: &[DMat3]) -> Vec<LinkConst> {
         .collect()
 }
 
-fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd) -> ChainGroup {
+fn build_group(
+    (parents, kind, features, couplings): Key,
+    members: Vec<Member>,
+    simd: Simd,
+) -> ChainGroup {
     let n = parents.len();
     let lanes = members.len();
     let link_rows = n * lanes;
@@ -173,14 +191,25 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
             has_children[p] = true;
         }
     }
+    let k = couplings.len();
+    let per_coupling = |get: fn(&(f64, f64)) -> f64| -> Vec<f64> {
+        (0..k * lanes)
+            .map(|r| get(&members[r % lanes].mimic[r / lanes]))
+            .collect()
+    };
+    let mimic = MimicRows {
+        gain: per_coupling(|m| m.0),
+        offset: per_coupling(|m| m.1),
+        y: vec![0.0; k * nv * lanes],
+    };
     let consts: Vec<&[LinkConst]> = members.iter().map(|m| m.consts.as_slice()).collect();
     let segments = segments(&consts, simd, &kind, &has_children);
     drop(consts);
     drop(members);
     let scratch = ScratchRows {
-        eight: LaneScratch::new(n, multi, features.external, segments.eight.blocks > 0),
-        four: LaneScratch::new(n, multi, features.external, segments.four.blocks > 0),
-        one: LaneScratch::new(n, multi, features.external, segments.one.blocks > 0),
+        eight: LaneScratch::new(n, multi, features.external, k, segments.eight.blocks > 0),
+        four: LaneScratch::new(n, multi, features.external, k, segments.four.blocks > 0),
+        one: LaneScratch::new(n, multi, features.external, k, segments.one.blocks > 0),
     };
     let state = || ChainState {
         q: vec![0.0; nq * lanes],
@@ -206,6 +235,7 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
             q_link,
             entity,
             rebase,
+            couplings,
         },
         segments,
         inputs: JointInputs {
@@ -224,6 +254,7 @@ fn build_group((parents, kind, features): Key, members: Vec<Member>, simd: Simd)
         scratch,
         saved: state(),
         limits: LimitRows::default(),
+        mimic,
     }
 }
 

@@ -105,6 +105,53 @@ pub(crate) struct Layout {
     /// (link axes = re-based axes · `rebaseᵀ`); kept only with external forces, whose
     /// points are given in the link's own frame.
     pub rebase: Vec<DMat3>,
+    /// The mimic couplings (empty: none), the same in every member; their multipliers
+    /// and offsets are per member, in [`MimicRows`].
+    pub couplings: Vec<Coupling>,
+}
+
+/// A mimic joint of the full tree the passes run: link `follower` moves as
+/// `multiplier·q_leader + offset`, `leader` being no follower (both 1-dof links).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct Coupling {
+    pub follower: usize,
+    pub leader: usize,
+}
+
+/// The couplings' numbers per member, and the passes' room for `M̃⁻¹·cⱼ`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct MimicRows {
+    /// Multiplier of coupling `j` of member `m` at `j·lanes + m`.
+    pub gain: Vec<f64>,
+    /// Offset, as `gain`.
+    pub offset: Vec<f64>,
+    /// `M̃⁻¹·cⱼ` for coupling `j`: `nv·lanes` rows laid out as `q̈`, at `j·nv·lanes`.
+    pub y: Vec<f64>,
+}
+
+impl MimicRows {
+    /// Put every follower exactly where its leader says: `q_f = m·q_l + o`,
+    /// `q̇_f = m·q̇_l`, `q̈_f = m·q̈_l` (the passes make `q̈` obey it to rounding, and
+    /// integration would let `q` drift by it).
+    pub fn project(&self, layout: &Layout, state: &mut ChainState) {
+        let lanes = layout.lanes;
+        for (j, c) in layout.couplings.iter().enumerate() {
+            let (qf, ql) = (
+                layout.q_at[c.follower] * lanes,
+                layout.q_at[c.leader] * lanes,
+            );
+            let (vf, vl) = (
+                layout.v_at[c.follower] * lanes,
+                layout.v_at[c.leader] * lanes,
+            );
+            for m in 0..lanes {
+                let (gain, offset) = (self.gain[j * lanes + m], self.offset[j * lanes + m]);
+                state.q[qf + m] = gain * state.q[ql + m] + offset;
+                state.qd[vf + m] = gain * state.qd[vl + m];
+                state.qdd[vf + m] = gain * state.qdd[vl + m];
+            }
+        }
+    }
 }
 
 impl Layout {
@@ -378,11 +425,21 @@ pub(crate) struct LaneScratch<L: Lane> {
     pub multi: Vec<MultiScratch<L>>,
     /// `E` from world to link coordinates, row 0 the world's.
     pub world_rot: Vec<M3<L>>,
+    /// The mimic couplings' `k×k` system and right side, `k·(k + 1)` entries (empty
+    /// without couplings).
+    pub mimic: Vec<L>,
 }
 
 impl<L: Lane> LaneScratch<L> {
-    /// Scratch for a group of `layout`'s shape, or nothing when `used` is false.
-    pub fn new(layout_n: usize, multi: usize, external: bool, used: bool) -> Self {
+    /// Scratch for a group of `layout`'s shape (`couplings` mimic couplings), or
+    /// nothing when `used` is false.
+    pub fn new(
+        layout_n: usize,
+        multi: usize,
+        external: bool,
+        couplings: usize,
+        used: bool,
+    ) -> Self {
         if !used {
             return Self::default();
         }
@@ -394,6 +451,7 @@ impl<L: Lane> LaneScratch<L> {
             } else {
                 Vec::new()
             },
+            mimic: vec![L::default(); couplings * (couplings + 1)],
         }
     }
 }
@@ -471,6 +529,8 @@ pub(crate) struct ChainGroup {
     pub saved: ChainState,
     /// The limited joints' stops (filled by the world, which knows the components).
     pub limits: LimitRows,
+    /// The mimic couplings' numbers and work rows.
+    pub mimic: MimicRows,
 }
 
 impl ChainGroup {
@@ -479,6 +539,14 @@ impl ChainGroup {
         self.saved.q.copy_from_slice(&self.state.q);
         self.saved.qd.copy_from_slice(&self.state.qd);
         self.saved.qdd.copy_from_slice(&self.state.qdd);
+    }
+
+    /// Put the followers of mimic couplings exactly on their leaders (see
+    /// [`MimicRows::project`]); nothing in a group without couplings.
+    pub fn project_mimic(&mut self) {
+        if !self.layout.couplings.is_empty() {
+            self.mimic.project(&self.layout, &mut self.state);
+        }
     }
 
     /// Go back to the state of the last [`Self::save_state`].

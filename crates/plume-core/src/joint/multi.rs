@@ -352,6 +352,35 @@ pub(crate) fn remove_freedoms<M: MulAdd, L: Lane, const N: usize>(
     (ia_to_parent, x_up.apply_transpose_force_m::<M>(pa_a))
 }
 
+/// A multi-dof link whose joint applies no force, under the bias force `pᴬ` alone:
+/// `u = −Sᵀ·pᴬ` into `f.u`, and returns `pᴬ + U·D⁻¹·u`, what it hands its parent
+/// (in its own frame; `exact_d` as for [`remove_freedoms`], whose bias part this is).
+#[inline(always)]
+pub(crate) fn unit_bias<M: MulAdd, L: Lane, const N: usize>(
+    exact_d: bool,
+    ia: &ArticulatedInertia<L>,
+    pa: Force<L>,
+    f: &mut MultiScratch<L>,
+) -> Force<L> {
+    let s_pa = s_t_all::<L, N>(pa);
+    for j in 0..N {
+        f.u[j] = L::splat(0.0) - s_pa[j];
+    }
+    if N == 6 && exact_d {
+        // U·D⁻¹ = S: the joint takes all of it.
+        return Force::zero();
+    }
+    let u = u_cols::<L, N>(ia);
+    let mut out = pa;
+    for k in 0..N {
+        let y_k = (1..N).fold(u[0] * f.d_inv[0][k], |acc, j| {
+            acc.axpy_m::<M>(u[j], f.d_inv[j][k])
+        });
+        out = out.axpy_m::<M>(y_k, f.u[k]);
+    }
+    out
+}
+
 /// `q̈ = D⁻¹·(u − Uᵀ·a')` and `a = a' + S·q̈`.
 /// `exact_d`: `D` is `Sᵀ·Iᴬ·S` with nothing added; a free joint's `U` and `D` are
 /// then both `Iᴬ` (`S = 1`), so `D⁻¹·Uᵀ·a' = a'`: `q̈ = D⁻¹·u − a'` and `a = D⁻¹·u`,

@@ -68,7 +68,8 @@ pub(super) fn external_wrenches(model: &ArticulationModel, q: &[f64]) -> Vec<Vec
 /// Inverse dynamics by the recursive Newton–Euler algorithm (Featherstone Table 5.1):
 /// the joint forces τ that produce `qdd` at `(q, qd)` under `gravity` and the links'
 /// external forces (so `τ = M·q̈ + h − Jᵀ·f_ext`), including armature·q̈ and excluding
-/// passive joint forces.
+/// passive joint forces. With mimic joints, the reduced `Gᵀ·τ` of the full tree
+/// moving as `G·q̇`, `G·q̈`.
 pub fn rnea(
     model: &ArticulationModel,
     gravity: DVec3,
@@ -76,6 +77,11 @@ pub fn rnea(
     qd: &[f64],
     qdd: &[f64],
 ) -> Vec<f64> {
+    if model.has_mimic() {
+        // The full tree's τ, as the independent joints feel it: Gᵀ·τ(q, G·q̇, G·q̈).
+        let (full, v, a) = (model.without_mimic(), model.full_v(qd), model.full_v(qdd));
+        return model.reduce_force(&rnea(&full, gravity, &model.full_q(q), &v, &a));
+    }
     let d = DenseLinks::new(model, q);
     let ext = external_wrenches(model, q);
     let n = model.links.len();
@@ -120,8 +126,12 @@ pub fn rnea(
 }
 
 /// The joint-space mass matrix `M(q)` by the composite rigid body algorithm
-/// (Featherstone Table 6.2), with armature on the diagonal. Row-major, nv × nv.
+/// (Featherstone Table 6.2), with armature on the diagonal. Row-major, nv × nv; with
+/// mimic joints the reduced `Gᵀ·M·G` over the independent joints.
 pub fn crba(model: &ArticulationModel, q: &[f64]) -> Vec<Vec<f64>> {
+    if model.has_mimic() {
+        return reduced_crba(model, q);
+    }
     let d = DenseLinks::new(model, q);
     let mut ic = d.inertia.clone();
     let mut m = vec![vec![0.0; model.nv]; model.nv];
@@ -157,6 +167,34 @@ pub fn crba(model: &ArticulationModel, q: &[f64]) -> Vec<Vec<f64>> {
         m[vi][vi] += l.armature.unwrap_or(0.0);
     }
     m
+}
+
+/// `Gᵀ·M·G` with `M` the full tree's mass matrix ([`ArticulationModel::without_mimic`])
+/// and `G` the map from the independent joints' velocities to all of them.
+fn reduced_crba(model: &ArticulationModel, q: &[f64]) -> Vec<Vec<f64>> {
+    let m = crba(&model.without_mimic(), &model.full_q(q));
+    let g: Vec<Vec<f64>> = (0..model.nv)
+        .map(|j| {
+            let mut e = vec![0.0; model.nv];
+            e[j] = 1.0;
+            model.full_v(&e) // column j of G
+        })
+        .collect();
+    let mg: Vec<Vec<f64>> = g
+        .iter()
+        .map(|col| {
+            (0..m.len())
+                .map(|r| (0..m.len()).map(|k| m[r][k] * col[k]).sum())
+                .collect()
+        })
+        .collect();
+    (0..model.nv)
+        .map(|a| {
+            (0..model.nv)
+                .map(|b| (0..m.len()).map(|k| g[a][k] * mg[b][k]).sum())
+                .collect()
+        })
+        .collect()
 }
 
 /// Forward dynamics by the dense route: `M(q)·q̈ = τ + passive(q, q̇) − h(q, q̇)` with M

@@ -24,6 +24,9 @@ impl Energy {
 
 /// The world pose of every link frame at `q`: `pose_i = pose_parent · J_i · joint(q_i)`.
 pub fn forward_kinematics(model: &ArticulationModel, q: &[f64]) -> Vec<Placement> {
+    if model.has_mimic() {
+        return forward_kinematics(&model.without_mimic(), &model.full_q(q));
+    }
     let mut out: Vec<Placement> = Vec::with_capacity(model.links.len());
     for l in &model.links {
         let (r_local, p_local) = l.joint.transform(&q[l.q_range()]).pose();
@@ -57,6 +60,10 @@ pub fn com_positions(model: &ArticulationModel, q: &[f64]) -> Vec<DVec3> {
 /// Every link's spatial velocity in its own frame, `vᵢ = X_up·v_λ + Sᵢ q̇ᵢ`
 /// (`[ω; v]`, angular first).
 pub fn link_velocities(model: &ArticulationModel, q: &[f64], qd: &[f64]) -> Vec<dense::Vec6> {
+    if model.has_mimic() {
+        let full = model.without_mimic();
+        return link_velocities(&full, &model.full_q(q), &model.full_v(qd));
+    }
     let d = DenseLinks::new(model, q);
     let mut v: Vec<dense::Vec6> = Vec::with_capacity(model.links.len());
     for (i, l) in model.links.iter().enumerate() {
@@ -69,6 +76,10 @@ pub fn link_velocities(model: &ArticulationModel, q: &[f64], qd: &[f64]) -> Vec<
 
 /// Kinetic and potential energy at `(q, qd)` under `gravity`.
 pub fn energy(model: &ArticulationModel, gravity: DVec3, q: &[f64], qd: &[f64]) -> Energy {
+    if model.has_mimic() {
+        let full = model.without_mimic();
+        return energy(&full, gravity, &model.full_q(q), &model.full_v(qd));
+    }
     let d = DenseLinks::new(model, q);
     let kinetic = link_velocities(model, q, qd)
         .iter()
@@ -86,6 +97,9 @@ pub fn energy(model: &ArticulationModel, gravity: DVec3, q: &[f64], qd: &[f64]) 
 /// Total momentum of an articulation in world coordinates about the world origin:
 /// `(linear, angular)`, in kg·m/s and kg·m²/s.
 pub fn momentum(model: &ArticulationModel, q: &[f64], qd: &[f64]) -> (DVec3, DVec3) {
+    if model.has_mimic() {
+        return momentum(&model.without_mimic(), &model.full_q(q), &model.full_v(qd));
+    }
     let d = DenseLinks::new(model, q);
     let poses = forward_kinematics(model, q);
     let mut linear = DVec3::ZERO;

@@ -11,7 +11,11 @@
 //! [`crate::joint`] for the coordinates of multi-dof joints); gravity is a world-frame
 //! vector; armature is part of the joint-space inertia (`M + diag(armature)`);
 //! passive joint forces (damping, springs) are *not* included in RNEA — add
-//! [`ArticulationModel::passive_forces`] yourself.
+//! [`ArticulationModel::passive_forces`] yourself. With mimic joints every function
+//! takes and returns the independent joints' coordinates (the world's `q`, `q̇`, τ):
+//! it runs on the full tree ([`ArticulationModel::without_mimic`] at
+//! [`ArticulationModel::full_q`], [`ArticulationModel::full_v`]) and hands forces back
+//! reduced by `Gᵀ` ([`ArticulationModel::reduce_force`]), so CRBA gives `Gᵀ·M·G`.
 
 pub mod dense;
 mod dynamics;

@@ -226,6 +226,11 @@ impl World {
         spec: &ArticulationSpec,
     ) -> Result<ArticulationId, BuildError> {
         let checked = spec.check()?;
+        let mimics: Vec<(usize, usize)> = checked
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| c.mimic.map(|leader| (i, leader)))
+            .collect();
         self.sync();
         let id = ArticulationId(self.articulations.len() as u32);
         let mut entities: Vec<Entity> = Vec::with_capacity(spec.links.len());
@@ -296,8 +301,37 @@ impl World {
             }
             entities.push(e);
         }
+        // Leaders may be listed after their followers.
+        for (i, leader) in mimics {
+            let m = spec.links[i].mimic.as_ref().expect("checked");
+            let mimic = Mimic {
+                leader: entities[leader],
+                multiplier: m.multiplier,
+                offset: m.offset,
+            };
+            self.insert(entities[i], mimic);
+        }
         self.articulations.push(entities);
+        self.place_followers(id);
         Ok(id)
+    }
+
+    /// Write each mimic joint's q and q̇ components where its leader puts it (the
+    /// groups do so at every gather and step; this keeps the ECS right in between).
+    fn place_followers(&mut self, id: ArticulationId) {
+        let links = &self.articulations[id.index()];
+        if !links.iter().any(|&e| self.registry.has::<Mimic>(e)) {
+            return;
+        }
+        let model = self.model(id);
+        let (q, qd) = (model.full_q(&self.q(id)), model.full_v(&self.qd(id)));
+        let full = model.without_mimic();
+        for (l, f) in model.links.iter().zip(&full.links) {
+            if let (Some(_), Some(iq), Some(iv)) = (l.mimic, f.q_index, f.v_index) {
+                self.insert(l.entity, JointPosition(q[iq]));
+                self.insert(l.entity, JointVelocity(qd[iv]));
+            }
+        }
     }
 
     /// Every component write goes through here or [`World::set_optional`], so the
@@ -344,11 +378,13 @@ impl World {
             .map_or(JointKind::Fixed, |j| j.kind)
     }
 
+    /// The links whose joints are degrees of freedom: not fixed, and not following
+    /// another ([`Mimic`]). Their coordinates are q, q̇, q̈ and τ, in this order.
     fn moving_links(&self, id: ArticulationId) -> impl Iterator<Item = Entity> + '_ {
         self.links(id)
             .iter()
             .copied()
-            .filter(|&e| self.kind(e) != JointKind::Fixed)
+            .filter(|&e| self.kind(e) != JointKind::Fixed && !self.registry.has::<Mimic>(e))
     }
 
     /// Degrees of freedom of an articulation: the length of q̇, q̈ and τ ([`World::nv`]).
@@ -393,6 +429,44 @@ impl World {
             }
         }
         out
+    }
+
+    /// Every moving joint's configuration by its link's name, in tree order, mimic
+    /// joints ([`Mimic`]) included: one value for a revolute or prismatic joint, 4 for
+    /// a spherical one and 7 for a free one (as in [`World::q`]). The followers are
+    /// what [`World::q`] leaves out.
+    ///
+    /// ```
+    /// use plume_core::{ArticulationSpec, Body, Joint, LinkSpec, World};
+    /// use glam::{DMat3, DVec3};
+    ///
+    /// let mut world = World::new(DVec3::new(0.0, 0.0, -9.81));
+    /// let body = Body::new(0.1, DVec3::ZERO, DMat3::from_diagonal(DVec3::splat(1e-4)));
+    /// let gripper = ArticulationSpec::new()
+    ///     .link(LinkSpec::new("left", body, Joint::prismatic(DVec3::Y)).q(0.01))
+    ///     .link(LinkSpec::new("right", body, Joint::prismatic(DVec3::Y)).mimic("left", -1.0, 0.0));
+    /// let id = world.add_articulation(&gripper).unwrap();
+    /// assert_eq!(world.q(id), vec![0.01]); // one degree of freedom
+    /// world.step(1e-3).unwrap();
+    /// let q = world.joint_positions(id);
+    /// assert_eq!(q[1].0, "right");
+    /// assert_eq!(q[1].1[0], -q[0].1[0]); // exactly
+    /// ```
+    pub fn joint_positions(&self, id: ArticulationId) -> Vec<(String, Vec<f64>)> {
+        let model = self.model(id);
+        let q = model.full_q(&self.q(id));
+        let mut at = 0;
+        let moving = model
+            .links
+            .iter()
+            .filter(|l| l.joint.kind != JointKind::Fixed);
+        moving
+            .map(|l| {
+                let n = l.joint.kind.nq();
+                at += n;
+                (l.name.clone(), q[at - n..at].to_vec())
+            })
+            .collect()
     }
 
     /// One state array of an articulation: per moving link, `count(kind)` values
@@ -566,6 +640,7 @@ impl World {
                 self.insert(e, JointPosition(values[r.start]));
             }
         }
+        self.place_followers(id);
         Ok(())
     }
 
@@ -580,6 +655,7 @@ impl World {
                 self.insert(e, JointVelocity(qd[r.start]));
             }
         }
+        self.place_followers(id);
         Ok(())
     }
 
@@ -735,6 +811,12 @@ impl World {
         effort: Option<f64>,
     ) -> Result<(), StateError> {
         self.moving_link(link)?;
+        if effort.is_some() && self.registry.has::<Mimic>(link) {
+            return Err(StateError::Invalid {
+                quantity: "effort",
+                message: "a mimic joint applies no τ of its own: it has no effort limit".into(),
+            });
+        }
         if let Some(e) = effort {
             crate::articulation::check_effort(e)
                 .map_err(|(quantity, message)| StateError::Invalid { quantity, message })?;
@@ -904,7 +986,9 @@ impl World {
         for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
             g.limits
                 .apply(&mut g.inputs, &g.state.q, &g.state.qd, dt, predict);
-            if let Err(e) = integrator.step(g, scratch, a_base, dt, self.implicit_joints) {
+            let stepped = integrator.step(g, scratch, a_base, dt, self.implicit_joints);
+            g.project_mimic();
+            if let Err(e) = stepped {
                 self.restore_state(); // the groups' state is mid-step
                 return Err(match e {
                     IntegrateError::NotConverged {
@@ -962,6 +1046,7 @@ impl World {
             self.systems
                 .gather(&self.registry, &mut self.groups, self.features);
             for g in &mut self.groups {
+                g.project_mimic(); // a follower's own q and q̇ are not its to set
                 g.limits.capture(&g.inputs);
                 if let Some(c) = g.limits.clamp_efforts(&mut g.inputs) {
                     self.effort_clamps += c.count;
@@ -1050,11 +1135,25 @@ impl World {
             if !self.links(id).iter().any(missing) {
                 continue;
             }
+            // The inertia the joint's stop moves: the reduced M's diagonal, where a leader
+            // carries its followers; a follower's is its leader's over multiplier² (its
+            // stop's force reaches the leader times the multiplier, and its travel is the
+            // leader's times it).
             let model = self.model(id);
-            let m = reference::crba(&model, &self.q(id));
+            let m = reference::crba(&model, &self.q(id)); // armature on the diagonal
             for l in &model.links {
-                if let (Some(_), Some(v)) = (l.limit, l.v_index) {
-                    found.push((l.entity, m[v][v])); // CRBA puts armature on the diagonal
+                let inertia = match (l.mimic, l.v_index) {
+                    (Some(f), _) => {
+                        let v = model.links[f.leader].v_index.expect("a leader is a dof");
+                        // Multiplier 0: the follower stands still, its stop moves nothing.
+                        let k2 = f.multiplier * f.multiplier;
+                        m[v][v] / if k2 > 0.0 { k2 } else { 1.0 }
+                    }
+                    (None, Some(v)) => m[v][v],
+                    (None, None) => continue, // fixed
+                };
+                if l.limit.is_some() {
+                    found.push((l.entity, inertia));
                 }
             }
         }

@@ -15,7 +15,8 @@ use crate::shape::{Shape, ShapeKind};
 use crate::{integrator_names, Scene, SceneFormat};
 use glam::{DMat3, DVec3};
 use plume_core::{
-    ArticulationSpec, Body, BuildError, Joint, JointLimit, JointSpring, LinkSpec, Placement,
+    ArticulationSpec, Body, BuildError, Joint, JointLimit, JointSpring, LinkSpec, MimicSpec,
+    Placement,
 };
 use serde::Deserialize;
 use std::collections::HashSet;
@@ -113,6 +114,22 @@ struct RawJoint {
     limit_stiffness: Option<f64>,
     limit_damping: Option<f64>,
     effort: Option<f64>,
+    mimic: Option<RawMimic>,
+}
+
+/// `mimic = { joint = "finger0", multiplier = 1.0, offset = 0.0 }`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMimic {
+    joint: String,
+    #[serde(default = "one")]
+    multiplier: f64,
+    #[serde(default)]
+    offset: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 #[derive(Deserialize)]
@@ -274,6 +291,10 @@ fn toml_path(field: &str, l: &RawLink) -> Vec<Seg> {
         "q" | "qd" | "tau" | "damping" | "stiffness" | "rest" | "armature" | "lower" | "upper"
         | "limit_stiffness" | "limit_damping" | "effort" => vec![key("joint"), key(field)],
         "spring" => vec![key("joint"), key("stiffness")],
+        f if f.starts_with("mimic") => std::iter::once("joint")
+            .chain(f.split('.'))
+            .map(key)
+            .collect(),
         "limit" => {
             let k = if l.joint.lower.is_some() {
                 "lower"
@@ -337,6 +358,11 @@ fn link_spec(l: &RawLink, index: usize) -> Result<(LinkSpec, Shape), FieldErr> {
     }
     link.armature = j.armature;
     link.effort = j.effort;
+    link.mimic = j.mimic.as_ref().map(|m| MimicSpec {
+        joint: m.joint.clone(),
+        multiplier: m.multiplier,
+        offset: m.offset,
+    });
     link.spring = match (j.stiffness, j.rest) {
         (Some(stiffness), rest) => Some(JointSpring {
             stiffness,

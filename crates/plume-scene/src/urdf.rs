@@ -13,7 +13,9 @@
 //! joints; with `floating_base` the root link itself hangs from the world on a free
 //! joint (as Pinocchio's `buildModelFromUrdf(path, JointModelFreeFlyer())` does), so
 //! its inertial is simulated. What plume cannot represent is refused, not dropped:
-//! `planar` joints and `<mimic>`. A revolute or prismatic joint's `<limit lower upper>`
+//! `planar` joints. A `<mimic joint multiplier offset>` joint follows its leader
+//! exactly ([`plume_core::Mimic`]: it is no degree of freedom, and its `<limit effort>`
+//! has no τ to clamp). A revolute or prismatic joint's `<limit lower upper>`
 //! is simulated as a stop ([`plume_core::JointLimit`], the default stop), and a 1-dof
 //! joint's `<limit effort>` clamps its τ ([`plume_core::EffortLimit`]; `effort="0"`,
 //! also what a missing attribute reads as, is no limit). What it reads but does not
@@ -38,7 +40,8 @@ use crate::toml_scene::placement;
 use crate::{FixedFrame, Scene, SceneFormat};
 use glam::{DMat3, DVec3};
 use plume_core::{
-    ArticulationSpec, Body, BuildError, Integrator, Joint, JointLimit, LinkSpec, Placement,
+    ArticulationSpec, Body, BuildError, Integrator, Joint, JointLimit, LinkSpec, MimicSpec,
+    Placement,
 };
 use std::collections::HashMap;
 use urdf_rs::{JointType, Robot};
@@ -72,7 +75,9 @@ pub(crate) fn parse(file: &str, text: &str, floating_base: bool) -> Result<Scene
             field,
             reason,
         } => {
-            let joint_field = field.starts_with("joint") || ["q", "qd", "damping"].contains(&field);
+            let joint_field = field.starts_with("joint")
+                || field.starts_with("mimic")
+                || ["q", "qd", "damping"].contains(&field);
             let at = match index.parent_joint.get(link.as_str()) {
                 Some(&k) if joint_field => src.joint(&robot.joints[k].name),
                 _ => src.link(&link),
@@ -175,13 +180,6 @@ fn index<'r>(robot: &'r Robot, src: &Source<'_>) -> Result<Index<'r>, SceneError
                 format!("{kind} joints are not supported ({known})"),
             ));
         }
-        if let Some(m) = &j.mimic {
-            let reason = format!(
-                "mimic joints are not supported (this one follows \"{}\")",
-                m.joint
-            );
-            return Err(err("mimic", reason));
-        }
         for (role, name) in [("parent", &j.parent.link), ("child", &j.child.link)] {
             if !links.contains_key(name.as_str()) {
                 return Err(err(role, format!("no link \"{name}\"")));
@@ -277,6 +275,9 @@ fn walk(
         None
     };
     let (mut frictional, mut unbounded) = (Vec::new(), Vec::new());
+    // (plume link, its URDF joint) of each `<mimic>` joint, resolved once every joint
+    // is a link: a leader may come later in the walk.
+    let mut mimics: Vec<(usize, &urdf_rs::Joint)> = Vec::new();
     let mut mounts: HashMap<&str, Mount> = HashMap::new();
     mounts.insert(
         root,
@@ -388,6 +389,9 @@ fn walk(
             if j.limit.velocity > 0.0 || (!one_dof && j.limit.effort != 0.0) {
                 unbounded.push(j.name.clone());
             }
+            if j.mimic.is_some() {
+                mimics.push((out.spec.links.len(), j));
+            }
             mounts.insert(
                 child,
                 Mount {
@@ -417,6 +421,36 @@ fn walk(
             "robot",
             "no revolute, continuous or prismatic joint: nothing moves",
         ));
+    }
+    for (k, j) in mimics {
+        let m = j.mimic.as_ref().expect("only mimic joints are listed");
+        let err = |field: &str, reason: String| {
+            src.err(
+                src.joint(&j.name),
+                format!("joint \"{}\".mimic.{field}", j.name),
+                reason,
+            )
+        };
+        // The leader's plume link: the child link of the URDF joint it names.
+        let leader = match out.joint_names.iter().position(|n| *n == m.joint) {
+            Some(at) => out.spec.links[at].name.clone(),
+            None if robot.joints.iter().any(|o| o.name == m.joint) => {
+                let reason = format!(
+                    "\"{}\" is a fixed joint (welded away): nothing to follow",
+                    m.joint
+                );
+                return Err(err("joint", reason));
+            }
+            None => return Err(err("joint", format!("no joint \"{}\"", m.joint))),
+        };
+        let link = &mut out.spec.links[k];
+        // A follower applies no τ of its own, so its effort limit has nothing to clamp.
+        link.effort = None;
+        link.mimic = Some(MimicSpec {
+            joint: leader,
+            multiplier: m.multiplier.unwrap_or(1.0),
+            offset: m.offset.unwrap_or(0.0),
+        });
     }
     if !unbounded.is_empty() {
         out.notes.push(format!(

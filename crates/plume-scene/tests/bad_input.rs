@@ -289,6 +289,34 @@ fn joint_parts_are_checked() {
         "must be > 0 (got -2)",
     );
     refused(
+        q,
+        "mimic = { joint = \"elbow\" }",
+        "mimic",
+        "link \"upper\".joint.mimic.joint",
+        "no link \"elbow\"",
+    );
+    refused(
+        q,
+        "mimic = { joint = \"lower\", multiplier = inf }",
+        "mimic",
+        "link \"upper\".joint.mimic.multiplier",
+        "not finite",
+    );
+    refused(
+        q,
+        "q = 0.78\nmimic = { joint = \"lower\" }",
+        "q = 0.78",
+        "link \"upper\".joint.q",
+        "a mimic joint has no q of its own",
+    );
+    refused(
+        q,
+        "mimic = { joint = \"lower\", gain = 2.0 }",
+        "gain",
+        "link \"upper\".joint.mimic.gain",
+        "unknown field `gain`",
+    );
+    refused(
         "type = \"revolute\"",
         "type = \"ball\"",
         "ball",

@@ -15,7 +15,7 @@ fn scene(name: &str) -> Scene {
     Scene::load(repo().join("scenes").join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-const SHIPPED: [&str; 16] = [
+const SHIPPED: [&str; 18] = [
     "pendulum_0.toml",
     "pendulum_45.toml",
     "pendulum_135.toml",
@@ -32,6 +32,8 @@ const SHIPPED: [&str; 16] = [
     "space_arm.toml",
     "pendulum_stop.toml",
     "pendulum_effort.toml",
+    "panda.urdf",
+    "panda_grip.toml",
 ];
 
 #[test]
@@ -104,6 +106,69 @@ fn the_effort_scene_settles_where_its_clamped_torque_balances_gravity() {
         highest = highest.max(world.q(id)[0]);
     }
     assert!(highest > std::f64::consts::PI, "reached only {highest}");
+}
+
+#[test]
+fn the_panda_grips_its_mimic_fingers_shut_onto_their_stops() {
+    let s = scene("panda_grip.toml");
+    let (mut world, id) = s.build().unwrap();
+    assert_eq!(world.dof(id), 8, "seven arm joints and one finger");
+    let finger = |world: &World| {
+        let q = world.joint_positions(id);
+        let at = |name: &str| q.iter().find(|p| p.0 == name).unwrap().1[0];
+        (at("panda_leftfinger"), at("panda_rightfinger"))
+    };
+    let mut lowest = f64::INFINITY;
+    for _ in 0..(s.duration / s.dt).round() as usize {
+        world.step(s.dt).unwrap();
+        let (left, right) = finger(&world);
+        assert_eq!(
+            left, right,
+            "the mimic finger is exactly where its leader is"
+        );
+        lowest = lowest.min(left);
+    }
+    // At rest the 5 N closing force is held by both fingers' stops (1e5 N/m each, the
+    // right one's felt through the mimic coupling): q = −5 / 2e5 = −25 µm, give or take
+    // the fingers' weight (0.15 N each) along the slide.
+    let (left, _) = finger(&world);
+    assert!((left + 2.5e-5).abs() < 2e-6, "rests at {left} m");
+    assert!(lowest > -5e-5, "passed its stop by {lowest} m");
+    assert!(world.qd(id)[7].abs() < 1e-6, "still moving");
+}
+
+/// The TOML Panda is the URDF one: with the TOML's servo springs and closing force
+/// taken out and the URDF's damping put in, both give the same q̈ at the same state.
+#[test]
+fn the_panda_grip_scene_is_the_panda_urdf() {
+    let urdf = scene("panda.urdf");
+    let mut twin = scene("panda_grip.toml");
+    for l in &mut twin.spec.links {
+        l.spring = None;
+        l.tau = None;
+        if l.damping.is_some() {
+            let finger = l.joint.kind == JointKind::Prismatic;
+            l.damping = Some(vec![if finger { 0.3 } else { 0.003 }]);
+        }
+    }
+    let (mut a, ia) = urdf.build().unwrap();
+    let (mut b, ib) = twin.build().unwrap();
+    assert_eq!(a.dof_names(ia).len(), 8);
+    let q = [0.3, -0.5, 0.2, -2.0, 0.4, 1.2, 0.6, 0.02];
+    let qd = [0.5, -0.3, 0.8, 0.1, -0.6, 0.4, 0.9, 0.05];
+    let tau = [1.0, 20.0, -3.0, 5.0, 0.5, -1.0, 0.2, -2.0];
+    for (w, id) in [(&mut a, ia), (&mut b, ib)] {
+        w.set_q(id, &q).unwrap();
+        w.set_qd(id, &qd).unwrap();
+        w.set_tau(id, &tau).unwrap();
+        w.forward().unwrap();
+    }
+    let (qa, qb) = (a.qdd(ia), b.qdd(ib));
+    for (x, y) in qa.iter().zip(&qb) {
+        // The URDF welds the hand into link 7, the TOML carries it on fixed joints: the
+        // same inertia summed in another order, ~1e-15 of q̈'s O(10) entries.
+        assert!((x - y).abs() < 1e-11 * y.abs().max(1.0), "{qa:?}\n{qb:?}");
+    }
 }
 
 #[test]

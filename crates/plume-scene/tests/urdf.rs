@@ -236,15 +236,105 @@ fn unsupported_joints_are_refused_not_dropped() {
         "joint \"j1\".type",
         "planar joints are not supported",
     );
-    let mimic = TWO_LINKS.replace(
-        "<axis xyz=\"0 0 1\"/>",
-        "<axis xyz=\"0 0 1\"/><mimic joint=\"j0\"/>",
+}
+
+/// A revolute wrist with two prismatic fingers, the second a mimic of the first, and a
+/// welded tool frame.
+const GRIPPER: &str = r#"<robot name="g">
+  <link name="base"/>
+  <link name="palm">
+    <inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <link name="tool"/>
+  <link name="left">
+    <inertial><mass value="0.1"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <link name="right">
+    <inertial><mass value="0.1"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="wrist" type="revolute">
+    <parent link="base"/><child link="palm"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="tool_joint" type="fixed">
+    <parent link="palm"/><child link="tool"/>
+  </joint>
+  <joint name="right_slide" type="prismatic">
+    <parent link="palm"/><child link="right"/><axis xyz="0 -1 0"/>
+    <limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+    <mimic joint="left_slide" multiplier="-1" offset="0.01"/>
+  </joint>
+  <joint name="left_slide" type="prismatic">
+    <parent link="palm"/><child link="left"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+  </joint>
+</robot>
+"#;
+
+#[test]
+fn mimic_joints_import_as_followers_of_their_leaders() {
+    let s = Scene::from_urdf_str("gripper.urdf", GRIPPER).unwrap();
+    let right = s.spec.links.iter().find(|l| l.name == "right").unwrap();
+    let mimic = right.mimic.as_ref().expect("a follower");
+    // The leader, listed after it in the file, is named by its plume link.
+    assert_eq!(
+        (mimic.joint.as_str(), mimic.multiplier, mimic.offset),
+        ("left", -1.0, 0.01)
+    );
+    assert_eq!(
+        right.effort, None,
+        "a follower's effort limit has no τ to clamp"
+    );
+    assert!(
+        right.limit.is_some(),
+        "its range is kept: its stop acts through the leader"
+    );
+    let defaults = GRIPPER.replace(r#" multiplier="-1" offset="0.01""#, "");
+    let s = Scene::from_urdf_str("gripper.urdf", &defaults).unwrap();
+    let right = s.spec.links.iter().find(|l| l.name == "right").unwrap();
+    let m = right.mimic.as_ref().unwrap();
+    assert_eq!((m.multiplier, m.offset), (1.0, 0.0));
+    let (world, id) = s.build().unwrap();
+    assert_eq!(world.dof_names(id), ["palm", "left"]);
+}
+
+#[test]
+fn bad_mimic_joints_are_refused_with_their_line() {
+    let unknown = GRIPPER.replace(r#"joint="left_slide""#, r#"joint="thumb""#);
+    refused(
+        &unknown,
+        r#"<joint name="right_slide""#,
+        "joint \"right_slide\".mimic.joint",
+        "no joint \"thumb\"",
+    );
+    let welded = GRIPPER.replace(r#"joint="left_slide""#, r#"joint="tool_joint""#);
+    refused(
+        &welded,
+        r#"<joint name="right_slide""#,
+        "joint \"right_slide\".mimic.joint",
+        "\"tool_joint\" is a fixed joint (welded away)",
+    );
+    // plume-core's checks, placed on the follower's <joint>.
+    let units = GRIPPER.replace(r#"joint="left_slide""#, r#"joint="wrist""#);
+    refused(
+        &units,
+        r#"<joint name="right_slide""#,
+        "link \"right\".mimic.joint",
+        "a prismatic joint can only mimic a prismatic one",
+    );
+    let cycle = GRIPPER.replace(
+        r#"<limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+  </joint>
+</robot>"#,
+        r#"<limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+    <mimic joint="right_slide"/>
+  </joint>
+</robot>"#,
     );
     refused(
-        &mimic,
-        "<joint",
-        "joint \"j1\".mimic",
-        "mimic joints are not supported",
+        &cycle,
+        r#"<joint name="right_slide""#,
+        "link \"right\".mimic.joint",
+        "mimic joints form a cycle: right → left → right",
     );
 }
 

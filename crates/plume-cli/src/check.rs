@@ -5,8 +5,8 @@
 use crate::{LoadArgs, EXIT_BAD_INPUT};
 use plume_core::components::{
     Body, ChainSlot, EffortLimit, JointAcceleration, JointArmature, JointDamping, JointForce,
-    JointLimit, JointPosition, JointSpring, JointVelocity, LinkName, Member, MultiJointState,
-    ParentLink,
+    JointLimit, JointPosition, JointSpring, JointVelocity, LinkName, Member, Mimic,
+    MultiJointState, ParentLink,
 };
 use plume_core::ecs::Component;
 use plume_core::{ArticulationId, Joint, JointKind, LinkSpec, World};
@@ -154,6 +154,12 @@ fn describe(l: &LinkSpec) -> String {
     if let Some(e) = l.effort {
         s += &format!(", effort ≤ {e}");
     }
+    if let Some(m) = &l.mimic {
+        s += &format!(
+            ", mimics {} (q = {}·q_{} + {}; no dof)",
+            m.joint, m.multiplier, m.joint, m.offset
+        );
+    }
     s
 }
 
@@ -176,6 +182,7 @@ fn components(world: &mut World, id: ArticulationId) -> String {
         ("JointArmature", holders::<JointArmature>(world, id)),
         ("JointLimit", holders::<JointLimit>(world, id)),
         ("EffortLimit", holders::<EffortLimit>(world, id)),
+        ("Mimic", holders::<Mimic>(world, id)),
     ];
     let all = world.links(id).len();
     let mut out = String::new();

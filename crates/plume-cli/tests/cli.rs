@@ -91,7 +91,7 @@ fn floats(v: &Value) -> Vec<f64> {
         .collect()
 }
 
-const SHIPPED: [(&str, u64); 13] = [
+const SHIPPED: [(&str, u64); 15] = [
     ("pendulum_0.toml", 30),
     ("pendulum_45.toml", 30),
     ("pendulum_135.toml", 30),
@@ -105,6 +105,8 @@ const SHIPPED: [(&str, u64); 13] = [
     ("pendulum_stop.toml", 30),
     ("pendulum_effort.toml", 30),
     ("arm.urdf", 30),
+    ("panda.urdf", 30),
+    ("panda_grip.toml", 30),
 ];
 
 #[test]

@@ -39,14 +39,25 @@ pub fn build(scene: &Scene, count: usize) -> PyResult<(Sim, Vec<ArticulationId>)
     .map_err(fail)
 }
 
-/// The names of the moving joints, in dof order: the scene's joint names (a TOML link's
-/// own name, a URDF `<joint name>`), as the trace writes them.
+/// The names of the joints that are degrees of freedom, in dof order: the scene's joint
+/// names (a TOML link's own name, a URDF `<joint name>`), as the trace writes them.
+/// Mimic joints are left out (see [`all_joint_names`]).
 pub fn joint_names(scene: &Scene) -> Vec<String> {
+    moving(scene, false)
+}
+
+/// The names of every moving joint, mimic joints included, in tree order.
+pub fn all_joint_names(scene: &Scene) -> Vec<String> {
+    moving(scene, true)
+}
+
+fn moving(scene: &Scene, followers: bool) -> Vec<String> {
     scene
         .links()
         .iter()
         .zip(&scene.joint_names)
         .filter(|(l, _)| l.joint.kind != plume_core::JointKind::Fixed)
+        .filter(|(l, _)| followers || l.mimic.is_none())
         .map(|(_, n)| n.clone())
         .collect()
 }

@@ -15,6 +15,7 @@ use plume_scene::Scene;
 use plume_trace::TraceWriter;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 
 /// Up to this many steps, `step(n)` keeps the GIL (releasing it costs more than a step).
@@ -201,6 +202,22 @@ impl World {
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.joint_names.clone()
+    }
+
+    /// Every moving joint's configuration by name, mimic joints included (the joints
+    /// `q` leaves out, each at `multiplier·q_leader + offset`): a float for a 1-dof
+    /// joint, a list of 4 (ball) or 7 (free) floats otherwise, in tree order.
+    fn joint_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        let names = scene::all_joint_names(&self.scene);
+        for (name, (_, q)) in names.iter().zip(self.sim.joint_positions(self.id)) {
+            if q.len() == 1 {
+                out.set_item(name, q[0])?;
+            } else {
+                out.set_item(name, q)?;
+            }
+        }
+        Ok(out)
     }
 
     /// Names of every link, parent before child: the order of `link_poses()`.

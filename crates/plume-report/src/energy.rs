@@ -7,12 +7,20 @@ use std::fmt;
 /// Evaluates the conserved energy of one articulation along a run.
 pub(crate) struct EnergyMeter {
     model: ArticulationModel,
+    /// The same tree with mimic joints as joints of their own (`model` itself without
+    /// them), whose joint components store energy too.
+    full: ArticulationModel,
     gravity: DVec3,
 }
 
 impl EnergyMeter {
     pub fn new(model: ArticulationModel, gravity: DVec3) -> Self {
-        Self { model, gravity }
+        let full = model.without_mimic();
+        Self {
+            model,
+            full,
+            gravity,
+        }
     }
 
     /// `E = T + V_gravity + Σⱼ (½ aⱼ q̇ⱼ² + ½ kⱼ (qⱼ − restⱼ)² − τⱼ qⱼ)`: plume-core's
@@ -22,9 +30,11 @@ impl EnergyMeter {
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let base = reference::energy(&self.model, self.gravity, q, qd).total();
         // The τ the joints apply: clamped to their effort limits.
-        let tau = self.model.applied_forces();
+        let tau = self.model.full_tau(&self.model.applied_forces());
+        // Every joint's own coordinates, mimic joints' included.
+        let (q, qd) = (&self.model.full_q(q), &self.model.full_v(qd));
         let joints: f64 = self
-            .model
+            .full
             .links
             .iter()
             // 1-dof joints: a constant wrench on a multi-dof joint has no potential.

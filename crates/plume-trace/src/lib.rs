@@ -219,10 +219,17 @@ impl TraceWriter {
         if self.last_time == Some(log_time) {
             return Ok(None);
         }
-        let model = world.model(id);
-        let (q, qd, qdd, tau) = (world.q(id), world.qd(id), world.qdd(id), world.tau(id));
-        let energy = reference::energy(&model, world.gravity(), &q, &qd);
-        let (linear, angular) = reference::momentum(&model, &q, &qd);
+        let reduced = world.model(id);
+        let (q, qd) = (world.q(id), world.qd(id));
+        let energy = reference::energy(&reduced, world.gravity(), &q, &qd);
+        let (linear, angular) = reference::momentum(&reduced, &q, &qd);
+        // Every joint, mimic joints included: the full tree at its full state (the
+        // reduced one itself when nothing follows another).
+        let model = reduced.without_mimic();
+        let q = reduced.full_q(&q);
+        let qd = reduced.full_v(&qd);
+        let qdd = reduced.full_v(&world.qdd(id));
+        let tau = reduced.full_tau(&world.tau(id));
         // Each link's frame in its parent's: the joint transform at its q.
         let poses: Vec<Placement> = model
             .links

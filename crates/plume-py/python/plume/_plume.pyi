@@ -80,7 +80,12 @@ class World:
     def tau(self, value: ArrayLike) -> None: ...
     @property
     def joint_names(self) -> list[str]:
-        """Names of the moving joints, in dof order."""
+        """Names of the joints that are degrees of freedom, in dof order (mimic joints,
+        which follow others, are in `joint_positions()`)."""
+    def joint_positions(self) -> dict[str, float | list[float]]:
+        """Every moving joint's configuration by name, mimic joints included (the joints
+        `q` leaves out, each at `multiplier·q_leader + offset`): a float for a 1-dof joint,
+        a list of 4 (ball) or 7 (free) floats otherwise, in tree order."""
     @property
     def link_names(self) -> list[str]:
         """Names of every link, parent before child (the order of link_poses())."""

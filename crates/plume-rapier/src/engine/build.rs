@@ -209,6 +209,15 @@ fn check_representable(
     spec: &ArticulationSpec,
 ) -> Result<(), RapierError> {
     for (l, s) in model.links.iter().zip(&spec.links) {
+        if let Some(m) = &l.mimic {
+            return Err(RapierError::Unsupported {
+                link: l.name.clone(),
+                reason: format!(
+                    "mimic: rapier's multibodies have no mimic joints (this one follows \"{}\")",
+                    model.links[m.leader].name
+                ),
+            });
+        }
         let o = &l.joint.origin;
         let mut values = vec![("mass", l.body.mass)];
         values.extend(s.q.iter().map(|&x| ("q", x)));

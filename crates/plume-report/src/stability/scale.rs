@@ -58,6 +58,9 @@ impl EnergyScale {
         let (q, qd) = (world.q(id), world.qd(id));
         let model = world.model(id);
         let mut kinetic = reference::energy(&model, gravity, &q, &qd).kinetic;
+        // The joint components of every joint, mimic joints' included.
+        let (q, qd) = (model.full_q(&q), model.full_v(&qd));
+        let model = model.without_mimic();
         let (mut spring, mut force) = (0.0, 0.0);
         for l in &model.links {
             let (Some(i), Some(j)) = (l.q_index, l.v_index) else {

@@ -13,10 +13,15 @@ Conventions bridged here:
   named after the root link;
 - a continuous joint is (cos θ, sin θ) in Pinocchio's q and θ in plume's;
 - Pinocchio's `aba` ignores `model.damping`, plume simulates URDF damping as
-  τ − d·q̇, so Pinocchio gets τ − d·q̇.
+  τ − d·q̇, so Pinocchio gets τ − d·q̇;
+- mimic joints: Pinocchio's reduced model (`mimic=True`), whose `aba` refuses them, so
+  its q̈ is `M⁻¹·(τ − h)` with M from `crba` and h from `rnea` (as the project's mimic
+  fixtures are made). A follower's URDF damping acts on the follower, `−d_f·q̇_f` with
+  `q̇_f = m·q̇_leader`: Pinocchio's side gets `m²·d_f·q̇_leader` more on the leader.
 """
 
 import importlib.metadata
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -38,23 +43,20 @@ def _robots_dir():
 ROBOTS = _robots_dir()
 URDFS = sorted(ROBOTS.rglob("*.urdf"))
 
-# Files plume refuses, each with the reason its message must give. Mimic joints are the
-# open part of the robot-files issue; when plume loads one of these, this test fails
-# until the entry is removed (a refusal list that cannot go stale).
+# Files plume refuses, each with the reason its message must give; when plume loads one
+# of these, this test fails until the entry is removed (a refusal list that cannot go
+# stale).
 REFUSED = {
-    "alex_description/urdf/alex_psyonic_hands.urdf": "mimic",
-    "baxter_description/urdf/baxter.urdf": "mimic",
-    "panda_description/urdf/panda.urdf": "mimic",
-    "panda_description/urdf/panda_collision.urdf": "mimic",
-    "pr2_description/urdf/pr2.urdf": "mimic",
-    "romeo_description/urdf/romeo.urdf": "mimic",
-    "talos_data/robots/talos_full_v2.urdf": "mimic",
-    "talos_data/robots/talos_full_v2_box.urdf": "mimic",
-    "talos_data/robots/talos_left_arm.urdf": "mimic",
-    "talos_data/robots/talos_reduced.urdf": "mimic",
-    "talos_data/robots/talos_reduced_box.urdf": "mimic",
-    "talos_data/robots/talos_reduced_corrected.urdf": "mimic",
-    "tiago_pro_description/robots/tiago_pro.urdf": "mimic",
+    # Its fingers' <mimic joint="index_q1"> (and the like) name joints the file does not
+    # have (they are "Left_index_q1", …). Pinocchio's reduced model refuses it too.
+    "alex_description/urdf/alex_psyonic_hands.urdf": r'mimic\.joint: no joint "\w+"',
+    # Its finger links are massless and their joints mimic the hand's: the passes solve
+    # the whole tree with each follower free before coupling it, and a follower that
+    # moves no mass has a singular D there (its leader would carry it in the reduced
+    # dynamics; not supported yet). Pinocchio's reduced model refuses the file too.
+    "romeo_description/urdf/romeo.urdf": (
+        r'link "[LR]\w+Link"\.mass: the joint moves only massless links'
+    ),
     # Two rotational inertias with a negative eigenvalue (LHipPitch_link: ixx·izz < ixz²),
     # so some motions would have negative kinetic energy. Pinocchio computes with them
     # regardless; plume refuses what makes the dynamics meaningless, naming file:line.
@@ -72,24 +74,116 @@ RTOL = 1e-10
 STATES = 3
 
 
-def pinocchio_model(path, floating_base):
-    """Pinocchio's model, or None when Pinocchio itself refuses the file."""
+def pinocchio_model(path, floating_base, mimic=True):
+    """Pinocchio's model (with `mimic`, its reduced model where the file has mimic
+    joints), or None when Pinocchio itself refuses the file."""
     try:
         if floating_base:
-            return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
-        return pin.buildModelFromUrdf(str(path))
+            return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer(), mimic=mimic)
+        return pin.buildModelFromUrdf(str(path), mimic=mimic)
     except (RuntimeError, ValueError):
         return None
 
 
-def random_state(model, rng):
-    """A Pinocchio (q, q̇, τ) inside the joint and effort limits: Pinocchio's `aba`
-    knows neither, and plume's joint stops push only past an end (`World.forward`
-    engages a stop only where the joint already is past it)."""
+def followers(path):
+    """The file's moving mimic joints, resolved to their first leader that is no
+    follower: {follower: (leader, multiplier, offset, damping, (lower, upper))}. Read from
+    the URDF itself, independently of both libraries' parsers."""
+    # Direct children only: a <transmission> names joints in <joint> elements of its own.
+    joints = {j.get("name"): j for j in ET.parse(path).getroot().findall("joint")}
+
+    def mimic_of(j):
+        m = j.find("mimic")
+        if m is None or j.get("type") == "fixed":
+            return None
+        return m.get("joint"), float(m.get("multiplier", 1)), float(m.get("offset", 0))
+
+    out = {}
+    for name, j in joints.items():
+        first = mimic_of(j)
+        if first is None:
+            continue
+        leader, mult, off = first
+        while leader in joints and mimic_of(joints[leader]) is not None:
+            up, m2, o2 = mimic_of(joints[leader])
+            leader, mult, off = up, mult * m2, mult * o2 + off
+        dyn, lim = j.find("dynamics"), j.find("limit")
+        damping = float(dyn.get("damping", 0)) if dyn is not None else 0.0
+        rng = (float(lim.get("lower", 0)), float(lim.get("upper", 0))) if lim is not None else (0.0, 0.0)
+        out[name] = (leader, mult, off, damping, rng)
+    return out
+
+
+def has_mimic(model):
+    return any(model.joints[j].shortname() == "JointModelMimic" for j in range(1, model.njoints))
+
+
+def leader_range(model, jid, follows):
+    """The leader `jid`'s range narrowed so that each of its followers stays inside its
+    own (a URDF revolute or prismatic joint's range; both 0 is none)."""
+    iq = model.joints[jid].idx_q
+    lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
+    name = model.names[jid]
+    for leader, m, o, _, (f_lo, f_hi) in follows.values():
+        if leader != name or (f_lo == 0 and f_hi == 0) or m == 0:
+            continue
+        a, b = sorted(((f_lo - o) / m, (f_hi - o) / m))
+        lo, hi = max(lo, a), min(hi, b)
+    return lo, hi
+
+
+def expected_qdd(model, data, q, v, tau, follows):
+    """Pinocchio's q̈ with plume's URDF damping taken from τ: `aba` where it can, the
+    reduced `M⁻¹·(τ − h)` with mimic joints."""
+    tau = tau - np.asarray(model.damping) * v
+    if not has_mimic(model):
+        return pin.aba(model, data, q, v, tau).copy()
+    for leader, m, _, d, _ in follows.values():
+        iv = model.joints[model.getJointId(leader)].idx_v
+        tau[iv] -= m * m * d * v[iv]
+    mass = pin.crba(model, data, q).copy()
+    mass = np.triu(mass) + np.triu(mass, 1).T  # crba fills the upper triangle
+    h = pin.rnea(model, data, q, v, np.zeros(model.nv)).copy()
+    return np.linalg.solve(mass, tau - h)
+
+
+def full_tree_qdd(model, data, q, v, tau, follows):
+    """For a file whose mimic joints Pinocchio's reduced model refuses: Pinocchio's full
+    model (every mimic joint a joint of its own) with the coupling applied here. The
+    followers of (q, v) are put on their leaders, then `Gᵀ·M·G·q̈ = Gᵀ·(τ − d∘v − h)`
+    with M from `crba`, h from `rnea` and d the damping of every joint, followers'
+    included. Returns (q, v, the full q̈ = G·q̈)."""
+    idx = {model.names[j]: model.joints[j] for j in range(1, model.njoints)}
+    q, v, tau = q.copy(), v.copy(), tau.copy()
+    g = np.eye(model.nv)
+    for name, (leader, m, o, _, _) in follows.items():
+        f, lead = idx[name], idx[leader]
+        assert f.nq == 1 and lead.nq == 1, f"{name}: a 1-dof mimic joint"
+        q[f.idx_q] = m * q[lead.idx_q] + o
+        v[f.idx_v] = m * v[lead.idx_v]
+        tau[f.idx_v] = 0.0
+        g[:, f.idx_v] = 0.0
+        g[f.idx_v, lead.idx_v] = m
+    keep = [c for c in range(model.nv) if g[:, c].any()]
+    g = g[:, keep]
+    mass = pin.crba(model, data, q).copy()
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    h = pin.rnea(model, data, q, v, np.zeros(model.nv)).copy()
+    rhs = tau - np.asarray(model.damping) * v - h
+    reduced = np.linalg.solve(g.T @ mass @ g, g.T @ rhs)
+    return q, v, g @ reduced
+
+
+def random_state(model, rng, follows):
+    """A Pinocchio (q, q̇, τ) inside the joint and effort limits, mimic joints' too:
+    Pinocchio's `aba` knows neither, and plume's joint stops push only past an end
+    (`World.forward` engages a stop only where the joint already is past it)."""
     q = pin.neutral(model)
     for j in range(1, model.njoints):
         jm = model.joints[j]
         iq, nq = jm.idx_q, jm.nq
+        if nq == 0:  # a mimic joint: no coordinate of its own
+            continue
         if nq == 7:  # free flyer: a position and a unit quaternion (x, y, z, w)
             q[iq : iq + 3] = rng.uniform(-1.0, 1.0, 3)
             quat = rng.normal(size=4)
@@ -101,10 +195,11 @@ def random_state(model, rng):
             theta = rng.uniform(-np.pi, np.pi)
             q[iq : iq + 2] = [np.cos(theta), np.sin(theta)]
         else:
-            lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            lo, hi = leader_range(model, j, follows)
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
                 lo, hi = -np.pi, np.pi
-            q[iq] = rng.uniform(lo, hi)
+            # PR2's grippers: followers at ±q narrow the leader's range to the point 0.
+            q[iq] = rng.uniform(lo, hi) if hi > lo else lo
     qd = rng.normal(size=model.nv)
     # Pinocchio marks "no limit" with DBL_MAX (a free flyer's wrench) or 0.
     effort = np.asarray(model.effortLimit)
@@ -139,7 +234,7 @@ def to_plume(layout, q, v, tau, nq, nv):
 
 
 def from_plume(layout, qdd, nv):
-    out = np.empty(nv)
+    out = np.zeros(nv)  # mimic joints' entries stay 0
     for jm, _, sv in layout:
         out[jm.idx_v : jm.idx_v + jm.nv] = qdd[sv]
     return out
@@ -164,7 +259,14 @@ CASES = [
 @pytest.mark.parametrize(("path", "floating_base"), CASES)
 def test_robot_loads_and_matches_pinocchio(path, floating_base):
     rel = path.relative_to(ROBOTS).as_posix()
+    follows = followers(path)
     model = pinocchio_model(path, floating_base)
+    # Pinocchio's reduced model refuses some mimic joints ("The parent joint of the mimic
+    # joint is not in the kinematic tree"): its full model, with the coupling applied
+    # here, is the reference then.
+    full = model is None and follows
+    if full:
+        model = pinocchio_model(path, floating_base, mimic=False)
     if model is None:
         pytest.skip(f"skipped: Pinocchio itself refuses {rel}")
     if model.nv == 0:
@@ -181,24 +283,32 @@ def test_robot_loads_and_matches_pinocchio(path, floating_base):
     world = plume.load(path, floating_base=floating_base)
     root = world.joint_names[0] if floating_base else None  # plume names the free joint after the root link
     layout = plume_layout(world, model, root)
-    assert world.nv == model.nv
+    assert world.nv == model.nv - (len(follows) if full else 0)
+    dofs = [iv for jm, _, _ in layout for iv in range(jm.idx_v, jm.idx_v + jm.nv)]
     data = model.createData()
     rng = np.random.default_rng(len(rel))
-    damping = np.asarray(model.damping)
     worst = 0.0
     for _ in range(STATES):
-        q, v, tau = random_state(model, rng)
-        expected = pin.aba(model, data, q, v, tau - damping * v).copy()
+        q, v, tau = random_state(model, rng, follows)
+        if full:
+            q, v, expected = full_tree_qdd(model, data, q, v, tau, follows)
+        else:
+            expected = expected_qdd(model, data, q, v, tau, follows)
         world.q, world.qd, world.tau = to_plume(layout, q, v, tau, world.nq, world.nv)
         world.forward()
-        got = from_plume(layout, world.qdd, world.nv)
+        got = from_plume(layout, world.qdd, model.nv)[dofs]
+        expected = expected[dofs]
+        positions = world.joint_positions()
+        for name, (leader, m, o, _, _) in follows.items():
+            assert positions[name] == m * positions[leader] + o, f"{rel}: {name} is off its leader"
         scale = max(1.0, np.abs(expected).max())
         diff = np.abs(got - expected)
         err = diff.max() / scale
         worst = max(worst, err)
-        where = joint_of(model, int(diff.argmax()))
+        where = joint_of(model, dofs[int(diff.argmax())])
         assert err <= RTOL, f"{rel}: q̈ differs from Pinocchio's by {err:.2e} (relative) at {where}"
-    print(f"robot {rel}: matched (largest relative difference {worst:.1e})")
+    kind = f", {len(follows)} mimic joints" + (" against the full tree" if full else "") if follows else ""
+    print(f"robot {rel}: matched (largest relative difference {worst:.1e}{kind})")
 
 
 def test_notes_name_the_link_whose_inertia_no_body_has():
@@ -213,4 +323,4 @@ def test_notes_name_the_link_whose_inertia_no_body_has():
 def test_the_refusal_list_names_real_files():
     missing = [rel for rel in REFUSED if not (ROBOTS / rel).exists()]
     assert not missing, f"not in example-robot-data: {missing}"
-    print(f"{len(URDFS)} robot files; {len(REFUSED)} refused (mimic joints, one inertia no body has)")
+    print(f"{len(URDFS)} robot files; {len(REFUSED)} refused (see REFUSED for why)")

@@ -1,0 +1,95 @@
+//! What a mimic joint costs (the issue's target: a Panda step ≤ 1.3× the same arm with
+//! the mimic finger fixed, a ratio within this run). `scenes/panda.urdf` as imported
+//! (seven arm joints and the leading finger; the second finger mimics the first), and
+//! the same robot with the second finger's joint made fixed, both started at the
+//! "ready" pose, inside every joint's range. Also 64 of each in lanes.
+//! `cargo bench --bench mimic`.
+//!
+//! As in `limits.rs`, the ratio is also measured interleaved (blocks of steps of the
+//! two worlds alternating, each round in the other order; the median is printed),
+//! because criterion's two runs, one after the other, drift apart on a shared machine.
+
+mod common;
+
+use common::{criterion, time_steps, world_of, CHAIN_H};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use plume::{ArticulationSpec, Joint, Simd};
+use std::time::Duration;
+
+/// The Panda with its fingers half open, and the same arm with the mimic finger fixed.
+fn pandas() -> (ArticulationSpec, ArticulationSpec) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/panda.urdf");
+    let mut spec = plume_scene::Scene::load(path)
+        .expect("the shipped Panda loads")
+        .spec;
+    let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785, 0.02];
+    let mut moving = spec.links.iter_mut().filter(|l| l.mimic.is_none());
+    for (l, q) in moving.by_ref().zip(ready) {
+        l.q = vec![q];
+    }
+    let mut fixed = spec.clone();
+    let finger = fixed.links.iter_mut().find(|l| l.mimic.is_some()).unwrap();
+    let origin = finger.joint.origin;
+    finger.joint = Joint::fixed();
+    finger.joint.origin = origin;
+    finger.mimic = None;
+    finger.damping = None;
+    finger.limit = None;
+    (spec, fixed)
+}
+
+fn mimic(c: &mut Criterion) {
+    println!(
+        "CPU: {}; widest path: {}",
+        common::cpu_name(),
+        Simd::detected()
+    );
+    let (with, without) = pandas();
+    for (name, count) in [("panda", 1), ("panda_x64", 64)] {
+        let mut g = c.benchmark_group(name);
+        g.throughput(Throughput::Elements(count as u64));
+        for (case, spec) in [("finger_fixed", &without), ("finger_mimic", &with)] {
+            let mut world = world_of(spec, count, CHAIN_H);
+            g.bench_function(case, |b| {
+                b.iter_custom(|iters| time_steps(&mut world, CHAIN_H, iters))
+            });
+        }
+        g.finish();
+    }
+}
+
+/// Median, over rounds, of the time ratio of a block of steps with the mimic finger to
+/// one with the finger fixed, the two blocks run back to back in alternating order.
+fn interleaved(_: &mut Criterion) {
+    const ROUNDS: usize = 301;
+    let (with, without) = pandas();
+    for (name, count, block) in [("panda", 1, 500), ("panda_x64", 64, 20)] {
+        let mut fixed = world_of(&without, count, CHAIN_H);
+        let mut mimic = world_of(&with, count, CHAIN_H);
+        let time = |w: &mut plume::World| -> Duration { time_steps(w, CHAIN_H, block) };
+        let mut ratios: Vec<f64> = (0..ROUNDS)
+            .map(|r| {
+                let (a, b) = if r % 2 == 0 {
+                    let a = time(&mut fixed);
+                    (a, time(&mut mimic))
+                } else {
+                    let b = time(&mut mimic);
+                    (time(&mut fixed), b)
+                };
+                b.as_secs_f64() / a.as_secs_f64()
+            })
+            .collect();
+        ratios.sort_by(f64::total_cmp);
+        let q = |f: f64| ratios[((ROUNDS - 1) as f64 * f) as usize];
+        println!(
+            "{name}: mimic finger / fixed finger, interleaved over {ROUNDS} rounds of {block} \
+             steps: median {:.3} (quartiles {:.3}–{:.3})",
+            q(0.5),
+            q(0.25),
+            q(0.75)
+        );
+    }
+}
+
+criterion_group! { name = benches; config = criterion(); targets = mimic, interleaved }
+criterion_main!(benches);

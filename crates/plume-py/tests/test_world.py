@@ -76,6 +76,21 @@ def test_an_effort_limit_clamps_tau_and_counts_the_clamps():
     assert (limited.effort_clamps, free.effort_clamps) == (1, 0)
 
 
+def test_mimic_joints_are_no_dofs_and_joint_positions_names_every_joint():
+    panda = plume.load(SCENES / "panda_grip.toml")
+    assert panda.dof == 8 and "panda_rightfinger" not in panda.joint_names
+    panda.step(60)
+    q = panda.joint_positions()
+    assert list(q)[-2:] == ["panda_leftfinger", "panda_rightfinger"]
+    assert q["panda_rightfinger"] == q["panda_leftfinger"]  # multiplier 1, exactly
+    assert q["panda_leftfinger"] == panda.q[7]
+    assert len(q) == 9 and all(isinstance(v, float) for v in q.values())
+    # A ball or free joint's configuration is a list.
+    ragdoll = plume.load(SCENES / "ragdoll.toml")
+    values = ragdoll.joint_positions().values()
+    assert any(isinstance(v, list) and len(v) == 7 for v in values)
+
+
 def test_state_arrays_are_float64_copies_in_joint_order(double):
     for name in ("q", "qd", "qdd", "tau"):
         value = getattr(double, name)

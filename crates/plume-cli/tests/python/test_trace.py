@@ -169,3 +169,24 @@ def test_floating_joints_name_every_coordinate(plume, tmp_path):
     for m in momenta:
         assert all(abs(m["angular"][k] - l0[i]) < 1e-9 * max(abs(x) for x in l0) for i, k in enumerate("xyz"))
         assert all(m["linear"][k] == 0.0 for k in "xyz")
+
+
+def test_mimic_joints_are_in_joint_states_and_tf(plume, tmp_path):
+    # The Panda's right finger mimics its left one: no dof, but a joint of the trace,
+    # exactly at its leader's position, velocity and acceleration, with no effort of
+    # its own; /tf moves its frame.
+    out = tmp_path / "panda.mcap"
+    r = run(plume, "run", SCENES / "panda_grip.toml", "--steps", "60", "-o", out, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    _, messages, _ = read(out)
+    states = [body for topic, _, _, body in messages if topic == "/joint_states"]
+    names = states[0]["name"]
+    assert names[-2:] == ["panda_leftfinger", "panda_rightfinger"] and len(names) == 9
+    for s in states:
+        for key in ("position", "velocity", "acceleration"):
+            assert s[key][-1] == s[key][-2], key
+        assert s["effort"][-1] == 0.0 and s["effort"][-2] == -5.0
+    assert states[-1]["position"][-1] < states[0]["position"][-1]  # closing
+    tf = [body for topic, _, _, body in messages if topic == "/tf"]
+    right = lambda frame: [t for t in frame["transforms"] if t["child_frame_id"] == "panda_rightfinger"][0]
+    assert right(tf[-1])["translation"] != right(tf[0])["translation"]

@@ -2,7 +2,8 @@
 //! the mimic finger fixed, a ratio within this run). `scenes/panda.urdf` as imported
 //! (seven arm joints and the leading finger; the second finger mimics the first), and
 //! the same robot with the second finger's joint made fixed, both started at the
-//! "ready" pose, inside every joint's range. Also 64 of each in lanes.
+//! "ready" pose with the joint limits taken out (the arm is not held, and stops it
+//! falls onto would be timed too). Also 64 of each in lanes.
 //! `cargo bench --bench mimic`.
 //!
 //! As in `limits.rs`, the ratio is also measured interleaved (blocks of steps of the
@@ -18,6 +19,13 @@ use std::time::Duration;
 
 /// The Panda with its fingers half open, and the same arm with the mimic finger fixed.
 fn pandas() -> (ArticulationSpec, ArticulationSpec) {
+    let (with, fixed, _) = three_pandas();
+    (with, fixed)
+}
+
+/// [`pandas`], and the arm with the second finger a joint of its own (9 dofs): the
+/// mimic pass's own share of the cost is the ratio to this one.
+fn three_pandas() -> (ArticulationSpec, ArticulationSpec, ArticulationSpec) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/panda.urdf");
     let mut spec = plume_scene::Scene::load(path)
         .expect("the shipped Panda loads")
@@ -27,6 +35,11 @@ fn pandas() -> (ArticulationSpec, ArticulationSpec) {
     for (l, q) in moving.by_ref().zip(ready) {
         l.q = vec![q];
     }
+    // Unheld, the arm falls through its range within the timed blocks; stops engaged in
+    // one world and not the other would time the stops (benches/limits.rs does that).
+    for l in &mut spec.links {
+        l.limit = None;
+    }
     let mut fixed = spec.clone();
     let finger = fixed.links.iter_mut().find(|l| l.mimic.is_some()).unwrap();
     let origin = finger.joint.origin;
@@ -35,7 +48,10 @@ fn pandas() -> (ArticulationSpec, ArticulationSpec) {
     finger.mimic = None;
     finger.damping = None;
     finger.limit = None;
-    (spec, fixed)
+    let mut free = spec.clone();
+    let finger = free.links.iter_mut().find(|l| l.mimic.is_some()).unwrap();
+    finger.mimic = None;
+    (spec, fixed, free)
 }
 
 fn mimic(c: &mut Criterion) {
@@ -62,9 +78,14 @@ fn mimic(c: &mut Criterion) {
 /// one with the finger fixed, the two blocks run back to back in alternating order.
 fn interleaved(_: &mut Criterion) {
     const ROUNDS: usize = 301;
-    let (with, without) = pandas();
-    for (name, count, block) in [("panda", 1, 500), ("panda_x64", 64, 20)] {
-        let mut fixed = world_of(&without, count, CHAIN_H);
+    let (with, without, free) = three_pandas();
+    let cases = [
+        ("panda", "fixed finger", &without, 1, 500),
+        ("panda_x64", "fixed finger", &without, 64, 20),
+        ("panda", "finger of its own", &free, 1, 500),
+    ];
+    for (name, other, spec, count, block) in cases {
+        let mut fixed = world_of(spec, count, CHAIN_H);
         let mut mimic = world_of(&with, count, CHAIN_H);
         let time = |w: &mut plume::World| -> Duration { time_steps(w, CHAIN_H, block) };
         let mut ratios: Vec<f64> = (0..ROUNDS)
@@ -82,7 +103,7 @@ fn interleaved(_: &mut Criterion) {
         ratios.sort_by(f64::total_cmp);
         let q = |f: f64| ratios[((ROUNDS - 1) as f64 * f) as usize];
         println!(
-            "{name}: mimic finger / fixed finger, interleaved over {ROUNDS} rounds of {block} \
+            "{name}: mimic finger / {other}, interleaved over {ROUNDS} rounds of {block} \
              steps: median {:.3} (quartiles {:.3}–{:.3})",
             q(0.5),
             q(0.25),

@@ -14,7 +14,6 @@ mod common;
 use common::{chain, criterion, thesis_pendulum, time_steps, world_of, CHAIN_H};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use plume::{ArticulationSpec, JointLimit, Simd};
-use std::time::Duration;
 
 /// `spec` with every joint limited to ±10 rad (never reached by these scenes).
 fn limited(spec: &ArticulationSpec) -> ArticulationSpec {
@@ -54,7 +53,6 @@ fn limits(c: &mut Criterion) {
 /// Median, over rounds, of the time ratio of a block of steps with limits to one
 /// without, the two blocks run back to back in alternating order.
 fn interleaved(_: &mut Criterion) {
-    const ROUNDS: usize = 301;
     for (name, spec, count, block) in [
         ("double_pendulum", thesis_pendulum(2), 1, 2000),
         ("chain_16", chain(16, false), 1, 300),
@@ -62,27 +60,11 @@ fn interleaved(_: &mut Criterion) {
     ] {
         let mut without = world_of(&spec, count, CHAIN_H);
         let mut with = world_of(&limited(&spec), count, CHAIN_H);
-        let time = |w: &mut plume::World| -> Duration { time_steps(w, CHAIN_H, block) };
-        let mut ratios: Vec<f64> = (0..ROUNDS)
-            .map(|r| {
-                let (a, b) = if r % 2 == 0 {
-                    let a = time(&mut without);
-                    (a, time(&mut with))
-                } else {
-                    let b = time(&mut with);
-                    (time(&mut without), b)
-                };
-                b.as_secs_f64() / a.as_secs_f64()
-            })
-            .collect();
-        ratios.sort_by(f64::total_cmp);
-        let q = |f: f64| ratios[((ROUNDS - 1) as f64 * f) as usize];
+        let (median, low, high) = common::interleaved_ratio(&mut without, &mut with, block);
         println!(
-            "{name}: with limits / without, interleaved over {ROUNDS} rounds of {block} steps: \
-             median {:.3} (quartiles {:.3}–{:.3})",
-            q(0.5),
-            q(0.25),
-            q(0.75)
+            "{name}: with limits / without, interleaved over {} rounds of {block} steps: \
+             median {median:.3} (quartiles {low:.3}–{high:.3})",
+            common::ROUNDS
         );
     }
 }

@@ -15,7 +15,6 @@ mod common;
 use common::{criterion, time_steps, world_of, CHAIN_H};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use plume::{ArticulationSpec, Joint, Simd};
-use std::time::Duration;
 
 /// The Panda with its fingers half open, and the same arm with the mimic finger fixed.
 fn pandas() -> (ArticulationSpec, ArticulationSpec) {
@@ -77,7 +76,6 @@ fn mimic(c: &mut Criterion) {
 /// Median, over rounds, of the time ratio of a block of steps with the mimic finger to
 /// one with the finger fixed, the two blocks run back to back in alternating order.
 fn interleaved(_: &mut Criterion) {
-    const ROUNDS: usize = 301;
     let (with, without, free) = three_pandas();
     let cases = [
         ("panda", "fixed finger", &without, 1, 500),
@@ -87,27 +85,11 @@ fn interleaved(_: &mut Criterion) {
     for (name, other, spec, count, block) in cases {
         let mut fixed = world_of(spec, count, CHAIN_H);
         let mut mimic = world_of(&with, count, CHAIN_H);
-        let time = |w: &mut plume::World| -> Duration { time_steps(w, CHAIN_H, block) };
-        let mut ratios: Vec<f64> = (0..ROUNDS)
-            .map(|r| {
-                let (a, b) = if r % 2 == 0 {
-                    let a = time(&mut fixed);
-                    (a, time(&mut mimic))
-                } else {
-                    let b = time(&mut mimic);
-                    (time(&mut fixed), b)
-                };
-                b.as_secs_f64() / a.as_secs_f64()
-            })
-            .collect();
-        ratios.sort_by(f64::total_cmp);
-        let q = |f: f64| ratios[((ROUNDS - 1) as f64 * f) as usize];
+        let (median, low, high) = common::interleaved_ratio(&mut fixed, &mut mimic, block);
         println!(
-            "{name}: mimic finger / {other}, interleaved over {ROUNDS} rounds of {block} \
-             steps: median {:.3} (quartiles {:.3}–{:.3})",
-            q(0.5),
-            q(0.25),
-            q(0.75)
+            "{name}: mimic finger / {other}, interleaved over {} rounds of {block} \
+             steps: median {median:.3} (quartiles {low:.3}–{high:.3})",
+            common::ROUNDS
         );
     }
 }

@@ -149,3 +149,28 @@ pub fn cpu_name() -> String {
         })
         .unwrap_or_else(|| "unknown".into())
 }
+
+/// Rounds of the interleaved ratio measurements.
+pub const ROUNDS: usize = 301;
+
+/// The time ratio of `block` steps of `b` to `block` steps of `a`, over [`ROUNDS`]
+/// rounds run back to back in alternating order (so that the machine's drift falls on
+/// both alike): `(median, lower quartile, upper quartile)`.
+pub fn interleaved_ratio(a: &mut World, b: &mut World, block: u64) -> (f64, f64, f64) {
+    let time = |w: &mut World| -> Duration { time_steps(w, CHAIN_H, block) };
+    let mut ratios: Vec<f64> = (0..ROUNDS)
+        .map(|r| {
+            let (ta, tb) = if r % 2 == 0 {
+                let ta = time(a);
+                (ta, time(b))
+            } else {
+                let tb = time(b);
+                (time(a), tb)
+            };
+            tb.as_secs_f64() / ta.as_secs_f64()
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    let q = |f: f64| ratios[((ROUNDS - 1) as f64 * f) as usize];
+    (q(0.5), q(0.25), q(0.75))
+}

@@ -17,7 +17,8 @@
 //! The passes run with springs and dampers switched on only for a step in which some
 //! stop of the group is engaged ([`LimitRows::engaged`]); in every other step they are
 //! the passes of the same group without limits, so a limit that is not reached changes
-//! no bit of the motion and costs only this loop over the limited rows. (Members that
+//! no bit of the motion and costs only a screen of the limited rows, a comparison per
+//! row over contiguous rows without a branch ([`Screen`]). (Members that
 //! share a group share the switch: a step in which one member's stop engages runs the
 //! spring-damper passes for all of them, equal to the plain ones to rounding.) A group
 //! without limits has no rows and pays nothing.
@@ -68,11 +69,65 @@ pub(crate) struct Clamped {
 /// Every limited joint of a group.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct LimitRows {
-    pub rows: Vec<LimitRow>,
+    rows: Vec<LimitRow>,
     pub efforts: Vec<EffortRow>,
     /// Some stop is engaged for the current step (set by [`Self::apply`]): the passes
     /// take the spring and damper inputs.
     pub engaged: bool,
+    screen: Screen,
+}
+
+/// The limited rows' ends laid out as the state is, for one check per step that runs
+/// without a branch over contiguous rows: the rows of one link's coordinate, one per
+/// member of the group, are consecutive in the chain state, so each limited link is
+/// one block of `lanes` rows (a member without the limit has the ends ±∞).
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Screen {
+    lanes: usize,
+    /// Each block's first configuration and velocity row.
+    blocks: Vec<(usize, usize)>,
+    /// Per block, each member's ends.
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl Screen {
+    fn new(rows: &[LimitRow], lanes: usize) -> Self {
+        let mut s = Screen {
+            lanes,
+            ..Self::default()
+        };
+        for r in rows {
+            let start = (r.q - r.q % lanes, r.v - r.v % lanes);
+            if s.blocks.last() != Some(&start) {
+                s.blocks.push(start);
+                s.lower
+                    .extend(std::iter::repeat_n(f64::NEG_INFINITY, lanes));
+                s.upper.extend(std::iter::repeat_n(f64::INFINITY, lanes));
+            }
+            let at = (s.blocks.len() - 1) * lanes + r.q % lanes;
+            (s.lower[at], s.upper[at]) = (r.lower, r.upper);
+        }
+        s
+    }
+
+    /// Whether some row's stop would engage ([`LimitRow::stop`]'s test, row for row:
+    /// the same comparisons, so NaN engages nothing here either).
+    fn any_past(&self, q: &[f64], qd: &[f64], dt: f64, predict: bool) -> bool {
+        let n = self.lanes;
+        let mut past = false;
+        for (b, &(q0, v0)) in self.blocks.iter().enumerate() {
+            let ends = self.lower[b * n..][..n]
+                .iter()
+                .zip(&self.upper[b * n..][..n]);
+            let state = q[q0..][..n].iter().zip(&qd[v0..][..n]);
+            for ((&lo, &up), (&x, &v)) in ends.zip(state) {
+                let p = if predict { x + dt * v } else { x };
+                past |= (x > up) | (p > up) | (x < lo) | (p < lo);
+            }
+        }
+        past
+    }
 }
 
 impl LimitRow {
@@ -103,6 +158,17 @@ impl LimitRow {
 const DEFAULT_DT: f64 = 1.0 / 240.0;
 
 impl LimitRows {
+    /// The rows of a group whose members are `lanes` wide, in the order the group's
+    /// links and members come (each link's rows together).
+    pub fn new(rows: Vec<LimitRow>, efforts: Vec<EffortRow>, lanes: usize) -> Self {
+        LimitRows {
+            screen: Screen::new(&rows, lanes),
+            rows,
+            efforts,
+            engaged: false,
+        }
+    }
+
     /// Write each limited row's base back, so that the inputs are what the ECS gave
     /// (before a gather, which writes only the rows whose component exists).
     pub fn restore(&self, inputs: &mut JointInputs) {
@@ -151,7 +217,8 @@ impl LimitRows {
     /// Set each limited row's damping and spring for a step of `dt` from `(q, q̇)`:
     /// the base, plus the stop where it is engaged (`predict`: see [`LimitRow::stop`]).
     /// A row whose stop is not engaged now and was not for the last step is not
-    /// written: most rows, most steps, cost one position check.
+    /// written, and while no stop was engaged the rows are first screened together
+    /// ([`Screen`]): most steps cost one comparison per row, without a branch.
     pub fn apply(
         &mut self,
         inputs: &mut JointInputs,
@@ -160,6 +227,9 @@ impl LimitRows {
         dt: f64,
         predict: bool,
     ) {
+        if !self.engaged && !self.screen.any_past(q, qd, dt, predict) {
+            return; // no row engages now or did for the last step: nothing to write
+        }
         self.engaged = false;
         for r in &mut self.rows {
             let stop = r.stop(q[r.q], qd[r.v], dt, predict);
@@ -227,15 +297,12 @@ mod tests {
 
     #[test]
     fn a_stop_adds_to_the_joints_own_spring_as_one_spring() {
-        let mut rows = LimitRows {
-            rows: vec![LimitRow {
-                stiffness: Some(30.0),
-                damping: Some(4.0),
-                ..row(f64::NEG_INFINITY, 1.0)
-            }],
-            efforts: vec![],
-            engaged: false,
-        };
+        let rows = vec![LimitRow {
+            stiffness: Some(30.0),
+            damping: Some(4.0),
+            ..row(f64::NEG_INFINITY, 1.0)
+        }];
+        let mut rows = LimitRows::new(rows, vec![], 1);
         let mut inputs = JointInputs {
             tau: vec![],
             damping: vec![0.5],
@@ -261,19 +328,77 @@ mod tests {
     }
 
     #[test]
+    fn the_screen_engages_exactly_where_some_rows_stop_does() {
+        // Three limited links of a group four members wide, configuration rows offset
+        // from velocity rows (as after a ball joint), one member unlimited per link, and
+        // states that hit each comparison, NaN and ±∞ included.
+        let lanes = 4;
+        let mut rows = Vec::new();
+        for (link, (lower, upper)) in [(-1.0, 1.0), (f64::NEG_INFINITY, 0.5), (-0.2, 2.0)]
+            .into_iter()
+            .enumerate()
+        {
+            for m in (0..lanes).filter(|&m| m != link) {
+                rows.push(LimitRow {
+                    q: (link + 2) * lanes + m,
+                    v: (link + 1) * lanes + m,
+                    ..row(lower, upper)
+                });
+            }
+        }
+        let limits = LimitRows::new(rows.clone(), vec![], lanes);
+        let values = [
+            0.0,
+            0.49,
+            0.51,
+            -0.21,
+            1.5,
+            -1.5,
+            3.0,
+            -3.0,
+            80.0,
+            -80.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut seed = 7u64;
+        let mut pick = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            values[(seed >> 33) as usize % values.len()]
+        };
+        let (mut engaged, mut free) = (0, 0);
+        for _ in 0..4000 {
+            let q: Vec<f64> = (0..5 * lanes).map(|_| pick() * 0.1).collect();
+            let qd: Vec<f64> = (0..4 * lanes).map(|_| pick()).collect();
+            for (dt, predict) in [(0.01, true), (0.01, false), (0.0, true)] {
+                let rowwise = rows
+                    .iter()
+                    .any(|r| r.stop(q[r.q], qd[r.v], dt, predict).is_some());
+                assert_eq!(limits.screen.any_past(&q, &qd, dt, predict), rowwise);
+                *if rowwise { &mut engaged } else { &mut free } += 1;
+            }
+        }
+        // Both answers were seen often (the check is not vacuous either way).
+        assert!(
+            engaged > 1000 && free > 100,
+            "{engaged} engaged, {free} free"
+        );
+    }
+
+    #[test]
     fn an_effort_limit_clamps_only_what_exceeds_it_and_counts_the_clamps() {
         let link = |i| Entity::from_raw_parts(i, 0);
-        let rows = LimitRows {
-            rows: vec![],
-            efforts: (0..3)
-                .map(|i| EffortRow {
-                    v: i as usize,
-                    effort: 2.0,
-                    link: link(i),
-                })
-                .collect(),
-            engaged: false,
-        };
+        let efforts = (0..3)
+            .map(|i| EffortRow {
+                v: i as usize,
+                effort: 2.0,
+                link: link(i),
+            })
+            .collect();
+        let rows = LimitRows::new(vec![], efforts, 1);
         let mut inputs = JointInputs {
             tau: vec![1.5, -7.0, 9.0, 100.0],
             damping: vec![],

@@ -15,7 +15,9 @@
 
 use crate::aba::forward_dynamics;
 use crate::articulation::ArticulationSpec;
-use crate::chain::{build_groups, ChainGroup, ChainState, EffortRow, Features, LimitRow};
+use crate::chain::{
+    build_groups, ChainGroup, ChainState, EffortRow, Features, LimitRow, LimitRows,
+};
 use crate::components::*;
 use crate::ecs::{Entity, Registry};
 use crate::error::{BuildError, StateError, StepError};
@@ -1114,8 +1116,7 @@ impl World {
             }
         }
         for ((g, rows), efforts) in self.groups.iter_mut().zip(limits).zip(efforts) {
-            g.limits.rows = rows;
-            g.limits.efforts = efforts;
+            g.limits = LimitRows::new(rows, efforts, g.layout.lanes);
         }
         self.built_version = Some(self.registry.structure_version());
         self.ecs_written = true;

@@ -50,10 +50,11 @@ REFUSED = {
     # Its fingers' <mimic joint="index_q1"> (and the like) name joints the file does not
     # have (they are "Left_index_q1", …). Pinocchio's reduced model refuses it too.
     "alex_description/urdf/alex_psyonic_hands.urdf": r'mimic\.joint: no joint "\w+"',
-    # Its finger links are massless and their joints mimic the hand's: the passes solve
-    # the whole tree with each follower free before coupling it, and a follower that
-    # moves no mass has a singular D there (its leader would carry it in the reduced
-    # dynamics; not supported yet). Pinocchio's reduced model refuses the file too.
+    # Every link of each hand is massless (the leader LHand's LFinger11Link and all
+    # the fingers that mimic it): the hand joint moves no mass, so its row of the mass
+    # matrix is zero, coupled or not, and q̈ is undefined. Pinocchio's full model loads
+    # the file and its `aba` returns non-finite q̈ there (tested below); its reduced
+    # model refuses the file.
     "romeo_description/urdf/romeo.urdf": (
         r'link "[LR]\w+Link"\.mass: the joint moves only massless links'
     ),
@@ -318,6 +319,25 @@ def test_notes_name_the_link_whose_inertia_no_body_has():
     notes = [n for n in world.notes if "RShoulderYawLink" in n]
     assert len(notes) == 1 and "triangle inequality" in notes[0], world.notes
     assert notes[0].startswith("line 547: link \"RShoulderYawLink\".inertial: principal moments"), notes[0]
+
+
+def test_romeos_hands_move_no_mass_in_pinocchio_either():
+    # The reason romeo.urdf is refused holds for the reference too: in Pinocchio's full
+    # model the hand joints' rows of M are exactly zero (with every finger coupled to
+    # them, G^T M G has the same zero row) and its aba has no finite q̈.
+    model = pin.buildModelFromUrdf(str(ROBOTS / "romeo_description/urdf/romeo.urdf"))
+    data = model.createData()
+    q = pin.neutral(model)
+    mass = pin.crba(model, data, q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    follows = followers(ROBOTS / "romeo_description/urdf/romeo.urdf")
+    for hand in ("LHand", "RHand"):
+        rows = [model.joints[model.getJointId(n)].idx_v for n, f in follows.items() if f[0] == hand]
+        rows.append(model.joints[model.getJointId(hand)].idx_v)
+        assert len(rows) == 12, rows  # the hand and its eleven fingers
+        assert np.all(mass[rows] == 0.0), f"{hand}: some coupled joint moves mass"
+    qdd = pin.aba(model, data, q, np.zeros(model.nv), np.zeros(model.nv))
+    assert not np.isfinite(qdd).all()
 
 
 def test_the_refusal_list_names_real_files():

@@ -79,33 +79,50 @@ pub(crate) struct LimitRows {
 
 /// The limited rows' ends laid out as the state is, for one check per step that runs
 /// without a branch over contiguous rows: the rows of one link's coordinate, one per
-/// member of the group, are consecutive in the chain state, so each limited link is
-/// one block of `lanes` rows (a member without the limit has the ends ±∞).
+/// member of the group, are consecutive in the chain state, and so are those of
+/// consecutive 1-dof links, so limited links one after the other are one run of rows
+/// (a member without the limit has the ends ±∞).
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Screen {
-    lanes: usize,
-    /// Each block's first configuration and velocity row.
-    blocks: Vec<(usize, usize)>,
-    /// Per block, each member's ends.
+    runs: Vec<Run>,
+    /// Each run's ends, run after run.
     lower: Vec<f64>,
     upper: Vec<f64>,
 }
 
+/// `len` consecutive configuration rows from `q` and velocity rows from `v`, whose
+/// ends start at `at` in [`Screen::lower`] and [`Screen::upper`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Run {
+    q: usize,
+    v: usize,
+    at: usize,
+    len: usize,
+}
+
 impl Screen {
+    /// From rows in the group's order, each link's rows together, `lanes` to a link.
     fn new(rows: &[LimitRow], lanes: usize) -> Self {
-        let mut s = Screen {
-            lanes,
-            ..Self::default()
-        };
+        let mut s = Screen::default();
+        let mut block = None;
         for r in rows {
             let start = (r.q - r.q % lanes, r.v - r.v % lanes);
-            if s.blocks.last() != Some(&start) {
-                s.blocks.push(start);
+            if block != Some(start) {
+                block = Some(start);
+                match s.runs.last_mut() {
+                    Some(run) if (run.q + run.len, run.v + run.len) == start => run.len += lanes,
+                    _ => s.runs.push(Run {
+                        q: start.0,
+                        v: start.1,
+                        at: s.lower.len(),
+                        len: lanes,
+                    }),
+                }
                 s.lower
                     .extend(std::iter::repeat_n(f64::NEG_INFINITY, lanes));
                 s.upper.extend(std::iter::repeat_n(f64::INFINITY, lanes));
             }
-            let at = (s.blocks.len() - 1) * lanes + r.q % lanes;
+            let at = s.lower.len() - lanes + r.q % lanes;
             (s.lower[at], s.upper[at]) = (r.lower, r.upper);
         }
         s
@@ -114,13 +131,12 @@ impl Screen {
     /// Whether some row's stop would engage ([`LimitRow::stop`]'s test, row for row:
     /// the same comparisons, so NaN engages nothing here either).
     fn any_past(&self, q: &[f64], qd: &[f64], dt: f64, predict: bool) -> bool {
-        let n = self.lanes;
         let mut past = false;
-        for (b, &(q0, v0)) in self.blocks.iter().enumerate() {
-            let ends = self.lower[b * n..][..n]
+        for r in &self.runs {
+            let ends = self.lower[r.at..][..r.len]
                 .iter()
-                .zip(&self.upper[b * n..][..n]);
-            let state = q[q0..][..n].iter().zip(&qd[v0..][..n]);
+                .zip(&self.upper[r.at..][..r.len]);
+            let state = q[r.q..][..r.len].iter().zip(&qd[r.v..][..r.len]);
             for ((&lo, &up), (&x, &v)) in ends.zip(state) {
                 let p = if predict { x + dt * v } else { x };
                 past |= (x > up) | (p > up) | (x < lo) | (p < lo);
@@ -156,6 +172,9 @@ impl LimitRow {
 /// The step the default stop is scaled for when no step is taken (q̈ alone,
 /// [`crate::World::forward`]), as documented on [`crate::JointLimit`].
 const DEFAULT_DT: f64 = 1.0 / 240.0;
+
+/// The number of limited rows from which [`LimitRows::apply`] screens them first.
+const SCREEN_FROM: usize = 8;
 
 impl LimitRows {
     /// The rows of a group whose members are `lanes` wide, in the order the group's
@@ -227,7 +246,11 @@ impl LimitRows {
         dt: f64,
         predict: bool,
     ) {
-        if !self.engaged && !self.screen.any_past(q, qd, dt, predict) {
+        // A handful of rows is cheaper to check one by one: on the thesis pendulum's two
+        // limited joints the screen's loop cost more than it saved (1.07× the unlimited
+        // step against 1.015× row by row, `cargo bench --bench limits`).
+        let screened = self.rows.len() >= SCREEN_FROM;
+        if screened && !self.engaged && !self.screen.any_past(q, qd, dt, predict) {
             return; // no row engages now or did for the last step: nothing to write
         }
         self.engaged = false;
@@ -330,8 +353,9 @@ mod tests {
     #[test]
     fn the_screen_engages_exactly_where_some_rows_stop_does() {
         // Three limited links of a group four members wide, configuration rows offset
-        // from velocity rows (as after a ball joint), one member unlimited per link, and
-        // states that hit each comparison, NaN and ±∞ included.
+        // from velocity rows (as after a ball joint), a gap before the third (two runs),
+        // one member unlimited per link, and states that hit each comparison, NaN and
+        // ±∞ included.
         let lanes = 4;
         let mut rows = Vec::new();
         for (link, (lower, upper)) in [(-1.0, 1.0), (f64::NEG_INFINITY, 0.5), (-0.2, 2.0)]
@@ -340,13 +364,14 @@ mod tests {
         {
             for m in (0..lanes).filter(|&m| m != link) {
                 rows.push(LimitRow {
-                    q: (link + 2) * lanes + m,
+                    q: (link + 2 + usize::from(link == 2)) * lanes + m,
                     v: (link + 1) * lanes + m,
                     ..row(lower, upper)
                 });
             }
         }
         let limits = LimitRows::new(rows.clone(), vec![], lanes);
+        assert_eq!(limits.screen.runs.len(), 2);
         let values = [
             0.0,
             0.49,
@@ -371,7 +396,7 @@ mod tests {
         };
         let (mut engaged, mut free) = (0, 0);
         for _ in 0..4000 {
-            let q: Vec<f64> = (0..5 * lanes).map(|_| pick() * 0.1).collect();
+            let q: Vec<f64> = (0..6 * lanes).map(|_| pick() * 0.1).collect();
             let qd: Vec<f64> = (0..4 * lanes).map(|_| pick()).collect();
             for (dt, predict) in [(0.01, true), (0.01, false), (0.0, true)] {
                 let rowwise = rows

@@ -17,8 +17,9 @@
 //! The passes run with springs and dampers switched on only for a step in which some
 //! stop of the group is engaged ([`LimitRows::engaged`]); in every other step they are
 //! the passes of the same group without limits, so a limit that is not reached changes
-//! no bit of the motion and costs only a screen of the limited rows, a comparison per
-//! row over contiguous rows without a branch ([`Screen`]). (Members that
+//! no bit of the motion and costs only a check of the limited rows: from
+//! `SCREEN_FROM` rows on, a screen over contiguous rows without a branch per row
+//! (`LimitRow::stop`'s four comparisons each, [`Screen`]); below, row by row. (Members that
 //! share a group share the switch: a step in which one member's stop engages runs the
 //! spring-damper passes for all of them, equal to the plain ones to rounding.) A group
 //! without limits has no rows and pays nothing.
@@ -236,8 +237,9 @@ impl LimitRows {
     /// Set each limited row's damping and spring for a step of `dt` from `(q, q̇)`:
     /// the base, plus the stop where it is engaged (`predict`: see [`LimitRow::stop`]).
     /// A row whose stop is not engaged now and was not for the last step is not
-    /// written, and while no stop was engaged the rows are first screened together
-    /// ([`Screen`]): most steps cost one comparison per row, without a branch.
+    /// written, and while no stop was engaged a group of `SCREEN_FROM` rows or more
+    /// first screens them together ([`Screen`]): most steps then cost the four
+    /// comparisons per row, without a branch per row.
     pub fn apply(
         &mut self,
         inputs: &mut JointInputs,
@@ -247,8 +249,8 @@ impl LimitRows {
         predict: bool,
     ) {
         // A handful of rows is cheaper to check one by one: on the thesis pendulum's two
-        // limited joints the screen's loop cost more than it saved (1.07× the unlimited
-        // step against 1.015× row by row, `cargo bench --bench limits`).
+        // limited joints the screen's loop cost more than it saved (1.07–1.09× the
+        // unlimited step against 1.02–1.03× row by row, `cargo bench --bench limits`).
         let screened = self.rows.len() >= SCREEN_FROM;
         if screened && !self.engaged && !self.screen.any_past(q, qd, dt, predict) {
             return; // no row engages now or did for the last step: nothing to write

@@ -253,7 +253,8 @@ fn steps_match_alone(simd: Simd, with: Components) {
     }
 }
 
-/// Whether this CPU runs `simd`; if not, says so, or fails where
+/// Whether this CPU runs `simd`; if not, says so on stderr (written past the test
+/// harness's capture, so a passing run's log shows what it left out), or fails where
 /// `PLUME_TEST_REQUIRE_SIMD` names `simd` or a wider path (for CI machines that must
 /// run it).
 fn runs(simd: Simd) -> bool {
@@ -267,7 +268,9 @@ fn runs(simd: Simd) -> bool {
             "PLUME_TEST_REQUIRE_SIMD={need}, but this CPU lacks {simd}"
         );
     }
-    println!(
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
         "skipped: this CPU lacks {simd} (it has {})",
         Simd::detected()
     );

@@ -190,7 +190,7 @@ pub struct RunArgs {
     #[arg(
         long,
         value_name = "QDD",
-        default_value_t = 1e6,
+        default_value_t = plume_core::Limits::TOOLS.max_qdd,
         allow_negative_numbers = true
     )]
     pub max_qdd: f64,

@@ -301,7 +301,8 @@ impl Batch {
         Ok(())
     }
 
-    /// Largest allowed |q̈| (inf: no limit); beyond it a step raises DivergenceError.
+    /// Largest allowed |q̈| (default 1e6, as `plume run --max-qdd`; inf: no limit);
+    /// beyond it a step raises DivergenceError.
     #[getter]
     fn max_qdd(&self) -> f64 {
         self.sim.limits().max_qdd

@@ -3,7 +3,7 @@
 //! `reset()` can rebuild from it and a trace can record the text that ran.
 
 use crate::errors::{guarded, scene_error};
-use plume_core::{ArticulationId, World as Sim};
+use plume_core::{ArticulationId, Limits, World as Sim};
 use plume_scene::Scene;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -24,13 +24,15 @@ pub fn from_urdf(text: &str, file: &str) -> PyResult<Scene> {
     guarded(|| Scene::from_urdf_str(file, text))?.map_err(scene_error)
 }
 
-/// A world with `count` copies of the scene's articulation, its gravity and integrator.
-/// A scene as loaded always builds; the error (as the CLI prints it) is for the rest.
+/// A world with `count` copies of the scene's articulation, its gravity and integrator,
+/// and the divergence bounds of the CLI ([`Limits::TOOLS`]). A scene as loaded always
+/// builds; the error (as the CLI prints it) is for the rest.
 pub fn build(scene: &Scene, count: usize) -> PyResult<(Sim, Vec<ArticulationId>)> {
     let fail = |e: plume_core::BuildError| PyValueError::new_err(format!("{}: {e}", scene.file));
     guarded(|| {
         let mut sim = Sim::new(scene.gravity);
         sim.set_integrator(scene.integrator);
+        sim.set_limits(Limits::TOOLS);
         let ids = (0..count)
             .map(|_| sim.add_articulation(&scene.spec))
             .collect::<Result<Vec<_>, _>>()?;

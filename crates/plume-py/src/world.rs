@@ -325,8 +325,8 @@ impl World {
         Ok(())
     }
 
-    /// Largest allowed |q̇| after a step (inf: no limit); beyond it the step raises
-    /// DivergenceError.
+    /// Largest allowed |q̇| after a step (inf, the default: no limit); beyond it the
+    /// step raises DivergenceError.
     #[getter]
     fn max_qd(&self) -> f64 {
         self.sim.limits().max_qd
@@ -342,7 +342,8 @@ impl World {
         Ok(())
     }
 
-    /// Largest allowed |q̈| (inf: no limit); beyond it a step raises DivergenceError.
+    /// Largest allowed |q̈| (default 1e6, as `plume run --max-qdd`; inf: no limit);
+    /// beyond it a step raises DivergenceError.
     #[getter]
     fn max_qdd(&self) -> f64 {
         self.sim.limits().max_qdd

@@ -102,6 +102,25 @@ def test_limit_exceeded_is_a_divergence(double):
     assert double.time == 0.0
 
 
+def test_an_absurd_torque_is_a_divergence_by_default_as_in_the_cli(double):
+    """World and Batch start with `plume run`'s bound |q̈| ≤ 1e6 (`--max-qdd`), so a
+    τ of 1e300 stops at its first step instead of carrying q ≈ 1e296 on; lifted, the
+    step is taken (the result is finite, so only the bound can stop it)."""
+    batch = plume.Batch(DOUBLE, 2)
+    assert batch.max_qdd == double.max_qdd == 1e6
+    for world in (double, batch):
+        world.tau = [1e300, 0.0]
+        with pytest.raises(plume.DivergenceError, match=r'link "upper": \|qdd\| = .* exceeds the limit'):
+            world.step()
+        assert world.time == 0.0
+    double.reset()  # keeps the bound, as it keeps dt and the integrator
+    assert double.max_qdd == 1e6
+    double.tau = [1e300, 0.0]
+    double.max_qdd = math.inf
+    double.step()
+    assert np.all(np.isfinite(double.q)) and abs(double.q[0]) > 1e290
+
+
 def test_solver_failure_is_a_divergence_without_a_link():
     # Implicit midpoint at absurd steps: Newton gives up on at least one of these (which
     # one depends on the solver's predictor, so try a few rather than pin one).

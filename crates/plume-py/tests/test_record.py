@@ -62,8 +62,9 @@ def test_a_diverging_run_ends_the_trace_as_the_cli_does(plume_cli, tmp_path):
     )
     scene = tmp_path / "stiff.toml"
     scene.write_text(text)
-    # --max-qdd out of the way: the CLI's own bound is not plume-core's, and the Python
-    # world has none by default.
+    # Both q̈ bounds out of the way (the same 1e6 by default, but the CLI checks its own
+    # after the step and words it otherwise), so that both runs end on the same
+    # non-finite step.
     cli = [
         plume_cli,
         "run",
@@ -79,6 +80,7 @@ def test_a_diverging_run_ends_the_trace_as_the_cli_does(plume_cli, tmp_path):
     assert subprocess.run(cli, capture_output=True).returncode == 3  # exit code: diverged
 
     world = plume.load(str(scene))
+    world.max_qdd = 1e308
     with pytest.raises(plume.DivergenceError) as raised:
         with world.record(tmp_path / "py.mcap"):
             world.step(1000)

@@ -21,6 +21,7 @@ Conventions bridged here:
 """
 
 import importlib.metadata
+import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -282,6 +283,9 @@ def test_robot_loads_and_matches_pinocchio(path, floating_base):
         print(f"robot {rel}: refused ({REFUSED[rel][:40]})")
         return
     world = plume.load(path, floating_base=floating_base)
+    # Random states at up to full effort and speed drive light links past the default
+    # divergence bound (|q̈| ≤ 1e6, up to ~3e6 here); this compares q̈, bounds aside.
+    world.max_qdd = math.inf
     root = world.joint_names[0] if floating_base else None  # plume names the free joint after the root link
     layout = plume_layout(world, model, root)
     assert world.nv == model.nv - (len(follows) if full else 0)

@@ -283,7 +283,7 @@ def test_settings_dt_integrator_and_limits(double):
         double.step()
     with pytest.raises(ValueError, match='unknown integrator "euler"'):
         double.integrator = "euler"
-    assert double.max_qd == math.inf and double.max_qdd == math.inf
+    assert double.max_qd == math.inf and double.max_qdd == 1e6  # the CLI's defaults
     double.max_qd, double.max_qdd = 50.0, 1e4
     assert (double.max_qd, double.max_qdd) == (50.0, 1e4)
     for bad in (0.0, -1.0, math.nan):

@@ -189,6 +189,19 @@ pub struct Limits {
     pub max_qdd: f64,
 }
 
+impl Limits {
+    /// The bounds plume's tools start with (`plume run`, a Python `World` or `Batch`):
+    /// |q̈| ≤ 10⁶ rad/s² or m/s², |q̇| unbounded. They stop a run whose input is absurd
+    /// (a τ of 10³⁰⁰ N·m) at its first step instead of carrying q ≈ 10²⁹⁶ on; a light
+    /// link driven at full effort can pass them too (the robot tests' random states
+    /// reach ~3·10⁶), so lift them for that. A Rust [`crate::World`] starts with
+    /// [`Limits::default`].
+    pub const TOOLS: Limits = Limits {
+        max_qd: f64::INFINITY,
+        max_qdd: 1e6,
+    };
+}
+
 impl Default for Limits {
     /// No bounds beyond finiteness.
     fn default() -> Self {

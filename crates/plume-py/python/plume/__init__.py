@@ -11,7 +11,9 @@
   ``tau``; ``energy()``, ``link_poses()``, ``inverse_dynamics()``, ``mass_matrix()``;
   ``record(path)`` writes the MCAP trace ``plume run`` writes.
 - ``Batch(scene, count)``: many copies stepped together, state as (count, dof) arrays.
-- ``DivergenceError`` (a RuntimeError): a step whose result is not finite.
+- ``DivergenceError`` (a RuntimeError): a step whose result is not finite, or beyond
+  ``max_qdd`` (default 1e6 rad/s² or m/s², as ``plume run --max-qdd``; ``inf`` lifts it)
+  or ``max_qd`` (default: none).
 
 State arrays are copies (plume's state lives in its ECS): read ``world.q`` once per step,
 not once per element.

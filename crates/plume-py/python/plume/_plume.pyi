@@ -116,12 +116,12 @@ class World:
     def integrator(self, value: str) -> None: ...
     @property
     def max_qd(self) -> float:
-        """Largest allowed |q̇| after a step (inf: none)."""
+        """Largest allowed |q̇| after a step (inf, the default: none)."""
     @max_qd.setter
     def max_qd(self, value: float) -> None: ...
     @property
     def max_qdd(self) -> float:
-        """Largest allowed |q̈| (inf: none)."""
+        """Largest allowed |q̈| (default 1e6, as ``plume run --max-qdd``; inf: none)."""
     @max_qdd.setter
     def max_qdd(self, value: float) -> None: ...
     @property
@@ -264,7 +264,7 @@ class Batch:
     def integrator(self, value: str) -> None: ...
     @property
     def max_qdd(self) -> float:
-        """Largest allowed |q̈| (inf: none)."""
+        """Largest allowed |q̈| (default 1e6, as ``plume run --max-qdd``; inf: none)."""
     @max_qdd.setter
     def max_qdd(self, value: float) -> None: ...
     def __len__(self) -> int: ...

@@ -157,8 +157,19 @@ pub const ROUNDS: usize = 301;
 /// rounds run back to back in alternating order (so that the machine's drift falls on
 /// both alike): `(median, lower quartile, upper quartile)`.
 pub fn interleaved_ratio(a: &mut World, b: &mut World, block: u64) -> (f64, f64, f64) {
-    let time = |w: &mut World| -> Duration { time_steps(w, CHAIN_H, block) };
-    let mut ratios: Vec<f64> = (0..ROUNDS)
+    interleaved_ratio_at(a, b, CHAIN_H, block, ROUNDS)
+}
+
+/// [`interleaved_ratio`] with steps of `h`, over `rounds` rounds (odd).
+pub fn interleaved_ratio_at(
+    a: &mut World,
+    b: &mut World,
+    h: f64,
+    block: u64,
+    rounds: usize,
+) -> (f64, f64, f64) {
+    let time = |w: &mut World| -> Duration { time_steps(w, h, block) };
+    let mut ratios: Vec<f64> = (0..rounds)
         .map(|r| {
             let (ta, tb) = if r % 2 == 0 {
                 let ta = time(a);
@@ -171,6 +182,6 @@ pub fn interleaved_ratio(a: &mut World, b: &mut World, block: u64) -> (f64, f64,
         })
         .collect();
     ratios.sort_by(f64::total_cmp);
-    let q = |f: f64| ratios[((ROUNDS - 1) as f64 * f) as usize];
+    let q = |f: f64| ratios[((rounds - 1) as f64 * f) as usize];
     (q(0.5), q(0.25), q(0.75))
 }

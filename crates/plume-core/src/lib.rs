@@ -24,7 +24,8 @@
 //! - [`reference`]: RNEA, CRBA, energy and forward kinematics, simple and dense: the
 //!   oracles the fast path is tested against.
 //! - [`World`]: ties them together — gather state from the ECS, integrate, check,
-//!   scatter back (when the ECS is next looked at).
+//!   scatter back (when the ECS is next looked at) — with the chain groups shared out
+//!   over threads ([`World::set_threads`]) when a world is large enough to pay for them.
 //!
 //! Everything is f64, SI units, and in link coordinates unless a name says otherwise.
 #![warn(missing_docs)]

@@ -73,10 +73,31 @@ pub(crate) fn build_groups(
             }
         }
     }
-    groups
-        .into_iter()
-        .map(|(key, members)| build_group(key, members, simd))
-        .collect()
+    let mut built = Vec::new();
+    for (key, mut members) in groups {
+        let size = chunk_members(key.0.len());
+        while members.len() > size {
+            let rest = members.split_off(size);
+            built.push(build_group(key.clone(), members, simd));
+            members = rest;
+        }
+        built.push(build_group(key, members, simd));
+    }
+    built
+}
+
+/// Link-members (links × members) a group holds at most: the unit of work the world's
+/// threads share out. About 35 µs of one core's semi-implicit Euler step, so a large
+/// batch splits into enough groups to keep every thread busy.
+pub(crate) const CHUNK_LINKS: usize = 1024;
+
+/// Members per group for articulations of `n` links: `CHUNK_LINKS / n`, and a multiple
+/// of eight (at least eight), so every group but the last is whole blocks of the widest
+/// lanes and the last splits into blocks of eight, four and one just as the unsplit
+/// batch would. Since a lane computes a member exactly as a member alone, the split
+/// changes no result.
+fn chunk_members(n: usize) -> usize {
+    (CHUNK_LINKS / n.max(1) / 8).max(1) * 8
 }
 
 fn features_of(model: &ArticulationModel) -> Features {

@@ -28,7 +28,7 @@
 mod build;
 mod limits;
 
-pub(crate) use build::build_groups;
+pub(crate) use build::{build_groups, CHUNK_LINKS};
 pub(crate) use limits::{EffortRow, LimitRow, LimitRows};
 
 use crate::ecs::Entity;

@@ -31,8 +31,10 @@ use glam::DVec3;
 use std::collections::HashMap;
 pub use systems::Limits;
 use systems::{Quantity, Systems};
+use threads::Threads;
 
 mod systems;
+mod threads;
 
 /// A world of articulated bodies under uniform gravity.
 ///
@@ -79,6 +81,7 @@ pub struct World {
     /// Commanded joint forces clamped to their [`EffortLimit`] so far, and the first.
     effort_clamps: u64,
     first_effort_clamp: Option<EffortClamp>,
+    threads: Threads,
 }
 
 /// A joint force that was clamped to its joint's [`EffortLimit`].
@@ -118,6 +121,7 @@ impl World {
             limit_inertia: HashMap::new(),
             effort_clamps: 0,
             first_effort_clamp: None,
+            threads: Threads::new(threads::default_count()),
         }
     }
 
@@ -193,6 +197,33 @@ impl World {
             self.built_version = None;
         }
         simd
+    }
+
+    /// How many threads [`World::step`] and [`World::forward`] share the work over: at
+    /// first `PLUME_THREADS` when it is a whole number ≥ 1, else the machine's
+    /// available parallelism.
+    pub fn threads(&self) -> usize {
+        self.threads.count()
+    }
+
+    /// Step on up to `threads` threads (0: the machine's available parallelism).
+    ///
+    /// The unit of work is a chain group: the articulations of one shape, split into
+    /// groups of about 1024 links each. A world with too little work for threads to pay
+    /// (under ~2048 links in all, or a single articulation) steps on the calling thread
+    /// whatever this says. Results are bit for bit the same for every thread count, and
+    /// so is the error a failing step reports.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads.set_count(if threads == 0 {
+            threads::available()
+        } else {
+            threads
+        });
+    }
+
+    /// How many steps and [`World::forward`] calls so far ran on more than one thread.
+    pub fn parallel_steps(&self) -> u64 {
+        self.threads.parallel_runs
     }
 
     /// Simulated time in s (the sum of the dt of every successful step).
@@ -890,22 +921,25 @@ impl World {
     pub fn forward(&mut self) -> Result<(), StepError> {
         self.prepare();
         let a_base = self.base_acceleration();
-        for g in &mut self.groups {
+        self.scratch
+            .resize_with(self.groups.len(), Default::default);
+        let (registry, limits) = (&self.registry, &self.limits);
+        let (steps, time) = (self.steps, self.time);
+        let run = |g: &mut ChainGroup, _: &mut Scratch| {
             g.save_state();
             // No step: a stop acts where the joint is past its end.
             g.limits
                 .apply(&mut g.inputs, &g.state.q, &g.state.qd, 0.0, false);
             forward_dynamics(g, a_base);
-        }
-        if let Err(e) = systems::check(
-            &self.registry,
-            &self.groups,
-            &[Quantity::Qdd],
-            &self.limits,
-            self.steps,
-            self.time,
-        ) {
-            self.restore_state();
+            let g = std::slice::from_ref(g);
+            systems::check(registry, g, &[Quantity::Qdd], limits, steps, time)
+        };
+        if let Err(e) = self
+            .threads
+            .run(&mut self.groups, &mut self.scratch, run, |_| 0)
+        {
+            // Only the groups: the integrators' scratch is not forward's to touch.
+            self.groups.iter_mut().for_each(ChainGroup::restore_state);
             return Err(e);
         }
         self.ecs_stale = true;
@@ -977,48 +1011,59 @@ impl World {
         let integrator = self.integrator;
         self.scratch
             .resize_with(self.groups.len(), Default::default);
-        for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
-            g.save_state();
-            scratch.save();
-        }
         // Only a stop taken implicitly may engage on the predicted position: its force is
         // then the one at the end of the step. An explicit scheme evaluates it where the
         // joint is, so inside the range it would pull the joint towards the end.
-        let predict = integrator == Integrator::SemiImplicitEuler && self.implicit_joints;
-        for (g, scratch) in self.groups.iter_mut().zip(&mut self.scratch) {
+        let implicit = self.implicit_joints;
+        let predict = integrator == Integrator::SemiImplicitEuler && implicit;
+        let (registry, limits) = (&self.registry, &self.limits);
+        let (steps, time) = (self.steps, self.time);
+        let run = |g: &mut ChainGroup, scratch: &mut Scratch| {
+            g.save_state();
+            scratch.save();
             g.limits
                 .apply(&mut g.inputs, &g.state.q, &g.state.qd, dt, predict);
-            let stepped = integrator.step(g, scratch, a_base, dt, self.implicit_joints);
+            let stepped = integrator.step(g, scratch, a_base, dt, implicit);
             g.project_mimic();
-            if let Err(e) = stepped {
-                self.restore_state(); // the groups' state is mid-step
-                return Err(match e {
-                    IntegrateError::NotConverged {
-                        iterations,
-                        residual,
-                    } => StepError::NotConverged {
-                        step: self.steps,
-                        time: self.time,
-                        iterations,
-                        residual,
-                    },
-                    IntegrateError::StepTooSmall { h } => StepError::StepTooSmall {
-                        step: self.steps,
-                        time: self.time,
-                        h,
-                    },
-                });
-            }
-        }
-        if let Err(e) = systems::check(
-            &self.registry,
-            &self.groups,
-            &[Quantity::Qdd, Quantity::Qd, Quantity::Q],
-            &self.limits,
-            self.steps,
-            self.time,
-        ) {
-            self.restore_state(); // the groups' state is the failed step's
+            stepped.map_err(|e| match e {
+                IntegrateError::NotConverged {
+                    iterations,
+                    residual,
+                } => StepError::NotConverged {
+                    step: steps,
+                    time,
+                    iterations,
+                    residual,
+                },
+                IntegrateError::StepTooSmall { h } => StepError::StepTooSmall {
+                    step: steps,
+                    time,
+                    h,
+                },
+            })?;
+            let quantities = [Quantity::Qdd, Quantity::Qd, Quantity::Q];
+            systems::check(
+                registry,
+                std::slice::from_ref(g),
+                &quantities,
+                limits,
+                steps,
+                time,
+            )
+        };
+        // A single thread integrates every group before checking any: an integrator's
+        // error ranks before a check's.
+        let rank = |e: &StepError| {
+            u8::from(!matches!(
+                e,
+                StepError::NotConverged { .. } | StepError::StepTooSmall { .. }
+            ))
+        };
+        if let Err(e) = self
+            .threads
+            .run(&mut self.groups, &mut self.scratch, run, rank)
+        {
+            self.restore_state(); // the groups' state is mid-step or the failed step's
             return Err(e);
         }
         self.ecs_stale = true;

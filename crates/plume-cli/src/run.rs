@@ -122,6 +122,14 @@ fn prepare(args: &RunArgs) -> Result<(Scene, u64), String> {
     if args.max_qdd.is_nan() || args.max_qdd <= 0.0 {
         return Err(format!("--max-qdd: must be > 0 (got {})", args.max_qdd));
     }
+    // plume-core reads it for every world it makes, and would ignore a bad one.
+    if let Ok(n) = std::env::var("PLUME_THREADS") {
+        if !n.trim().parse::<usize>().is_ok_and(|n| n >= 1) {
+            return Err(format!(
+                "PLUME_THREADS: must be a whole number ≥ 1 (got \"{n}\")"
+            ));
+        }
+    }
     let steps = args
         .steps
         .unwrap_or_else(|| Scene::steps_for(scene.duration, scene.dt));

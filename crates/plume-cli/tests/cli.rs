@@ -480,6 +480,19 @@ fn bad_command_line_values_exit_2() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
+    for bad in ["0", "two", "-1", ""] {
+        let out = Command::new(PLUME)
+            .args(["run", scene, "--steps", "3"])
+            .env("PLUME_THREADS", bad)
+            .current_dir(dir.path())
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "PLUME_THREADS={bad}: {stderr}");
+        let needle = format!("PLUME_THREADS: must be a whole number ≥ 1 (got \"{bad}\")");
+        assert!(stderr.contains(&needle), "PLUME_THREADS={bad}: {stderr}");
+    }
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),
         0,

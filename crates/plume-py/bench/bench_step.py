@@ -30,7 +30,12 @@ import sys
 import time
 from pathlib import Path
 
-import plume
+# One thread on both sides: the clock is one thread's CPU time, which would not count
+# the work a batch step hands to plume's other threads (`Batch.threads`). Set before
+# the first World is made, and inherited by the Rust program.
+os.environ.setdefault("PLUME_THREADS", "1")
+
+import plume  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[3]
 SCENE = REPO / "scenes" / "double_pendulum_45.toml"

@@ -35,12 +35,15 @@ pub struct Batch {
 }
 
 impl Batch {
-    fn build(scene: Scene, count: i64) -> PyResult<Self> {
+    fn build(scene: Scene, count: i64, threads: Option<i64>) -> PyResult<Self> {
         let count = usize::try_from(count)
             .ok()
             .filter(|&c| c > 0)
             .ok_or_else(|| PyValueError::new_err(format!("count: must be ≥ 1 (got {count})")))?;
-        let (sim, ids) = scene::build(&scene, count)?;
+        let (mut sim, ids) = scene::build(&scene, count)?;
+        if let Some(n) = threads {
+            sim.set_threads(thread_count(n)?);
+        }
         let joint_names = scene::joint_names(&scene);
         let (nq, nv) = (sim.nq(ids[0]), sim.nv(ids[0]));
         Ok(Self {
@@ -97,7 +100,8 @@ impl Batch {
 #[pymethods]
 impl Batch {
     #[new]
-    fn new(scene: &Bound<'_, PyAny>, count: i64) -> PyResult<Self> {
+    #[pyo3(signature = (scene, count, threads = None))]
+    fn new(scene: &Bound<'_, PyAny>, count: i64, threads: Option<i64>) -> PyResult<Self> {
         let scene = if let Ok(world) = scene.cast::<World>() {
             world.borrow().scene.clone()
         } else if let Ok(path) = scene.extract::<PathBuf>() {
@@ -107,14 +111,14 @@ impl Batch {
                 "scene: expected a scene file path (str or os.PathLike) or a plume.World",
             ));
         };
-        Self::build(scene, count)
+        Self::build(scene, count, threads)
     }
 
     /// A batch from a TOML scene given as text; `file` names it in error messages.
     #[staticmethod]
-    #[pyo3(signature = (text, count, file = "<string>"))]
-    fn from_toml(text: &str, count: i64, file: &str) -> PyResult<Self> {
-        Self::build(scene::from_toml(text, file)?, count)
+    #[pyo3(signature = (text, count, file = "<string>", threads = None))]
+    fn from_toml(text: &str, count: i64, file: &str, threads: Option<i64>) -> PyResult<Self> {
+        Self::build(scene::from_toml(text, file)?, count, threads)
     }
 
     /// Advance every copy `n` steps of `dt`, without the GIL.
@@ -145,6 +149,7 @@ impl Batch {
         sim.set_integrator(self.sim.integrator());
         sim.set_limits(self.sim.limits());
         sim.set_implicit_joints(self.sim.implicit_joints());
+        sim.set_threads(self.sim.threads());
         self.sim = sim;
         self.ids = ids;
         Ok(())
@@ -318,6 +323,20 @@ impl Batch {
         Ok(())
     }
 
+    /// Threads a step shares the copies over (default: `PLUME_THREADS`, else the
+    /// machine's available parallelism). A batch of under ~2048 links in all steps on
+    /// one thread whatever this says; results are bit for bit the same for any count.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.sim.threads()
+    }
+
+    #[setter]
+    fn set_threads(&mut self, n: i64) -> PyResult<()> {
+        self.sim.set_threads(thread_count(n)?);
+        Ok(())
+    }
+
     fn __len__(&self) -> usize {
         self.ids.len()
     }
@@ -331,4 +350,12 @@ impl Batch {
             self.sim.time()
         )
     }
+}
+
+/// A thread count from Python: a whole number ≥ 1.
+fn thread_count(n: i64) -> PyResult<usize> {
+    usize::try_from(n)
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| PyValueError::new_err(format!("threads: must be ≥ 1 (got {n})")))
 }

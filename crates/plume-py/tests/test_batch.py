@@ -183,3 +183,35 @@ def test_path_like_is_accepted():
     assert plume.Batch(Where(), 1).count == 1
     assert plume.load(Where()).dof == 2
     assert plume.Batch(Path(DOUBLE), 1).dof == 2
+
+
+def test_threads_give_the_bits_of_one_thread():
+    # 1200 double pendulums, 2400 links: enough that a step goes to the threads
+    # (plume-core's tests/threads.rs checks that it does, and the bits, per integrator).
+    rng = np.random.default_rng(5)
+    q0, qd0 = rng.uniform(-2, 2, (1200, 2)), rng.uniform(-2, 2, (1200, 2))
+    runs = {}
+    for threads in (1, 2):
+        batch = plume.Batch(DOUBLE, 1200, threads=threads)
+        assert batch.threads == threads
+        batch.q, batch.qd = q0, qd0
+        batch.step(50)
+        runs[threads] = (batch.q, batch.qd, batch.qdd)
+        batch.reset()
+        assert batch.threads == threads  # reset keeps it, as it keeps dt
+    for one, two in zip(runs[1], runs[2]):
+        np.testing.assert_array_equal(one, two)
+    batch = plume.Batch.from_toml(DOUBLE.read_text(), 2, threads=3)
+    assert batch.threads == 3
+    batch.threads = 1
+    assert batch.threads == 1
+    assert plume.Batch(DOUBLE, 2).threads >= 1
+
+
+@pytest.mark.parametrize("bad", [0, -2])
+def test_a_bad_thread_count_is_a_value_error(bad):
+    with pytest.raises(ValueError, match=rf"threads: must be ≥ 1 \(got {bad}\)"):
+        plume.Batch(DOUBLE, 2, threads=bad)
+    batch = plume.Batch(DOUBLE, 2)
+    with pytest.raises(ValueError, match="threads: must be ≥ 1"):
+        batch.threads = bad

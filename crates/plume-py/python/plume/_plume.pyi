@@ -192,10 +192,17 @@ class Recording:
 class Batch:
     """count copies of one scene stepped together; state arrays are (count, dof)."""
 
-    def __new__(cls, scene: _Path | World, count: int) -> Batch:
-        """scene: a scene file path or a World (its scene at the initial state)."""
+    def __new__(
+        cls, scene: _Path | World, count: int, threads: int | None = None
+    ) -> Batch:
+        """scene: a scene file path or a World (its scene at the initial state).
+
+        threads: how many threads a step shares the copies over (None: PLUME_THREADS,
+        else the machine's available parallelism)."""
     @staticmethod
-    def from_toml(text: str, count: int, file: str = "<string>") -> Batch:
+    def from_toml(
+        text: str, count: int, file: str = "<string>", threads: int | None = None
+    ) -> Batch:
         """A batch from a TOML scene given as text."""
     def step(self, n: int = 1) -> None:
         """Advance every copy n steps of dt without the GIL; DivergenceError if one fails."""
@@ -267,4 +274,9 @@ class Batch:
         """Largest allowed |q̈| (default 1e6, as ``plume run --max-qdd``; inf: none)."""
     @max_qdd.setter
     def max_qdd(self, value: float) -> None: ...
+    @property
+    def threads(self) -> int:
+        """Threads a step shares the copies over (≥ 1; under ~2048 links in all, one)."""
+    @threads.setter
+    def threads(self, value: int) -> None: ...
     def __len__(self) -> int: ...

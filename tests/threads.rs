@@ -1,7 +1,8 @@
 //! Threads: a world stepped on 1, 2 and 3 threads gives the same bits, for every
-//! integrator, and each articulation the same bits as when it is alone in a world (so
-//! splitting a batch into groups changes nothing); a failing step reports the error one
-//! thread reports and puts the whole world back; small worlds stay on one thread.
+//! integrator (Dormand–Prince with rejected substeps too); with a fixed-step integrator
+//! each articulation gives the bits it gives alone in a world (so splitting a batch into
+//! groups changes nothing there); a failing step reports the error one thread reports
+//! and puts the whole world back; small worlds stay on one thread.
 
 mod common;
 
@@ -76,19 +77,23 @@ fn bits(w: &World, id: ArticulationId) -> Vec<u64> {
         .collect()
 }
 
-const INTEGRATORS: [Integrator; 5] = [
-    Integrator::SemiImplicitEuler,
-    Integrator::ExplicitEuler,
-    Integrator::Rk4,
-    Integrator::DormandPrince { tol: 1e-8 },
-    Integrator::ImplicitMidpoint,
+/// (integrator, dt, whether a member's result is its own alone): Dormand–Prince and
+/// implicit midpoint decide their substeps and iterations once per group, so a member's
+/// result depends on its group. At dt = 0.05 Dormand–Prince takes many substeps a step.
+const INTEGRATORS: [(Integrator, f64, bool); 6] = [
+    (Integrator::SemiImplicitEuler, 1e-3, true),
+    (Integrator::ExplicitEuler, 1e-3, true),
+    (Integrator::Rk4, 1e-3, true),
+    (Integrator::DormandPrince { tol: 1e-8 }, 1e-3, false),
+    (Integrator::DormandPrince { tol: 1e-8 }, 0.05, false),
+    (Integrator::ImplicitMidpoint, 1e-3, false),
 ];
 
 #[test]
 fn every_thread_count_gives_the_bits_of_one_thread_and_of_each_member_alone() {
     let specs = members();
-    let (dt, steps) = (1e-3, 5);
-    for integrator in INTEGRATORS {
+    let steps = 5;
+    for (integrator, dt, own) in INTEGRATORS {
         let run = |threads: usize| {
             let (mut w, ids) = world(&specs, threads);
             w.set_integrator(integrator);
@@ -113,6 +118,9 @@ fn every_thread_count_gives_the_bits_of_one_thread_and_of_each_member_alone() {
             for (k, (a, b)) in one.iter().zip(&many).enumerate() {
                 assert_eq!(a, b, "{integrator:?}, {threads} threads: member {k}");
             }
+        }
+        if !own {
+            continue;
         }
         // The first and last of each group, and the long tree, alone in a world.
         for k in [0, 511, 512, 1299, 1300, 1363, 1364, 1369, 1370] {
@@ -141,29 +149,31 @@ fn forward_on_threads_gives_the_bits_of_one_thread() {
 }
 
 /// Members 100 (group 0) and 900 (group 1) get a τ that breaks the q̈ bound (mass ≤ 10,
-/// so |q̈| ≫ 1e7), member 600 (group 1) a q̇ of 1e300. One thread checks group by group,
-/// so it reports member 100's q̈; every thread count must say the same, and put every
-/// member back.
+/// so |q̈| ≫ 1e7). One thread checks group by group, so it reports member 100; every
+/// thread count must say the same. Then, with the bound lifted, the same step is taken
+/// again and must give the bits of a world that never failed: the failed step put every
+/// group (and Dormand–Prince's carried step size) back.
 #[test]
 fn a_failing_step_reports_what_one_thread_reports_and_restores_every_member() {
     let specs = members();
     let mut reported = Vec::new();
     for threads in [1, 2, 3] {
-        let (mut w, ids) = world(&specs, threads);
-        w.set_limits(Limits {
+        let bounded = Limits {
             max_qdd: 1e7,
             ..Limits::default()
-        });
-        w.step(1e-3).unwrap();
-        w.set_tau(ids[900], &[1e12, 0.0]).unwrap();
-        w.set_qd(ids[600], &[1e300, 1e300]).unwrap();
-        let before: Vec<_> = ids.iter().map(|&id| bits(&w, id)).collect();
+        };
+        let start = |limits: Limits| {
+            let (mut w, ids) = world(&specs, threads);
+            w.set_integrator(Integrator::DormandPrince { tol: 1e-8 });
+            w.set_limits(limits);
+            w.step(1e-3).unwrap();
+            w.set_tau(ids[900], &[1e12, 0.0]).unwrap();
+            (w, ids)
+        };
+        let (mut w, ids) = start(bounded);
         // Group 1 alone fails too: the order between the groups is what is tested.
         let alone = w.step(1e-3).unwrap_err().to_string();
-        assert!(
-            alone.contains("m900_") || alone.contains("m600_"),
-            "{alone}"
-        );
+        assert!(alone.contains("m900_"), "{alone}");
         w.set_tau(ids[100], &[1e12, 0.0]).unwrap();
         let err = w.step(1e-3).unwrap_err();
         match &err {
@@ -179,9 +189,19 @@ fn a_failing_step_reports_what_one_thread_reports_and_restores_every_member() {
             other => panic!("{threads} threads: expected member 100's q̈, got {other}"),
         }
         assert_eq!(w.steps(), 1, "{threads} threads");
-        let after: Vec<_> = ids.iter().map(|&id| bits(&w, id)).collect();
-        assert!(before == after, "{threads} threads: the world is not back");
         reported.push(err.to_string());
+        // No ECS write in between: the step runs on what the failed steps left.
+        w.set_limits(Limits::default());
+        w.step(1e-3).unwrap();
+        let (mut never, never_ids) = start(Limits::default());
+        never.set_tau(never_ids[100], &[1e12, 0.0]).unwrap();
+        never.step(1e-3).unwrap();
+        for (k, (&a, &b)) in ids.iter().zip(&never_ids).enumerate() {
+            assert!(
+                bits(&w, a) == bits(&never, b),
+                "{threads} threads: member {k}"
+            );
+        }
     }
     assert!(reported.iter().all(|r| *r == reported[0]), "{reported:?}");
 }

@@ -30,10 +30,11 @@ import sys
 import time
 from pathlib import Path
 
-# One thread on both sides: the clock is one thread's CPU time, which would not count
-# the work a batch step hands to plume's other threads (`Batch.threads`). Set before
-# the first World is made, and inherited by the Rust program.
-os.environ.setdefault("PLUME_THREADS", "1")
+# One thread on both sides, whatever the caller's PLUME_THREADS: the clock is one
+# thread's CPU time, which would not count the work a batch step hands to plume's other
+# threads (`Batch.threads`). Set before the first World is made, and inherited by the
+# Rust program.
+os.environ["PLUME_THREADS"] = "1"
 
 import plume  # noqa: E402
 

@@ -86,16 +86,19 @@ pub(crate) fn build_groups(
     built
 }
 
-/// Link-members (links × members) a group holds at most: the unit of work the world's
-/// threads share out. About 35 µs of one core's semi-implicit Euler step, so a large
-/// batch splits into enough groups to keep every thread busy.
+/// Link-members (links × members) a group holds, about: the unit of work the world's
+/// threads share out (a shape of over 128 links still takes eight members a group).
+/// About 35 µs of one core's semi-implicit Euler step, so a large batch splits into
+/// enough groups to keep every thread busy.
 pub(crate) const CHUNK_LINKS: usize = 1024;
 
 /// Members per group for articulations of `n` links: `CHUNK_LINKS / n`, and a multiple
 /// of eight (at least eight), so every group but the last is whole blocks of the widest
 /// lanes and the last splits into blocks of eight, four and one just as the unsplit
-/// batch would. Since a lane computes a member exactly as a member alone, the split
-/// changes no result.
+/// batch would. A lane computes a member exactly as a member alone, so for the
+/// fixed-step integrators the split changes no result; Dormand–Prince and implicit
+/// midpoint take one step-size or iteration decision per group, which the split then
+/// takes per chunk of the batch (fixed by the world's contents, not the thread count).
 fn chunk_members(n: usize) -> usize {
     (CHUNK_LINKS / n.max(1) / 8).max(1) * 8
 }

@@ -209,10 +209,11 @@ impl World {
     /// Step on up to `threads` threads (0: the machine's available parallelism).
     ///
     /// The unit of work is a chain group: the articulations of one shape, split into
-    /// groups of about 1024 links each. A world with too little work for threads to pay
-    /// (under ~2048 links in all, or a single articulation) steps on the calling thread
-    /// whatever this says. Results are bit for bit the same for every thread count, and
-    /// so is the error a failing step reports.
+    /// groups of about 1024 links each (at least eight articulations). A world with too
+    /// little work for threads to pay (under 2048 links in all, or a single group), or a
+    /// step called from a rayon worker thread, runs on the calling thread whatever this
+    /// says. Results are bit for bit the same for every thread count, and so is the
+    /// error a failing step reports.
     pub fn set_threads(&mut self, threads: usize) {
         self.threads.set_count(if threads == 0 {
             threads::available()

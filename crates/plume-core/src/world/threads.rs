@@ -1,14 +1,18 @@
 //! The world's threads: its chain groups shared out over a pool of worker threads.
 //!
 //! Each group is a batch of whole articulations (a large batch is split into groups of
-//! about [`CHUNK_LINKS`] link-members when its chains are built), and nothing in one
-//! group's step reads another's, so groups step in any order, on any thread, with the
-//! same arithmetic: the results are bit for bit those of one thread. Errors are picked
-//! in group order afterwards, so the one reported is the one a single thread reports.
+//! about [`CHUNK_LINKS`] link-members when its chains are built, whatever the thread
+//! count), and nothing in one group's step reads another's, so groups step in any
+//! order, on any thread, with the same arithmetic: the results are bit for bit those of
+//! one thread. Errors are picked in group order afterwards (an integrator's before a
+//! check's, as one thread integrates every group before checking any), so the one
+//! reported is the one a single thread reports.
 //!
-//! The pool is rayon's (a kept set of workers that steal work): a step hands its groups
-//! to threads that are already running, where a scoped thread per step would pay a
-//! spawn (tens of µs) every step. Worlds with the same thread count share one pool.
+//! The pool is rayon's, a kept set of workers: a step hands its groups to threads that
+//! are already running, where a scoped thread per step would pay a spawn (tens of µs)
+//! every step. The calling thread is one of the world's threads: it takes the first
+//! share of the groups itself while the pool's `threads − 1` workers take the rest.
+//! Worlds with the same thread count share one pool.
 //!
 //! [`CHUNK_LINKS`]: crate::chain::CHUNK_LINKS
 
@@ -109,7 +113,11 @@ impl Threads {
             _ => Some(e),
         };
         let work: usize = groups.iter().map(|g| g.layout.n * g.layout.lanes).sum();
-        if self.count > 1 && groups.len() > 1 && work >= MIN_PARALLEL_LINKS {
+        // Called from a rayon worker (the caller's own pool), the caller is already
+        // sharing out work: a step there stays on its thread rather than add threads
+        // and let the waiting worker run unrelated jobs inside the step.
+        let nested = rayon::current_thread_index().is_some();
+        if self.count > 1 && work >= MIN_PARALLEL_LINKS && !nested {
             if self.pool.is_none() {
                 self.pool = pool(self.count - 1);
             }
@@ -165,6 +173,10 @@ fn on_pool<E: Send>(
         let mine = runs.next().expect("one share per thread");
         let spawned = runs.len();
         for theirs in runs {
+            if theirs.0.is_empty() {
+                done.fetch_add(1, Ordering::Relaxed); // nothing to hand out
+                continue;
+            }
             let done = &done;
             scope.spawn(move |_| {
                 run(theirs);

@@ -298,3 +298,27 @@ fn a_failed_step_after_unsynced_steps_keeps_the_last_good_state() {
         assert_eq!(world.qd(id), twin.qd(tid), "{integrator:?}");
     }
 }
+
+/// A batch too large for memory is an error before anything is built, not an abort
+/// partway: 2⁴⁰ copies need 2⁵¹ bytes (more than any address space here), and a count
+/// whose byte estimate overflows is refused the same way. A batch that fits builds.
+#[test]
+fn a_batch_too_large_for_memory_is_refused_with_the_world_unchanged() {
+    let spec = plume::ArticulationSpec::new().link(plume::LinkSpec::new(
+        "bob",
+        plume::Body::new(1.0, glam::DVec3::new(0.0, -1.0, 0.0), glam::DMat3::IDENTITY),
+        plume::Joint::revolute(glam::DVec3::Z),
+    ));
+    let mut world = plume::World::new(glam::DVec3::ZERO);
+    for count in [1usize << 40, usize::MAX / 2] {
+        match world.add_articulations(&spec, count) {
+            Err(plume::BuildError::TooLarge {
+                count: c, links: 1, ..
+            }) => assert_eq!(c, count),
+            other => panic!("{count}: {other:?}"),
+        }
+        assert_eq!(world.articulation_count(), 0);
+    }
+    let ids = world.add_articulations(&spec, 3).unwrap();
+    assert_eq!((ids.len(), world.articulation_count()), (3, 3));
+}

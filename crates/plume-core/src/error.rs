@@ -18,6 +18,18 @@ pub enum BuildError {
     /// An articulation without links.
     #[error("articulation has no links")]
     Empty,
+    /// More copies than memory can hold ([`crate::World::add_articulations`]).
+    #[error(
+        "{count} copies of {links} links need about {bytes} bytes, more than can be allocated"
+    )]
+    TooLarge {
+        /// Copies asked for.
+        count: usize,
+        /// Links per copy.
+        links: usize,
+        /// The estimate (`usize::MAX` if it overflows).
+        bytes: usize,
+    },
 }
 
 impl BuildError {
@@ -42,6 +54,8 @@ pub enum StepError {
         time: f64,
         /// Name of the first link whose value is not finite.
         link: String,
+        /// Index of that link's articulation ([`crate::ArticulationId::index`]).
+        articulation: usize,
         /// Which quantity: `qdd`, `qd` or `q`.
         quantity: &'static str,
         /// The offending value.
@@ -56,6 +70,8 @@ pub enum StepError {
         time: f64,
         /// Name of the first link over the limit.
         link: String,
+        /// Index of that link's articulation ([`crate::ArticulationId::index`]).
+        articulation: usize,
         /// Which quantity: `qdd` or `qd`.
         quantity: &'static str,
         /// The offending value.

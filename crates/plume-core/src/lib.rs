@@ -53,4 +53,4 @@ pub use joint::{Joint, JointKind, Placement};
 pub use model::ArticulationModel;
 pub use reference::Energy;
 pub use simd::Simd;
-pub use world::{EffortClamp, Limits, World};
+pub use world::{EffortClamp, Limits, StateField, World, BYTES_PER_LINK};

@@ -281,6 +281,7 @@ impl Ctx<'_> {
             BuildError::Empty => {
                 self.err(&[key("link")], "a scene needs at least one [[link]]".into())
             }
+            e @ BuildError::TooLarge { .. } => self.err(&[key("link")], e.to_string()),
         }
     }
 }

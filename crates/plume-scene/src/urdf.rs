@@ -85,6 +85,7 @@ pub(crate) fn parse(file: &str, text: &str, floating_base: bool) -> Result<Scene
             src.err(at, format!("link \"{link}\".{field}"), reason)
         }
         BuildError::Empty => src.err(0, "robot", "no moving joint"),
+        e @ BuildError::TooLarge { .. } => src.err(0, "robot", e.to_string()),
     })?;
 
     let Import {

@@ -28,11 +28,14 @@ use crate::reference::{self, Energy};
 use crate::simd::Simd;
 use crate::spatial::Motion;
 use glam::DVec3;
+pub use rows::StateField;
+use rows::{PendingTau, RowMap};
 use std::collections::HashMap;
 pub use systems::Limits;
 use systems::{Quantity, Systems};
 use threads::Threads;
 
+mod rows;
 mod systems;
 mod threads;
 
@@ -82,7 +85,17 @@ pub struct World {
     effort_clamps: u64,
     first_effort_clamp: Option<EffortClamp>,
     threads: Threads,
+    /// The coordinates' rows of the last list of articulations read or written
+    /// together ([`World::read_rows`]).
+    rows: Option<RowMap>,
+    /// τ written together that the ECS has yet to take ([`World::sync`] gives it).
+    pending_tau: Option<PendingTau>,
 }
+
+/// The memory [`World::add_articulations`] makes sure of per link before it builds:
+/// twice the ~1 KiB a stepped double-pendulum link costs (`tests/memory.rs`), since
+/// links with more inputs and multi-dof joints cost more.
+pub const BYTES_PER_LINK: usize = 2048;
 
 /// A joint force that was clamped to its joint's [`EffortLimit`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -122,6 +135,8 @@ impl World {
             effort_clamps: 0,
             first_effort_clamp: None,
             threads: Threads::new(threads::default_count()),
+            rows: None,
+            pending_tau: None,
         }
     }
 
@@ -251,6 +266,38 @@ impl World {
     pub fn registry(&mut self) -> &Registry {
         self.sync();
         &self.registry
+    }
+
+    /// Add `count` copies of `spec`, as [`World::add_articulation`] does one at a
+    /// time, after checking that they fit in memory: a batch too large is
+    /// [`BuildError::TooLarge`] (with the world unchanged), not an abort halfway through
+    /// building it. The check reserves, and at once frees, [`BYTES_PER_LINK`] per link
+    /// of the batch: what a link costs once stepped (its ECS components, chain rows,
+    /// scratch and integrator buffers; `tests/memory.rs` measures it) with room to spare.
+    pub fn add_articulations(
+        &mut self,
+        spec: &ArticulationSpec,
+        count: usize,
+    ) -> Result<Vec<ArticulationId>, BuildError> {
+        spec.validate()?;
+        let links = spec.links.len();
+        let bytes = count
+            .checked_mul(links)
+            .and_then(|n| n.checked_mul(BYTES_PER_LINK));
+        let mut ids = Vec::new();
+        let fits = bytes.is_some_and(|b| Vec::<u8>::new().try_reserve_exact(b).is_ok())
+            && ids.try_reserve_exact(count).is_ok();
+        if !fits {
+            return Err(BuildError::TooLarge {
+                count,
+                links,
+                bytes: bytes.unwrap_or(usize::MAX),
+            });
+        }
+        for _ in 0..count {
+            ids.push(self.add_articulation(spec)?);
+        }
+        Ok(ids)
     }
 
     /// Validate `spec` and spawn its links. A spec that fails validation leaves the
@@ -579,6 +626,7 @@ impl World {
     /// ([`World::registry`] included), so calling it is never needed for correctness;
     /// it only moves the copy's cost to a moment of the caller's choosing.
     pub fn sync(&mut self) {
+        self.flush_tau();
         if self.ecs_stale {
             self.systems.scatter_state(&mut self.registry, &self.groups);
             self.ecs_stale = false;
@@ -588,6 +636,9 @@ impl World {
     /// Commanded joint forces τ (nv entries; 0 where a joint has no force component):
     /// what was set, before an [`EffortLimit`] clamps what the joint applies.
     pub fn tau(&self, id: ArticulationId) -> Vec<f64> {
+        if let Some(tau) = self.pending_tau_of(id) {
+            return tau.to_vec();
+        }
         let mut out = Vec::new();
         for e in self.moving_links(id) {
             let nv = self.kind(e).nv();
@@ -1096,17 +1147,25 @@ impl World {
             for g in &mut self.groups {
                 g.project_mimic(); // a follower's own q and q̇ are not its to set
                 g.limits.capture(&g.inputs);
-                if let Some(c) = g.limits.clamp_efforts(&mut g.inputs) {
-                    self.effort_clamps += c.count;
-                    self.first_effort_clamp.get_or_insert(EffortClamp {
-                        link: c.link,
-                        tau: c.tau,
-                        effort: c.effort,
-                        time: self.time,
-                    });
-                }
             }
+            self.clamp_efforts();
             self.ecs_written = false;
+        }
+    }
+
+    /// Clamp the commanded τ in the groups to the joints' effort limits (after τ is
+    /// written into them), counting the clamps.
+    fn clamp_efforts(&mut self) {
+        for g in &mut self.groups {
+            if let Some(c) = g.limits.clamp_efforts(&mut g.inputs) {
+                self.effort_clamps += c.count;
+                self.first_effort_clamp.get_or_insert(EffortClamp {
+                    link: c.link,
+                    tau: c.tau,
+                    effort: c.effort,
+                    time: self.time,
+                });
+            }
         }
     }
 

@@ -261,8 +261,11 @@ pub(super) fn check(
         } else {
             g.layout.entity_of_v_row(k)
         };
-        reg.get::<LinkName>(e)
-            .map_or(String::new(), |n| n.0.clone())
+        let link = reg
+            .get::<LinkName>(e)
+            .map_or(String::new(), |n| n.0.clone());
+        let member = reg.get::<Member>(e).expect("a link is a member").0.index();
+        (link, member)
     };
     // The common case first: every value finite and no limit set (v·0 is NaN exactly
     // for a non-finite v). Only a failure, or a limit, looks further.
@@ -281,22 +284,24 @@ pub(super) fn check(
             let which = quantity;
             let quantity = quantity.name();
             if let Some(k) = ChainGroup::first_non_finite(values) {
-                let link = name(g, which, k);
+                let (link, articulation) = name(g, which, k);
                 return Err(StepError::NonFinite {
                     step,
                     time,
                     link,
+                    articulation,
                     quantity,
                     value: values[k],
                 });
             }
             if limit.is_finite() {
                 if let Some(k) = values.iter().position(|v| v.abs() > limit) {
-                    let (link, value) = (name(g, which, k), values[k]);
+                    let ((link, articulation), value) = (name(g, which, k), values[k]);
                     return Err(StepError::LimitExceeded {
                         step,
                         time,
                         link,
+                        articulation,
                         quantity,
                         value,
                         limit,

@@ -298,6 +298,7 @@ impl Sim for Rapier<'_> {
                     step,
                     time,
                     link: link(k),
+                    articulation: 0, // the rapier world holds one
                     quantity,
                     value: values[k],
                 });
@@ -308,6 +309,7 @@ impl Sim for Rapier<'_> {
                         step,
                         time,
                         link: link(k),
+                        articulation: 0, // the rapier world holds one
                         quantity,
                         value: values[k],
                         limit: self.max_qd,

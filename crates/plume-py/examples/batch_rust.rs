@@ -4,7 +4,12 @@
 //!
 //! ```sh
 //! cargo run --release -p plume-py --example batch_rust -- scenes/double_pendulum_45.toml 4096 20 0.001 5
+//! cargo run --release -p plume-py --example batch_rust -- scenes/double_pendulum_45.toml 4096 1000 0.001 3 rollout
 //! ```
+//!
+//! With `rollout` each step also copies q and q̇ of every copy into buffers allocated
+//! up front, as `Batch.rollout(tau, steps, record=("q", "qd"))` does
+//! (`bench/bench_rollout.py` compares the two).
 //!
 //! Builds a world with `count` copies of the scene exactly as `plume.Batch` does (one
 //! articulation per copy; plume-core groups them into one chain group), or as
@@ -17,13 +22,17 @@
 //! Python's `time.thread_time`), so that on a shared machine the time the thread
 //! spent preempted does not count; elsewhere, wall time.
 
-use plume_core::World;
+use plume_core::{StateField, World};
 use plume_scene::Scene;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let [path, count, steps, dt, runs] = args.as_slice() else {
-        return Err("usage: batch_rust SCENE COUNT STEPS DT RUNS".into());
+    let (args, rollout) = match args.as_slice() {
+        [head @ .., last] if last == "rollout" => (head, true),
+        all => (all, false),
+    };
+    let [path, count, steps, dt, runs] = args else {
+        return Err("usage: batch_rust SCENE COUNT STEPS DT RUNS [rollout]".into());
     };
     let scene = Scene::load(path)?;
     let count: usize = count.parse()?;
@@ -37,9 +46,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             world.add_articulation(&scene.spec)?;
         }
         world.step(dt)?; // builds the chain groups, outside the timing
+        let ids: Vec<_> = world.articulation_ids().collect();
         let started = cpu_time();
-        for _ in 0..steps {
-            world.step(dt)?;
+        if rollout {
+            // What `Batch.rollout` does: q and q̇ of every copy into buffers allocated
+            // up front, row 0 and one row per step.
+            let (nq, nv) = (
+                world.rows_len(&ids, StateField::Q),
+                world.rows_len(&ids, StateField::Qd),
+            );
+            let rows = steps as usize + 1;
+            let (mut q, mut qd) = (vec![0.0; rows * nq], vec![0.0; rows * nv]);
+            world.read_rows(&ids, StateField::Q, &mut q[..nq])?;
+            world.read_rows(&ids, StateField::Qd, &mut qd[..nv])?;
+            for t in 1..rows {
+                world.step(dt)?;
+                world.read_rows(&ids, StateField::Q, &mut q[t * nq..(t + 1) * nq])?;
+                world.read_rows(&ids, StateField::Qd, &mut qd[t * nv..(t + 1) * nv])?;
+            }
+            std::hint::black_box((&q, &qd));
+        } else {
+            for _ in 0..steps {
+                world.step(dt)?;
+            }
         }
         best = best.min((cpu_time() - started) * 1e9 / f64::from(steps));
     }

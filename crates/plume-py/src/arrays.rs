@@ -50,6 +50,30 @@ pub fn read_rows(
     Ok(data.chunks(cols.max(1)).map(<[f64]>::to_vec).collect())
 }
 
+/// [`read_rows`] without the copies: call `f` with the `(rows, cols)` values in C
+/// order, in place when `value` is a C-contiguous float64 array (a `(cols,)` array is
+/// repeated for every row). Finiteness is `f`'s to check.
+pub fn with_rows<T>(
+    value: &Bound<'_, PyAny>,
+    quantity: &'static str,
+    rows: usize,
+    cols: usize,
+    f: impl FnOnce(&[f64]) -> PyResult<T>,
+) -> PyResult<T> {
+    let array: ArrayLike<'_> = value.extract()?;
+    if array.shape() == [rows, cols] {
+        match array.as_slice() {
+            Ok(data) if array.is_c_contiguous() => f(data),
+            _ => f(&flatten(&array)),
+        }
+    } else if array.shape() == [cols] {
+        f(&flatten(&array).repeat(rows))
+    } else {
+        let expected = format!("{} or {}", tuple(&[rows, cols]), tuple(&[cols]));
+        Err(shape_error(quantity, &expected, array.shape()))
+    }
+}
+
 fn shape_error(quantity: &str, expected: &str, got: &[usize]) -> PyErr {
     PyValueError::new_err(format!(
         "{quantity}: expected an array of shape {expected}, got shape {}",
@@ -82,7 +106,7 @@ fn finite(quantity: &'static str, data: Vec<f64>) -> PyResult<Vec<f64>> {
 }
 
 /// Python's spelling of a shape: `(2,)`, `(4096, 2)`.
-fn tuple(shape: &[usize]) -> String {
+pub fn tuple(shape: &[usize]) -> String {
     match shape {
         [one] => format!("({one},)"),
         _ => {

@@ -7,14 +7,16 @@
 
 use crate::arrays;
 use crate::errors::{catch, guarded, state_error, Failure};
+use crate::rollout;
 use crate::scene;
-use crate::stepping;
+use crate::stepping::{self, Stopped};
 use crate::world::World;
 use numpy::PyArray2;
-use plume_core::{ArticulationId, Limits, StateError, World as Sim};
+use plume_core::{ArticulationId, Limits, StateField, World as Sim};
 use plume_scene::Scene;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 use std::path::PathBuf;
 
 /// `count` copies of one scene, stepped together: q, qd, qdd and tau are
@@ -66,34 +68,25 @@ impl Batch {
         }
     }
 
-    fn read(
-        &self,
-        py: Python<'_>,
-        quantity: &str,
-        f: fn(&Sim, ArticulationId) -> Vec<f64>,
-    ) -> PyResult<Py<PyArray2<f64>>> {
-        let width = self.width(quantity);
-        let mut data = Vec::with_capacity(self.ids.len() * width);
-        for &id in &self.ids {
-            data.extend(f(&self.sim, id));
-        }
+    /// `field` of every copy as a (count, width) array: one copy out of the chain
+    /// groups ([`Sim::read_rows`]).
+    fn read(&mut self, py: Python<'_>, field: StateField) -> PyResult<Py<PyArray2<f64>>> {
+        let width = self.width(field.name());
+        let mut data = vec![0.0; self.ids.len() * width];
+        let (sim, ids) = (&mut self.sim, &self.ids);
+        guarded(|| sim.read_rows(ids, field, &mut data))?.map_err(state_error)?;
         Ok(arrays::matrix(py, self.ids.len(), width, data)?.unbind())
     }
 
-    fn write(
-        &mut self,
-        value: &Bound<'_, PyAny>,
-        quantity: &'static str,
-        set: fn(&mut Sim, ArticulationId, &[f64]) -> Result<(), StateError>,
-    ) -> PyResult<()> {
-        let rows = arrays::read_rows(value, quantity, self.ids.len(), self.width(quantity))?;
+    /// Set `field` of every copy from a (count, width) array (read in place when it is
+    /// C-contiguous float64) or a (width,) array for every copy, straight into the
+    /// chain groups ([`Sim::write_rows`]).
+    fn write(&mut self, value: &Bound<'_, PyAny>, field: StateField) -> PyResult<()> {
+        let (count, width) = (self.ids.len(), self.width(field.name()));
         let (sim, ids) = (&mut self.sim, &self.ids);
-        guarded(|| {
-            ids.iter()
-                .zip(&rows)
-                .try_for_each(|(&id, row)| set(sim, id, row))
-        })?
-        .map_err(state_error)
+        arrays::with_rows(value, field.name(), count, width, |data| {
+            guarded(|| sim.write_rows(ids, field, data))?.map_err(state_error)
+        })
     }
 }
 
@@ -129,10 +122,57 @@ impl Batch {
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, py: Python<'_>, n: i64) -> PyResult<()> {
         let n = stepping::count(n)?;
-        let (sim, dt) = (&mut self.sim, self.dt);
-        stepping::run(py, n, true, || {
-            catch(|| sim.step(dt))?.map_err(Failure::Step)
+        let (sim, dt, ids) = (&mut self.sim, self.dt, &self.ids);
+        let run = stepping::run_with(
+            py,
+            n,
+            true,
+            || catch(|| sim.step(dt))?.map_err(Failure::Step),
+            |_| Ok(()),
+        );
+        run.map_err(|e| match e {
+            Stopped::Failed(Failure::Step(e)) => rollout::batch_error(py, e, ids, true),
+            Stopped::Failed(f) => f.into_pyerr(py),
+            Stopped::Python(err) => err,
         })
+    }
+
+    /// Run `T` steps and return what `record` names, as a dict of float64 arrays.
+    ///
+    /// `tau` is (T, count, nv): row t the τ of step t; or (count, nv), held for `steps`
+    /// steps. The arrays are (T + 1, count, nq) for "q" and (T + 1, count, nv) for "qd",
+    /// "qdd", "tau"; row 0 is the state before the first step, and row t + 1 the state
+    /// after step t (for "tau": the τ step t applied). The batch starts from its
+    /// current state and ends in the last one; τ stays at the last row. Runs without
+    /// the GIL; `progress=True` shows a tqdm bar (if tqdm is installed).
+    ///
+    /// A failed step raises DivergenceError naming the copy (`copy`), the step and the
+    /// link; Ctrl-C raises KeyboardInterrupt. Either way the exception's `rollout` is
+    /// the dict of the rows finished so far (`rows_valid` of them: row 0 and one per
+    /// step taken) and the batch keeps the state of the last of them.
+    #[pyo3(signature = (tau, steps = None, record = None, progress = false))]
+    fn rollout(
+        &mut self,
+        py: Python<'_>,
+        tau: &Bound<'_, PyAny>,
+        steps: Option<i64>,
+        record: Option<&Bound<'_, PyAny>>,
+        progress: bool,
+    ) -> PyResult<Py<PyDict>> {
+        let default = PyTuple::new(py, ["q", "qd"])?.into_any();
+        let target = rollout::Target {
+            sim: &mut self.sim,
+            ids: &self.ids,
+            dt: self.dt,
+            batched: true,
+        };
+        let request = rollout::Request {
+            tau,
+            steps,
+            record: record.unwrap_or(&default),
+            progress,
+        };
+        rollout::run(py, target, request)
     }
 
     /// Compute q̈ of every copy at its current state without advancing time.
@@ -158,41 +198,41 @@ impl Batch {
     /// Joint positions, shape (count, dof). Assign a (count, dof) array, or a (dof,)
     /// array to give every copy the same values.
     #[getter]
-    fn q(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, "q", Sim::q)
+    fn q(&mut self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, StateField::Q)
     }
 
     #[setter]
     fn set_q(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.write(value, "q", Sim::set_q)
+        self.write(value, StateField::Q)
     }
 
     /// Joint velocities, shape (count, dof); assign like `q`.
     #[getter]
-    fn qd(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, "qd", Sim::qd)
+    fn qd(&mut self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, StateField::Qd)
     }
 
     #[setter]
     fn set_qd(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.write(value, "qd", Sim::set_qd)
+        self.write(value, StateField::Qd)
     }
 
     /// Joint accelerations from the last step or `forward()`, shape (count, dof).
     #[getter]
-    fn qdd(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, "qdd", Sim::qdd)
+    fn qdd(&mut self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, StateField::Qdd)
     }
 
     /// Applied joint forces, shape (count, dof); assign like `q`.
     #[getter]
-    fn tau(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        self.read(py, "tau", Sim::tau)
+    fn tau(&mut self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.read(py, StateField::Tau)
     }
 
     #[setter]
     fn set_tau(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.write(value, "tau", Sim::set_tau)
+        self.write(value, StateField::Tau)
     }
 
     /// (kinetic, potential) energy of every copy in J, shape (count, 2).

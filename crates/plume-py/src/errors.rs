@@ -28,7 +28,9 @@ pyo3::create_exception!(
     "A step whose result is not finite, exceeds a limit, or whose solver failed.\n\n\
      The world keeps the state it had before the failed step. Attributes: `step` (index of\n\
      the failed step), `time` (simulated time at its start, s), `link` (name of the first\n\
-     offending link, or None for a solver failure), `quantity` ('q', 'qd', 'qdd' or None)."
+     offending link, or None for a solver failure), `quantity` ('q', 'qd', 'qdd' or None),\n\
+     `copy` (in a Batch, the index of the failed copy; else None). One a rollout raises also\n\
+     has `rollout` (the rows finished before the failed step) and `rows_valid` (how many)."
 );
 
 /// A scene that cannot be loaded, with the CLI's message.
@@ -85,6 +87,7 @@ pub fn step_error(py: Python<'_>, e: StepError) -> PyErr {
     let _ = value.setattr("time", time);
     let _ = value.setattr("link", link);
     let _ = value.setattr("quantity", quantity);
+    let _ = value.setattr("copy", None::<usize>); // a batch's names the copy (rollout.rs)
     err
 }
 

@@ -5,7 +5,7 @@
 use crate::errors::{guarded, scene_error};
 use plume_core::{ArticulationId, Limits, World as Sim};
 use plume_scene::Scene;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 use std::path::Path;
 
@@ -28,14 +28,15 @@ pub fn from_urdf(text: &str, file: &str) -> PyResult<Scene> {
 /// and the divergence bounds of the CLI ([`Limits::TOOLS`]). A scene as loaded always
 /// builds; the error (as the CLI prints it) is for the rest.
 pub fn build(scene: &Scene, count: usize) -> PyResult<(Sim, Vec<ArticulationId>)> {
-    let fail = |e: plume_core::BuildError| PyValueError::new_err(format!("{}: {e}", scene.file));
+    let fail = |e: plume_core::BuildError| match e {
+        plume_core::BuildError::TooLarge { .. } => PyMemoryError::new_err(e.to_string()),
+        _ => PyValueError::new_err(format!("{}: {e}", scene.file)),
+    };
     guarded(|| {
         let mut sim = Sim::new(scene.gravity);
         sim.set_integrator(scene.integrator);
         sim.set_limits(Limits::TOOLS);
-        let ids = (0..count)
-            .map(|_| sim.add_articulation(&scene.spec))
-            .collect::<Result<Vec<_>, _>>()?;
+        let ids = sim.add_articulations(&scene.spec, count)?;
         Ok((sim, ids))
     })?
     .map_err(fail)

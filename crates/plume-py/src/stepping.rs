@@ -16,25 +16,53 @@ const SLICE: Duration = Duration::from_millis(50);
 /// Steps between looks at the clock within a slice.
 const CLOCK_EVERY: u64 = 64;
 
+/// Why a run of steps stopped short.
+pub enum Stopped {
+    /// A step failed.
+    Failed(Failure),
+    /// Python raised between slices (Ctrl-C's `KeyboardInterrupt`, or the slice hook).
+    Python(PyErr),
+}
+
 /// Take `n` steps with `step`; `release_gil` runs them without the GIL, in slices.
-pub fn run<F>(py: Python<'_>, n: u64, release_gil: bool, mut step: F) -> PyResult<()>
+pub fn run<F>(py: Python<'_>, n: u64, release_gil: bool, step: F) -> PyResult<()>
 where
     F: FnMut() -> Result<(), Failure> + Send,
 {
+    run_with(py, n, release_gil, step, |_| Ok(())).map_err(|e| match e {
+        Stopped::Failed(f) => f.into_pyerr(py),
+        Stopped::Python(err) => err,
+    })
+}
+
+/// [`run`], calling `after_slice` with the GIL held after each slice with the steps
+/// that slice took (a progress bar's update).
+pub fn run_with<F, G>(
+    py: Python<'_>,
+    n: u64,
+    release_gil: bool,
+    mut step: F,
+    mut after_slice: G,
+) -> Result<(), Stopped>
+where
+    F: FnMut() -> Result<(), Failure> + Send,
+    G: FnMut(u64) -> PyResult<()>,
+{
     if !release_gil {
         for _ in 0..n {
-            step().map_err(|e| e.into_pyerr(py))?;
+            step().map_err(Stopped::Failed)?;
         }
-        return Ok(());
+        return after_slice(n).map_err(Stopped::Python);
     }
     let mut done = 0;
     while done < n {
         let remaining = n - done;
         let (taken, result) = py.detach(|| slice(remaining, &mut step));
         done += taken;
-        result.map_err(|e| e.into_pyerr(py))?;
+        after_slice(taken).map_err(Stopped::Python)?;
+        result.map_err(Stopped::Failed)?;
         if done < n {
-            py.check_signals()?;
+            py.check_signals().map_err(Stopped::Python)?;
         }
     }
     Ok(())

@@ -126,6 +126,46 @@ impl World {
         }
     }
 
+    /// Run `T` steps and return what `record` names, as a dict of float64 arrays
+    /// (`plume.rollout` calls this).
+    ///
+    /// `tau` is (T, nv): row t the τ of step t; or (nv,), held for `steps` steps. The
+    /// arrays are (T + 1, nq) for "q" and (T + 1, nv) for "qd", "qdd", "tau"; row 0 is
+    /// the state before the first step. As `Batch.rollout` otherwise: without the GIL,
+    /// `progress=True` for a tqdm bar, and a DivergenceError or KeyboardInterrupt
+    /// carries the rows finished so far (`rollout`, `rows_valid`). Not while a
+    /// recording is open (`step()` writes the trace).
+    #[pyo3(signature = (tau, steps = None, record = None, progress = false))]
+    pub(crate) fn rollout(
+        &mut self,
+        py: Python<'_>,
+        tau: &Bound<'_, PyAny>,
+        steps: Option<i64>,
+        record: Option<&Bound<'_, PyAny>>,
+        progress: bool,
+    ) -> PyResult<Py<PyDict>> {
+        if self.trace.is_some() {
+            return Err(PyRuntimeError::new_err(
+                "rollout: a recording is open; step() writes it, rollout() does not",
+            ));
+        }
+        let default = pyo3::types::PyTuple::new(py, ["q", "qd"])?.into_any();
+        let ids = [self.id];
+        let target = crate::rollout::Target {
+            sim: &mut self.sim,
+            ids: &ids,
+            dt: self.dt,
+            batched: false,
+        };
+        let request = crate::rollout::Request {
+            tau,
+            steps,
+            record: record.unwrap_or(&default),
+            progress,
+        };
+        crate::rollout::run(py, target, request)
+    }
+
     /// Compute q̈ at the current state (into `qdd`) without advancing time.
     ///
     /// Raises DivergenceError if q̈ is not finite or exceeds `max_qdd`.

@@ -40,7 +40,9 @@ def stub_members():
 def runtime_members(cls):
     own = set(vars(cls))
     if issubclass(cls, BaseException):
-        return {"step", "time", "link", "quantity"}  # set on each instance (errors.rs)
+        # Set on each instance (errors.rs); `rollout` and `rows_valid` on those a rollout
+        # raises (rollout.rs).
+        return {"step", "time", "link", "quantity", "copy", "rollout", "rows_valid"}
     return {name for name in own if not name.startswith("_") or name in API_DUNDERS}
 
 

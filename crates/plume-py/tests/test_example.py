@@ -21,3 +21,28 @@ def test_energy_plot_writes_a_png(tmp_path):
     assert result.returncode == 0, result.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert f"wrote {out}" in result.stdout
+
+
+def test_sweep_ray_writes_a_heat_map(tmp_path):
+    pytest.importorskip("ray", reason="Ray is not installed (pip install 'plume[ray]')")
+    out = tmp_path / "sweep.png"
+    result = subprocess.run(
+        [
+            sys.executable,
+            str(REPO / "examples" / "sweep_ray.py"),
+            "--out",
+            str(out),
+            "--grid",
+            "3",
+            "--duration",
+            "1",
+            "--num-cpus",
+            "2",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "27 variations × 60 steps" in result.stdout and f"wrote {out}" in result.stdout

@@ -3,13 +3,13 @@
 import os
 import pathlib
 from types import TracebackType
-from typing import Union, final
+from typing import Sequence, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __version__: str
-__all__ = ["Batch", "DivergenceError", "Recording", "World", "__version__", "load"]
+__all__ = ["Batch", "DivergenceError", "Recording", "World", "__version__", "load", "rollout"]
 
 _Path = Union[str, "os.PathLike[str]"]
 _F64 = NDArray[np.float64]
@@ -28,6 +28,23 @@ class DivergenceError(RuntimeError):
     """Name of the first offending link (None for a solver failure)."""
     quantity: str | None
     """Which quantity: 'q', 'qd' or 'qdd' (None for a solver failure)."""
+    copy: int | None
+    """In a Batch: index of the copy that failed (None for a solver failure)."""
+    rollout: dict[str, _F64]
+    """From a rollout: the rows finished before the failed step (also set on the
+    KeyboardInterrupt of a rollout stopped by Ctrl-C)."""
+    rows_valid: int
+    """From a rollout: how many rows ``rollout`` holds (row 0 and one per step taken)."""
+
+def rollout(
+    world: World | _Path,
+    tau: ArrayLike,
+    steps: int | None = None,
+    record: Sequence[str] | str | None = None,
+    progress: bool = False,
+) -> dict[str, _F64]:
+    """Run one world T steps; (T + 1, nq) / (T + 1, nv) arrays of what ``record`` names
+    (default ("q", "qd")). ``tau`` is (T, nv), or (nv,) held for ``steps`` steps."""
 
 def load(path: _Path, floating_base: bool = False) -> World:
     """Load a scene file (TOML, or URDF if the name ends in .urdf) into a World.
@@ -55,6 +72,17 @@ class World:
         """A world from a URDF robot given as text; ValueError if it is invalid."""
     def step(self, n: int = 1) -> None:
         """Advance n steps of dt; DivergenceError (state kept) if a step fails."""
+    def rollout(
+        self,
+        tau: ArrayLike,
+        steps: int | None = None,
+        record: Sequence[str] | str | None = None,
+        progress: bool = False,
+    ) -> dict[str, _F64]:
+        """Run T steps without the GIL: τ (T, nv) or (nv,) held for ``steps``; returns
+        (T + 1, nq or nv) arrays of what ``record`` names (default ("q", "qd")), row 0
+        the state before. A DivergenceError or Ctrl-C's KeyboardInterrupt carries the
+        finished rows (``rollout``, ``rows_valid``)."""
     def forward(self) -> None:
         """Compute q̈ at the current state (into qdd) without advancing time."""
     def reset(self) -> None:
@@ -206,6 +234,18 @@ class Batch:
         """A batch from a TOML scene given as text."""
     def step(self, n: int = 1) -> None:
         """Advance every copy n steps of dt without the GIL; DivergenceError if one fails."""
+    def rollout(
+        self,
+        tau: ArrayLike,
+        steps: int | None = None,
+        record: Sequence[str] | str | None = None,
+        progress: bool = False,
+    ) -> dict[str, _F64]:
+        """Run T steps of every copy without the GIL: τ (T, count, nv) or (count, nv) held
+        for ``steps``; returns (T + 1, count, nq or nv) arrays of what ``record`` names
+        (default ("q", "qd")), row 0 the state before. A DivergenceError names the copy
+        (``copy``) and, like Ctrl-C's KeyboardInterrupt, carries the finished rows
+        (``rollout``, ``rows_valid``)."""
     def forward(self) -> None:
         """Compute q̈ of every copy without advancing time."""
     def reset(self) -> None:

@@ -87,9 +87,13 @@ fn specs() -> Vec<ArticulationSpec> {
 }
 
 fn world() -> (World, Vec<ArticulationId>) {
+    world_of(&specs())
+}
+
+fn world_of(specs: &[ArticulationSpec]) -> (World, Vec<ArticulationId>) {
     let mut w = World::new(DVec3::new(0.2, -9.81, 0.1));
     w.set_limits(Limits::TOOLS);
-    let ids = specs()
+    let ids = specs
         .iter()
         .map(|s| w.add_articulation(s).unwrap())
         .collect();
@@ -149,7 +153,17 @@ fn random_values(
 
 #[test]
 fn flat_reads_hold_what_the_per_articulation_reads_hold() {
-    let (mut w, ids) = world();
+    reads_match(world());
+    // Without effort limits τ is read from the groups, not per articulation.
+    let unlimited: Vec<_> = specs()
+        .into_iter()
+        .filter(|s| s.links[0].effort.is_none())
+        .collect();
+    assert!(unlimited.len() < 30);
+    reads_match(world_of(&unlimited));
+}
+
+fn reads_match((mut w, ids): (World, Vec<ArticulationId>)) {
     // Before any step (the ECS is the newest copy), after steps (the groups are), and
     // for a subset in another order (a second map).
     let subset: Vec<ArticulationId> = ids.iter().rev().step_by(3).copied().collect();

@@ -122,8 +122,16 @@ impl World {
         self.map_rows(ids, field, out.len())?;
         let map = self.rows.as_ref().expect("mapped");
         if field == StateField::Tau {
+            // The groups hold τ as applied: the commanded τ unless an effort limit clamps.
+            let applied_is_commanded =
+                map.forced && self.groups.iter().all(|g| g.limits.efforts.is_empty());
             match &self.pending_tau {
                 Some(PendingTau(values)) => out.copy_from_slice(values),
+                None if applied_is_commanded => {
+                    for (x, &(g, k)) in out.iter_mut().zip(&map.v) {
+                        *x = self.groups[g as usize].inputs.tau[k as usize];
+                    }
+                }
                 None => {
                     let mut at = 0;
                     for &id in ids {
@@ -226,35 +234,36 @@ impl World {
     }
 
     /// Bring the groups up to date and make sure the cached [`RowMap`] is that of `ids`
-    /// for the groups as built, checking that `len` values fit them.
+    /// for the groups as built, checking that `len` values fit them. With the map
+    /// cached (a batch read or written every step) this costs a comparison of `ids`.
     fn map_rows(
         &mut self,
         ids: &[ArticulationId],
         field: StateField,
         len: usize,
     ) -> Result<(), StateError> {
-        if let Some(id) = ids.iter().find(|id| id.index() >= self.articulations.len()) {
-            return Err(StateError::NotFound(format!(
-                "no articulation {}",
-                id.index()
-            )));
-        }
-        let expected = self.rows_len(ids, field);
-        if len != expected {
-            return Err(StateError::Length {
-                quantity: field.name(),
-                expected,
-                got: len,
-            });
-        }
         self.prepare();
         let current = self
             .rows
             .as_ref()
             .is_some_and(|m| m.build == self.chain_builds && m.ids == ids);
         if !current {
+            if let Some(id) = ids.iter().find(|id| id.index() >= self.articulations.len()) {
+                return Err(StateError::NotFound(format!(
+                    "no articulation {}",
+                    id.index()
+                )));
+            }
             self.flush_tau(); // the pending values are laid out by the old map
             self.rows = Some(self.build_row_map(ids));
+        }
+        let expected = self.rows.as_ref().expect("mapped").rows(field).len();
+        if len != expected {
+            return Err(StateError::Length {
+                quantity: field.name(),
+                expected,
+                got: len,
+            });
         }
         Ok(())
     }

@@ -16,7 +16,7 @@ use plume_core::{ArticulationId, Limits, StateField, World as Sim};
 use plume_scene::Scene;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 
 /// `count` copies of one scene, stepped together: q, qd, qdd and tau are
@@ -159,7 +159,6 @@ impl Batch {
         record: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<Py<PyDict>> {
-        let default = PyTuple::new(py, ["q", "qd"])?.into_any();
         let target = rollout::Target {
             sim: &mut self.sim,
             ids: &self.ids,
@@ -169,7 +168,7 @@ impl Batch {
         let request = rollout::Request {
             tau,
             steps,
-            record: record.unwrap_or(&default),
+            record,
             progress,
         };
         rollout::run(py, target, request)

@@ -34,11 +34,11 @@ pub struct Target<'a> {
     pub batched: bool,
 }
 
-/// The caller's arguments, as Python passed them.
+/// The caller's arguments, as Python passed them (`record` None: q and q̇).
 pub struct Request<'py, 'a> {
     pub tau: &'a Bound<'py, PyAny>,
     pub steps: Option<i64>,
-    pub record: &'a Bound<'py, PyAny>,
+    pub record: Option<&'a Bound<'py, PyAny>>,
     pub progress: bool,
 }
 
@@ -56,7 +56,10 @@ pub fn run(py: Python<'_>, target: Target<'_>, request: Request<'_, '_>) -> PyRe
         sim.rows_len(ids, StateField::Q) / count,
         sim.rows_len(ids, StateField::Qd) / count,
     );
-    let record = fields(request.record)?;
+    let record = match request.record {
+        Some(names) => fields(names)?,
+        None => vec![NAMES[0], NAMES[1]],
+    };
     let tau_array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = request.tau.extract()?;
     let held_shape: Vec<usize> = if batched { vec![count, nv] } else { vec![nv] };
     let shape = tau_array.shape().to_vec();
@@ -115,17 +118,12 @@ pub fn run(py: Python<'_>, target: Target<'_>, request: Request<'_, '_>) -> PyRe
     let mut out: Vec<(&str, StateField, usize, Vec<f64>)> = Vec::new();
     for &(name, field) in &record {
         let width = if field == StateField::Q { nq } else { nv } * count;
-        let len = rows.checked_mul(width);
-        let mut buffer = Vec::new();
-        len.ok_or(())
-            .and_then(|len| buffer.try_reserve_exact(len).map_err(drop))
-            .map_err(|()| {
-                PyMemoryError::new_err(format!(
-                    "rollout: recording {name} for {rows} rows of {width} values does not fit in memory"
-                ))
-            })?;
-        buffer.resize(width, 0.0);
-        sim.read_rows(ids, field, &mut buffer)
+        let mut buffer = rows.checked_mul(width).and_then(zeroed).ok_or_else(|| {
+            PyMemoryError::new_err(format!(
+                "rollout: recording {name} for {rows} rows of {width} values does not fit in memory"
+            ))
+        })?;
+        sim.read_rows(ids, field, &mut buffer[..width])
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         out.push((name, field, width, buffer));
     }
@@ -149,9 +147,8 @@ pub fn run(py: Python<'_>, target: Target<'_>, request: Request<'_, '_>) -> PyRe
                 }
                 sim.step(dt).map_err(Failure::Step)?;
                 for (_, field, width, buffer) in &mut out {
-                    let at = buffer.len();
-                    buffer.resize(at + *width, 0.0);
-                    sim.read_rows(ids, *field, &mut buffer[at..])
+                    let row = &mut buffer[(done + 1) * *width..(done + 2) * *width];
+                    sim.read_rows(ids, *field, row)
                         .map_err(|e| Failure::Panic(e.to_string()))?;
                 }
                 done += 1;
@@ -165,8 +162,9 @@ pub fn run(py: Python<'_>, target: Target<'_>, request: Request<'_, '_>) -> PyRe
     }
     let shaped = |py: Python<'_>, out: Vec<(&str, StateField, usize, Vec<f64>)>| {
         let dict = PyDict::new(py);
-        for (name, _, width, buffer) in out {
-            let n = buffer.len() / width.max(1);
+        let n = done + 1; // the rows written
+        for (name, _, width, mut buffer) in out {
+            buffer.truncate(n * width);
             let flat = PyArray1::from_vec(py, buffer);
             let array = if batched {
                 flat.reshape([n, count, width / count])?.into_any()
@@ -273,4 +271,23 @@ fn update(py: Python<'_>, bar: Option<&Py<PyAny>>, taken: u64) -> PyResult<()> {
         bar.call_method1(py, "update", (taken,))?;
     }
     Ok(())
+}
+
+/// `len` zeros, or `None` if they do not fit in memory. Allocated zeroed (calloc), so
+/// the operating system supplies zero pages as rows are first written instead of this
+/// writing every row twice.
+fn zeroed(len: usize) -> Option<Vec<f64>> {
+    if len == 0 {
+        return Some(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<f64>(len).ok()?;
+    // SAFETY: `layout` has non-zero size (len > 0).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f64>();
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: `ptr` comes from the global allocator with the layout of `len` f64s, all
+    // of them initialised (zero bits are 0.0), so it is a valid Vec of length and
+    // capacity `len`.
+    Some(unsafe { Vec::from_raw_parts(ptr, len, len) })
 }

@@ -149,7 +149,6 @@ impl World {
                 "rollout: a recording is open; step() writes it, rollout() does not",
             ));
         }
-        let default = pyo3::types::PyTuple::new(py, ["q", "qd"])?.into_any();
         let ids = [self.id];
         let target = crate::rollout::Target {
             sim: &mut self.sim,
@@ -160,7 +159,7 @@ impl World {
         let request = crate::rollout::Request {
             tau,
             steps,
-            record: record.unwrap_or(&default),
+            record,
             progress,
         };
         crate::rollout::run(py, target, request)

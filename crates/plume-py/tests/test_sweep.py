@@ -134,3 +134,23 @@ def test_bad_arguments():
         plume.sweep.run(DOUBLE, [{}], 2, record=("x",))
     with pytest.raises(ValueError, match="chunk: expected an integer ≥ 1"):
         plume.sweep.run(DOUBLE, [{}], 2, chunk=0)
+
+
+def test_ctrl_c_stops_a_local_sweep_with_the_result_so_far():
+    import os
+    import signal
+    import threading
+    import time
+
+    # Eight chunks of ~minutes each: only Ctrl-C ends this within the test. A real
+    # SIGINT to this process, as a terminal's Ctrl-C sends (interrupt_main would not
+    # wake the wait for the workers).
+    vs = [{"q": [0.1 * k, 0.0], "dt": 1e-3} for k in range(8)]
+    timer = threading.Timer(2.0, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt) as raised:
+        plume.sweep.run(DOUBLE, vs, 10**8, record=(), chunk=1, workers=2)
+    timer.cancel()
+    assert time.monotonic() - started < 15
+    assert raised.value.partial["status"] == ["not run"] * 8

@@ -112,9 +112,13 @@ def run_chunk(text, urdf, dt, integrator, variations, steps, record):
             batch.integrator = integrator
         batch.q = np.array([variations[k]["q"] for k in live])
         batch.qd = np.array([variations[k]["qd"] for k in live])
-        tau = np.stack([variations[k]["tau"] for k in live], axis=1)
+        taus = [variations[k]["tau"] for k in live]
+        if all(t.ndim == 1 for t in taus):  # all held: no (steps, count, nv) array
+            held, tau = True, np.array(taus)
+        else:
+            held, tau = False, np.stack([np.broadcast_to(t, (steps, t.shape[-1])) for t in taus], axis=1)
         try:
-            got = batch.rollout(tau, record=record)
+            got = batch.rollout(tau, steps=steps if held else None, record=record)
         except DivergenceError as e:
             # A solver failure names no copy; it only happens to integrators run alone.
             failed = live[e.copy if e.copy is not None else 0]
@@ -177,9 +181,7 @@ def _variation(k, v, world, checker, steps):
         return a
 
     tau = np.asarray(v.get("tau", world.tau), dtype=np.float64)
-    if tau.shape == (world.nv,):
-        tau = np.broadcast_to(tau, (steps, world.nv))
-    elif tau.shape != (steps, world.nv):
+    if tau.shape not in ((world.nv,), (steps, world.nv)):
         raise ValueError(
             f"variations[{k}].tau: expected shape ({world.nv},) or ({steps}, {world.nv}), got {tau.shape}"
         )
@@ -230,8 +232,14 @@ def _local(tasks, workers):
     try:
         for f in as_completed(futures):
             yield f.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    except GeneratorExit:
+        # The caller stopped early (Ctrl-C, or an error): drop the queued chunks and
+        # stop the running ones rather than wait for them.
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+        raise
+    pool.shutdown(wait=True)
 
 
 def _ray(tasks):
@@ -250,9 +258,10 @@ def _ray(tasks):
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             yield ray.get(done[0])
-    finally:
-        for ref in pending:
-            ray.cancel(ref)
+    except GeneratorExit:
+        for ref in pending:  # the caller stopped early: stop what is left
+            ray.cancel(ref, force=True)
+        raise
 
 
 def _bar(on, total):

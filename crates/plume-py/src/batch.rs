@@ -144,7 +144,8 @@ impl Batch {
     /// "qdd", "tau"; row 0 is the state before the first step, and row t + 1 the state
     /// after step t (for "tau": the τ step t applied). The batch starts from its
     /// current state and ends in the last one; τ stays at the last row. Runs without
-    /// the GIL; `progress=True` shows a tqdm bar (if tqdm is installed).
+    /// the GIL, reading `tau` in place (no other thread may write it meanwhile);
+    /// `progress=True` shows a tqdm bar (if tqdm is installed).
     ///
     /// A failed step raises DivergenceError naming the copy (`copy`), the step and the
     /// link; Ctrl-C raises KeyboardInterrupt. Either way the exception's `rollout` is

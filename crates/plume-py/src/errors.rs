@@ -99,6 +99,8 @@ pub enum Failure {
     Step(StepError),
     /// The trace could not be written.
     Trace(TraceError),
+    /// A state assignment between steps was refused.
+    State(StateError),
     /// plume panicked: a bug.
     Panic(String),
 }
@@ -109,6 +111,7 @@ impl Failure {
         match self {
             Failure::Step(e) => step_error(py, e),
             Failure::Trace(e) => trace_error(e),
+            Failure::State(e) => state_error(e),
             Failure::Panic(message) => internal_error(&message),
         }
     }

@@ -2,7 +2,8 @@
 //! states out as numpy arrays.
 //!
 //! τ is read in place from the caller's array when it is C-contiguous float64 (else
-//! converted once); every recorded quantity goes into one buffer allocated up front
+//! converted once): like numpy's own loops, the call assumes no other thread writes
+//! that array while it runs; every recorded quantity goes into one buffer allocated up front
 //! (fallibly: a rollout too large for memory is a `MemoryError`) and handed to numpy
 //! without a copy. Each step moves τ into the chain groups and the recorded rows out of
 //! them in one pass ([`plume_core::World::write_rows`] / `read_rows`), without the GIL
@@ -52,6 +53,9 @@ pub fn run(py: Python<'_>, target: Target<'_>, request: Request<'_, '_>) -> PyRe
         batched,
     } = target;
     let count = ids.len();
+    if count == 0 {
+        return Err(PyValueError::new_err("rollout: no articulation to run"));
+    }
     let (nq, nv) = (
         sim.rows_len(ids, StateField::Q) / count,
         sim.rows_len(ids, StateField::Qd) / count,
@@ -143,13 +147,12 @@ pub fn run(py: Python<'_>, target: Target<'_>, request: Request<'_, '_>) -> PyRe
                 if !held {
                     let t = &tau[done * step_len..(done + 1) * step_len];
                     sim.write_rows(ids, StateField::Tau, t)
-                        .map_err(|e| Failure::Panic(e.to_string()))?;
+                        .map_err(Failure::State)?;
                 }
                 sim.step(dt).map_err(Failure::Step)?;
                 for (_, field, width, buffer) in &mut out {
                     let row = &mut buffer[(done + 1) * *width..(done + 2) * *width];
-                    sim.read_rows(ids, *field, row)
-                        .map_err(|e| Failure::Panic(e.to_string()))?;
+                    sim.read_rows(ids, *field, row).map_err(Failure::State)?;
                 }
                 done += 1;
                 Ok(())

@@ -16,7 +16,7 @@ RECORD = ("q", "qd")
 
 def variations():
     """Angles × integrators × two dt, one variation held at a τ that diverges, one with
-    a τ row per step, one adaptive integrator (run alone)."""
+    a τ row per step, one adaptive integrator and one implicit (each run alone)."""
     out = []
     for a in np.linspace(0.1, 2.5, 4):
         for integrator in ("semi-implicit-euler", "rk4"):
@@ -26,6 +26,8 @@ def variations():
     rng = np.random.default_rng(4)
     out.append({"qd": [0.5, -0.5], "tau": rng.uniform(-1, 1, (STEPS, 2))})
     out.append({"q": [1.0, 1.0], "integrator": "dopri5"})
+    # The implicit solve fails at step 20: a divergence that names no link or copy.
+    out.append({"q": [2.5, -2.0], "integrator": "implicit-midpoint", "dt": 0.1})
     return out
 
 
@@ -74,9 +76,10 @@ def check_identical(got, want):
 
 def test_the_reference_has_a_divergence_and_completions(reference):
     _, want = reference
-    assert want["status"].count("completed") == len(want["status"]) - 1
+    assert want["status"].count("completed") == len(want["status"]) - 2
     diverged = want["status"][16]
     assert diverged.startswith("step 0 (t = 0 s): link ") and "exceeds the limit" in diverged
+    assert want["status"][-1].startswith("step 20 (t = 2.0000000000000004 s): implicit solve did not converge")
 
 
 @pytest.mark.parametrize("chunk", [None, 3])

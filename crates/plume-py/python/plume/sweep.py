@@ -121,9 +121,10 @@ def run_chunk(text, urdf, dt, integrator, variations, steps, record):
             got = batch.rollout(tau, steps=steps if held else None, record=record)
         except DivergenceError as e:
             # A solver failure names no copy; it only happens to integrators run alone.
-            failed = live[e.copy if e.copy is not None else 0]
+            copy = 0 if e.copy is None else e.copy
+            failed = live[copy]
             for name in record:
-                arrays[name][failed, : e.rows_valid] = e.rollout[name][:, e.copy]
+                arrays[name][failed, : e.rows_valid] = e.rollout[name][:, copy]
             status[failed] = str(e).removeprefix(f"copy {e.copy}: ") if e.copy is not None else str(e)
             live.remove(failed)
             continue
@@ -232,9 +233,9 @@ def _local(tasks, workers):
     try:
         for f in as_completed(futures):
             yield f.result()
-    except GeneratorExit:
-        # The caller stopped early (Ctrl-C, or an error): drop the queued chunks and
-        # stop the running ones rather than wait for them.
+    except BaseException:
+        # Stopped early (Ctrl-C here or in the caller, a chunk's error): drop the
+        # queued chunks and stop the running ones rather than wait for them.
         pool.shutdown(wait=False, cancel_futures=True)
         for process in list((getattr(pool, "_processes", None) or {}).values()):
             process.terminate()
@@ -258,8 +259,8 @@ def _ray(tasks):
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             yield ray.get(done[0])
-    except GeneratorExit:
-        for ref in pending:  # the caller stopped early: stop what is left
+    except BaseException:
+        for ref in pending:  # stopped early (Ctrl-C, a chunk's error): stop what is left
             ray.cancel(ref, force=True)
         raise
 

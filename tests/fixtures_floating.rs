@@ -8,9 +8,8 @@
 
 mod common;
 
-use common::rel_err;
-use glam::DVec3;
-use plume::{ArticulationId, ArticulationSpec, Body, Joint, LinkSpec, World};
+use common::{rel_err, External, FloatingScene};
+use plume::{ArticulationId, ArticulationSpec, World};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -28,40 +27,6 @@ struct Fixture {
 }
 
 #[derive(Deserialize)]
-struct FloatingScene {
-    gravity: [f64; 3],
-    links: Vec<FloatingLink>,
-}
-
-#[derive(Deserialize)]
-struct FloatingLink {
-    name: String,
-    parent: i64,
-    joint: FloatingJoint,
-    mass: f64,
-    com: [f64; 3],
-    inertia: [f64; 6],
-}
-
-#[derive(Deserialize)]
-struct FloatingJoint {
-    #[serde(rename = "type")]
-    kind: String,
-    #[serde(default)]
-    axis: [f64; 3],
-    origin_xyz: [f64; 3],
-    origin_rpy: [f64; 3],
-}
-
-#[derive(Deserialize)]
-struct External {
-    link: usize,
-    force: [f64; 3],
-    torque: [f64; 3],
-    point: [f64; 3],
-}
-
-#[derive(Deserialize)]
 struct Traj {
     dt: f64,
     steps: usize,
@@ -71,28 +36,7 @@ struct Traj {
 
 impl Fixture {
     fn spec(&self) -> ArticulationSpec {
-        let mut spec = ArticulationSpec::new();
-        for (i, l) in self.scene.links.iter().enumerate() {
-            let axis = DVec3::from(l.joint.axis);
-            let joint = match l.joint.kind.as_str() {
-                "revolute" => Joint::revolute(axis),
-                "prismatic" => Joint::prismatic(axis),
-                "spherical" => Joint::spherical(),
-                "free" => Joint::free(),
-                other => panic!("fixture joint type {other}"),
-            }
-            .at(l.joint.origin_xyz.into(), l.joint.origin_rpy.into());
-            let body = Body::from_entries(l.mass, l.com.into(), l.inertia);
-            let mut link = LinkSpec::new(&l.name, body, joint);
-            if l.parent >= 0 {
-                link = link.parent(&self.scene.links[l.parent as usize].name);
-            }
-            for e in self.external.iter().filter(|e| e.link == i) {
-                link = link.external(e.force.into(), e.torque.into(), Some(e.point.into()));
-            }
-            spec = spec.link(link);
-        }
-        spec
+        self.scene.spec(&self.external)
     }
 
     fn world(&self) -> (World, ArticulationId) {

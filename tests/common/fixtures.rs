@@ -77,6 +77,70 @@ impl Scene {
     }
 }
 
+/// A scene of `tests/fixtures/aba_floating/` (free, spherical and 1-dof joints).
+#[derive(Deserialize)]
+pub struct FloatingScene {
+    pub gravity: [f64; 3],
+    pub links: Vec<FloatingLink>,
+}
+
+#[derive(Deserialize)]
+pub struct FloatingLink {
+    pub name: String,
+    pub parent: i64,
+    pub joint: FloatingJoint,
+    pub mass: f64,
+    pub com: [f64; 3],
+    pub inertia: [f64; 6],
+}
+
+#[derive(Deserialize)]
+pub struct FloatingJoint {
+    #[serde(rename = "type")]
+    pub kind: String,
+    #[serde(default)]
+    pub axis: [f64; 3],
+    pub origin_xyz: [f64; 3],
+    pub origin_rpy: [f64; 3],
+}
+
+#[derive(Deserialize)]
+pub struct External {
+    pub link: usize,
+    pub force: [f64; 3],
+    pub torque: [f64; 3],
+    pub point: [f64; 3],
+}
+
+impl FloatingScene {
+    /// The articulation (Pinocchio's conventions, see `tests/fixtures/README.md`), with
+    /// `external` forces on their links.
+    pub fn spec(&self, external: &[External]) -> ArticulationSpec {
+        let mut spec = ArticulationSpec::new();
+        for (i, l) in self.links.iter().enumerate() {
+            let axis = DVec3::from(l.joint.axis);
+            let joint = match l.joint.kind.as_str() {
+                "revolute" => Joint::revolute(axis),
+                "prismatic" => Joint::prismatic(axis),
+                "spherical" => Joint::spherical(),
+                "free" => Joint::free(),
+                other => panic!("fixture joint type {other}"),
+            }
+            .at(l.joint.origin_xyz.into(), l.joint.origin_rpy.into());
+            let body = Body::from_entries(l.mass, l.com.into(), l.inertia);
+            let mut link = LinkSpec::new(&l.name, body, joint);
+            if l.parent >= 0 {
+                link = link.parent(&self.links[l.parent as usize].name);
+            }
+            for e in external.iter().filter(|e| e.link == i) {
+                link = link.external(e.force.into(), e.torque.into(), Some(e.point.into()));
+            }
+            spec = spec.link(link);
+        }
+        spec
+    }
+}
+
 /// The project's `tests/fixtures/`, found from whichever package the tests belong to.
 pub fn fixture_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

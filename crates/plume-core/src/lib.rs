@@ -20,6 +20,8 @@
 //! - `aba` (internal): the three passes — velocities, articulated inertias,
 //!   accelerations — written once over a lane type, so one source steps one
 //!   articulation or four or eight same-shape ones at once.
+//! - [`derivatives`]: ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹, analytically (RNEA derivatives and a
+//!   dense solve).
 //! - [`integrate`]: time integrators.
 //! - [`reference`]: RNEA, CRBA, energy and forward kinematics, simple and dense: the
 //!   oracles the fast path is tested against.
@@ -34,6 +36,7 @@ mod aba;
 pub mod articulation;
 mod chain;
 pub mod components;
+pub mod derivatives;
 pub mod ecs;
 pub mod error;
 pub mod integrate;
@@ -47,6 +50,7 @@ mod world;
 pub use articulation::{ArticulationSpec, LinkSpec, MimicSpec};
 pub use components::ArticulationId;
 pub use components::{Body, EffortLimit, JointLimit, JointSpring, Mimic};
+pub use derivatives::Derivatives;
 pub use error::{BuildError, StateError, StepError};
 pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};

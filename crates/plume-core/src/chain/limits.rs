@@ -189,6 +189,14 @@ impl LimitRows {
         }
     }
 
+    /// The stop engaged on velocity row `v` at `(q, q̇)` with no step taken, as
+    /// [`crate::World::forward`] applies it: `(stiffness, damping, rest)`, or `None`
+    /// if the row has no limit or is within it.
+    pub fn stop_at(&self, v: usize, q: &[f64], qd: &[f64]) -> Option<(f64, f64, f64)> {
+        let row = self.rows.iter().find(|r| r.v == v)?;
+        row.stop(q[row.q], qd[row.v], 0.0, false)
+    }
+
     /// Write each limited row's base back, so that the inputs are what the ECS gave
     /// (before a gather, which writes only the rows whose component exists).
     pub fn restore(&self, inputs: &mut JointInputs) {

@@ -35,6 +35,7 @@ pub use systems::Limits;
 use systems::{Quantity, Systems};
 use threads::Threads;
 
+mod derivatives;
 mod rows;
 mod systems;
 mod threads;

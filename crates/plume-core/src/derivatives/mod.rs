@@ -1,0 +1,253 @@
+//! Derivatives of forward dynamics: `∂q̈/∂q`, `∂q̈/∂q̇` and `∂q̈/∂τ = M⁻¹`, analytically.
+//!
+//! Why: trajectory optimisation, MPC and implicit integrators need them, and finite
+//! differences cost `2·nv` forward solves per matrix and lose half the digits.
+//!
+//! How (Carpentier & Mansard 2018, as Pinocchio's `computeABADerivatives`): forward
+//! dynamics solves `ID(q, q̇, q̈) = τ + passive(q, q̇)`, with `ID` inverse dynamics
+//! (RNEA, armature and external forces included). Differentiating that identity at
+//! the solution `q̈`,
+//!
+//! ```text
+//! ∂q̈/∂q = −M⁻¹·(∂ID/∂q + K),   ∂q̈/∂q̇ = −M⁻¹·(∂ID/∂q̇ + B),   ∂q̈/∂τ = M⁻¹,
+//! ```
+//!
+//! with `K`, `B` the joint springs' stiffnesses and the dampers on the diagonal
+//! (`passive = −B·q̇ − K·(q − rest)`; an engaged joint-limit stop is one more spring
+//! and damper). `∂ID/∂q`, `∂ID/∂q̇` and `M` come from one outward and one inward sweep
+//! ([`rnea`], O(n·depth)), `M⁻¹` and the two products from a dense Cholesky solve
+//! ([`solve`], O(n³), since a chain's `M⁻¹` is dense).
+//!
+//! Conventions: row `i` of each matrix belongs to `q̈ᵢ`, column `j` to the `j`-th
+//! velocity coordinate. For spherical and free joints `∂/∂q` is taken in the tangent
+//! space, `∂q̈(q ⊕ δ)/∂δ` at `δ = 0` with `⊕` = [`crate::joint::lie::integrate`]
+//! (Pinocchio's convention), so every matrix is `nv × nv`. External forces are held
+//! fixed in the world, where the world holds them. With mimic joints the matrices are
+//! over the independent joints: the full tree's, reduced by the coupling `G`
+//! (`Gᵀ·∂ID·G`, `Gᵀ·M·G`).
+//!
+//! Effort limits: `M⁻¹` is `∂q̈/∂τ` for the τ the passes apply; a τ held at its
+//! effort limit does not move q̈ at all, which these matrices do not show.
+
+mod rnea;
+mod solve;
+
+use crate::model::ArticulationModel;
+use crate::StateError;
+use glam::DVec3;
+
+/// `∂q̈/∂q`, `∂q̈/∂q̇` and `M⁻¹` at one state, row-major `nv × nv` (row `i` is `q̈ᵢ`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Derivatives {
+    /// Velocity coordinates (rows and columns of each matrix).
+    pub nv: usize,
+    /// q̈ at the state, the point the derivatives are taken at.
+    pub qdd: Vec<f64>,
+    /// `∂q̈/∂q` (tangent space for spherical and free joints).
+    pub ddq_dq: Vec<f64>,
+    /// `∂q̈/∂q̇`.
+    pub ddq_dqd: Vec<f64>,
+    /// `M⁻¹ = ∂q̈/∂τ`.
+    pub minv: Vec<f64>,
+}
+
+impl Derivatives {
+    /// Entry `(i, j)` of `m`, one of this struct's matrices.
+    pub fn at(&self, m: &[f64], i: usize, j: usize) -> f64 {
+        m[i * self.nv + j]
+    }
+}
+
+/// A joint-limit stop engaged at the state: a spring of `stiffness` with its rest at
+/// the end and a damper, on velocity coordinate `v` (see [`crate::JointLimit`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Stop {
+    pub v: usize,
+    pub stiffness: f64,
+    pub damping: f64,
+    pub rest: f64,
+}
+
+/// The derivatives of forward dynamics of `model` at `(q, q̇)` under applied joint
+/// forces `tau` (nv entries, as [`ArticulationModel::applied_forces`] gives them),
+/// gravity `gravity` and the model's external forces, damping, springs and armature.
+///
+/// # Errors
+/// [`StateError::Length`] if a slice does not fit the model, and
+/// [`StateError::Invalid`] if `M(q)` is not positive definite (a subtree without mass
+/// at the end of a chain).
+///
+/// # Example
+/// ```
+/// use glam::DVec3;
+/// use plume_core::{derivatives, ArticulationSpec, Body, Joint, LinkSpec, World};
+///
+/// // A point mass on a massless rod of length 1: q̈ = −g·sin q.
+/// let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
+/// let body = Body::new(1.0, DVec3::new(0.0, -1.0, 0.0), glam::DMat3::ZERO);
+/// let spec = ArticulationSpec::new().link(LinkSpec::new("bob", body, Joint::revolute(DVec3::Z)));
+/// let id = world.add_articulation(&spec).unwrap();
+/// world.set_q(id, &[0.3]).unwrap();
+/// let d = world.derivatives(id).unwrap();
+/// assert!((d.ddq_dq[0] + 9.81 * 0.3f64.cos()).abs() < 1e-12); // ∂q̈/∂q = −g·cos q
+/// assert!((d.minv[0] - 1.0).abs() < 1e-12); // M = m·l² = 1
+/// # let _ = derivatives::aba_derivatives;
+/// ```
+pub fn aba_derivatives(
+    model: &ArticulationModel,
+    gravity: DVec3,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<Derivatives, StateError> {
+    derivatives_with_stops(model, gravity, q, qd, tau, &[])
+}
+
+/// [`aba_derivatives`] with engaged joint-limit stops.
+pub(crate) fn derivatives_with_stops(
+    model: &ArticulationModel,
+    gravity: DVec3,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    stops: &[Stop],
+) -> Result<Derivatives, StateError> {
+    for (quantity, got, expected) in [
+        ("q", q.len(), model.nq),
+        ("qd", qd.len(), model.nv),
+        ("tau", tau.len(), model.nv),
+    ] {
+        if got != expected {
+            return Err(StateError::Length {
+                quantity,
+                expected,
+                got,
+            });
+        }
+    }
+    let n = model.nv;
+    // q̈ = M⁻¹·(τ + passive − h), h = ID(q, q̇, 0).
+    let h = crate::reference::rnea(model, gravity, q, qd, &vec![0.0; n]);
+    let mut force = model.passive_forces(q, qd);
+    for (f, (t, h)) in force.iter_mut().zip(tau.iter().zip(&h)) {
+        *f += t - h;
+    }
+    let minv = inverse(&crate::reference::crba(model, q).concat(), n)?;
+    for s in stops {
+        force[s.v] -= s.stiffness * (q_of(model, q, s.v) - s.rest) + s.damping * qd[s.v];
+    }
+    let qdd = mat_vec(&minv, &force, n);
+
+    // ∂ID/∂(q, q̇) + (K, B) at q̈.
+    let (mut dq, mut dqd) = if model.has_mimic() {
+        // Over the full tree, reduced by G: q_full = G·q + o, q̇_full = G·q̇.
+        let full = model.without_mimic();
+        let g = coupling(model, full.nv);
+        let mut d = rnea::rnea_derivatives(
+            &full,
+            gravity,
+            &model.full_q(q),
+            &model.full_v(qd),
+            &model.full_v(&qdd),
+        );
+        add_passive_slopes(&full, &mut d.dtau_dq, &mut d.dtau_dqd);
+        (reduce(&d.dtau_dq, &g, n), reduce(&d.dtau_dqd, &g, n))
+    } else {
+        let mut d = rnea::rnea_derivatives(model, gravity, q, qd, &qdd);
+        add_passive_slopes(model, &mut d.dtau_dq, &mut d.dtau_dqd);
+        (d.dtau_dq, d.dtau_dqd)
+    };
+    for s in stops {
+        dq[s.v * n + s.v] += s.stiffness;
+        dqd[s.v * n + s.v] += s.damping;
+    }
+    Ok(Derivatives {
+        nv: n,
+        ddq_dq: solve::neg_product(&minv, &dq, n),
+        ddq_dqd: solve::neg_product(&minv, &dqd, n),
+        minv,
+        qdd,
+    })
+}
+
+/// Adds `K` and `B`, `−∂passive/∂q` and `−∂passive/∂q̇` (the joints' springs and
+/// dampers, on the diagonal), to `dq` and `dqd` (row-major `nv × nv`).
+fn add_passive_slopes(model: &ArticulationModel, dq: &mut [f64], dqd: &mut [f64]) {
+    let n = model.nv;
+    for l in &model.links {
+        let Some(j) = l.v_index else { continue };
+        for (c, b) in l.damping.iter().flatten().enumerate() {
+            dqd[(j + c) * n + j + c] += b;
+        }
+        if let Some(s) = l.spring {
+            dq[j * n + j] += s.stiffness;
+        }
+    }
+}
+
+/// The configuration of the 1-dof joint at velocity coordinate `v`.
+fn q_of(model: &ArticulationModel, q: &[f64], v: usize) -> f64 {
+    let l = model.links.iter().find(|l| l.v_index == Some(v));
+    l.and_then(|l| l.q_index).map_or(0.0, |iq| q[iq])
+}
+
+/// `M⁻¹`, or the error naming the failed pivot.
+fn inverse(mass: &[f64], n: usize) -> Result<Vec<f64>, StateError> {
+    solve::spd_inverse(mass, n).map_err(|(j, d)| StateError::Invalid {
+        quantity: "M(q)",
+        message: format!(
+            "the mass matrix is not positive definite (pivot {j} is {d:e}): \
+             some joint moves no mass"
+        ),
+    })
+}
+
+/// `G` (row-major `nv_full × nv`): column `j` is the full tree's velocity when the
+/// independent joint `j` moves at 1.
+fn coupling(model: &ArticulationModel, nv_full: usize) -> Vec<f64> {
+    let n = model.nv;
+    let mut g = vec![0.0; nv_full * n];
+    for j in 0..n {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        for (r, x) in model.full_v(&e).into_iter().enumerate() {
+            g[r * n + j] = x;
+        }
+    }
+    g
+}
+
+/// `Gᵀ·A·G` for `A` the full tree's `nv_full × nv_full` matrix.
+fn reduce(a: &[f64], g: &[f64], n: usize) -> Vec<f64> {
+    let nf = g.len() / n.max(1);
+    let mut out = vec![0.0; n * n];
+    for r in 0..nf {
+        for c in 0..nf {
+            let arc = a[r * nf + c];
+            if arc == 0.0 {
+                continue;
+            }
+            for i in 0..n {
+                let gri = g[r * n + i];
+                if gri != 0.0 {
+                    for j in 0..n {
+                        out[i * n + j] += gri * arc * g[c * n + j];
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn mat_vec(m: &[f64], x: &[f64], n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            m[i * n..(i + 1) * n]
+                .iter()
+                .zip(x)
+                .map(|(a, b)| a * b)
+                .sum()
+        })
+        .collect()
+}

@@ -11,13 +11,20 @@ use crate::rollout;
 use crate::scene;
 use crate::stepping::{self, Stopped};
 use crate::world::World;
-use numpy::PyArray2;
+use numpy::{PyArray2, PyArray3};
 use plume_core::{ArticulationId, Limits, StateField, World as Sim};
 use plume_scene::Scene;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+
+/// `(ddq_dq, ddq_dqd, minv)`, each (count, nv, nv).
+type Stacks<'py> = (
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray3<f64>>,
+);
 
 /// `count` copies of one scene, stepped together: q, qd, qdd and tau are
 /// (count, dof) float64 arrays (copies: assign to change the state).
@@ -180,6 +187,33 @@ impl Batch {
         catch(|| self.sim.forward())
             .and_then(|r| r.map_err(Failure::Step))
             .map_err(|e| e.into_pyerr(py))
+    }
+
+    /// The derivatives of forward dynamics of every copy at its current state:
+    /// `(ddq_dq, ddq_dqd, minv)`, each of shape (count, nv, nv), copy by copy as
+    /// `World.derivatives()` gives them.
+    ///
+    /// Raises ValueError naming the copy if a mass matrix is not positive definite.
+    fn derivatives<'py>(&mut self, py: Python<'py>) -> PyResult<Stacks<'py>> {
+        let (count, n) = (self.ids.len(), self.nv);
+        let mut out = [
+            Vec::with_capacity(count * n * n),
+            Vec::with_capacity(count * n * n),
+            Vec::with_capacity(count * n * n),
+        ];
+        for (copy, &id) in self.ids.iter().enumerate() {
+            let d = guarded(|| self.sim.derivatives(id))?
+                .map_err(|e| PyValueError::new_err(format!("copy {copy}: {e}")))?;
+            out[0].extend(d.ddq_dq);
+            out[1].extend(d.ddq_dqd);
+            out[2].extend(d.minv);
+        }
+        let [dq, dqd, minv] = out;
+        Ok((
+            arrays::stack(py, count, n, n, dq)?,
+            arrays::stack(py, count, n, n, dqd)?,
+            arrays::stack(py, count, n, n, minv)?,
+        ))
     }
 
     /// Return every copy to the scene's initial state at time 0, keeping `dt`, the

@@ -18,6 +18,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 
+/// `(ddq_dq, ddq_dqd, minv)`, each (nv, nv).
+type Triple<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
 /// Up to this many steps, `step(n)` keeps the GIL (releasing it costs more than a step).
 const INLINE_STEPS: u64 = 16;
 
@@ -172,6 +179,23 @@ impl World {
         catch(|| self.sim.forward())
             .and_then(|r| r.map_err(Failure::Step))
             .map_err(|e| e.into_pyerr(py))
+    }
+
+    /// The derivatives of forward dynamics at the current state, analytically:
+    /// `(ddq_dq, ddq_dqd, minv)`, each of shape (nv, nv) with row i belonging to q̈ᵢ —
+    /// ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹ = ∂q̈/∂τ. For ball and free joints ∂/∂q is in the tangent
+    /// space (a perturbation δ of q by `q ⊕ δ`, as `qd` moves `q`). Joint damping,
+    /// springs, armature, τ, external forces and engaged joint-limit stops are included.
+    ///
+    /// Raises ValueError if the mass matrix is not positive definite at this `q`.
+    fn derivatives<'py>(&mut self, py: Python<'py>) -> PyResult<Triple<'py>> {
+        let d = guarded(|| self.sim.derivatives(self.id))?.map_err(state_error)?;
+        let n = d.nv;
+        Ok((
+            arrays::matrix(py, n, n, d.ddq_dq)?,
+            arrays::matrix(py, n, n, d.ddq_dqd)?,
+            arrays::matrix(py, n, n, d.minv)?,
+        ))
     }
 
     /// Return to the scene's initial state at time 0, keeping `dt`, the integrator and

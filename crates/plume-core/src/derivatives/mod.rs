@@ -14,9 +14,10 @@
 //!
 //! with `K`, `B` the joint springs' stiffnesses and the dampers on the diagonal
 //! (`passive = −B·q̇ − K·(q − rest)`; an engaged joint-limit stop is one more spring
-//! and damper). `∂ID/∂q`, `∂ID/∂q̇` and `M` come from one outward and one inward sweep
-//! ([`rnea`], O(n·depth)), `M⁻¹` and the two products from a dense Cholesky solve
-//! ([`solve`], O(n³), since a chain's `M⁻¹` is dense).
+//! and damper). `M`, `h` and then `∂ID/∂q`, `∂ID/∂q̇` at q̈ come from four sweeps over
+//! the tree (`sweeps`, O(n·depth)), `M⁻¹` and the two products from a dense Cholesky
+//! solve (`solve`, O(n³), since a chain's `M⁻¹` is dense; with fused multiply-adds
+//! where the CPU has them).
 //!
 //! Conventions: row `i` of each matrix belongs to `q̈ᵢ`, column `j` to the `j`-th
 //! velocity coordinate. For spherical and free joints `∂/∂q` is taken in the tangent
@@ -29,12 +30,14 @@
 //! Effort limits: `M⁻¹` is `∂q̈/∂τ` for the τ the passes apply; a τ held at its
 //! effort limit does not move q̈ at all, which these matrices do not show.
 
-mod rnea;
 mod solve;
+mod sweeps;
 
 use crate::model::ArticulationModel;
+use crate::simd::Simd;
 use crate::StateError;
 use glam::DVec3;
+use sweeps::Sweeps;
 
 /// `∂q̈/∂q`, `∂q̈/∂q̇` and `M⁻¹` at one state, row-major `nv × nv` (row `i` is `q̈ᵢ`).
 #[derive(Clone, Debug, PartialEq)]
@@ -126,47 +129,60 @@ pub(crate) fn derivatives_with_stops(
         }
     }
     let n = model.nv;
-    // q̈ = M⁻¹·(τ + passive − h), h = ID(q, q̇, 0).
-    let h = crate::reference::rnea(model, gravity, q, qd, &vec![0.0; n]);
+    let fused = Simd::detected() >= Simd::Scalar;
+    let full = model.has_mimic().then(|| model.without_mimic());
+    // The tree to sweep: the full one with mimic joints, reduced by G afterwards
+    // (q_full = G·q + o, q̇_full = G·q̇).
+    let (tree, q_tree, qd_tree) = match &full {
+        Some(full) => (full, model.full_q(q), model.full_v(qd)),
+        None => (model, q.to_vec(), qd.to_vec()),
+    };
+    let g = full.as_ref().map(|f| coupling(model, f.nv));
+    let sweeps = Sweeps::new(tree, gravity, &q_tree, &qd_tree);
+    let (mass, bias) = match &g {
+        Some(g) => (reduce(&sweeps.mass, g, n), reduce_vec(&sweeps.bias, g, n)),
+        None => (sweeps.mass.clone(), sweeps.bias.clone()),
+    };
+
+    // q̈ = M⁻¹·(τ + passive − h).
+    let minv = solve::spd_inverse(&mass, n, fused).map_err(|(j, d)| StateError::Invalid {
+        quantity: "M(q)",
+        message: format!(
+            "the mass matrix is not positive definite (pivot {j} is {d:e}): \
+             some joint moves no mass"
+        ),
+    })?;
     let mut force = model.passive_forces(q, qd);
-    for (f, (t, h)) in force.iter_mut().zip(tau.iter().zip(&h)) {
+    for (f, (t, h)) in force.iter_mut().zip(tau.iter().zip(&bias)) {
         *f += t - h;
     }
-    let minv = inverse(&crate::reference::crba(model, q).concat(), n)?;
     for s in stops {
         force[s.v] -= s.stiffness * (q_of(model, q, s.v) - s.rest) + s.damping * qd[s.v];
     }
     let qdd = mat_vec(&minv, &force, n);
 
     // ∂ID/∂(q, q̇) + (K, B) at q̈.
-    let (mut dq, mut dqd) = if model.has_mimic() {
-        // Over the full tree, reduced by G: q_full = G·q + o, q̇_full = G·q̇.
-        let full = model.without_mimic();
-        let g = coupling(model, full.nv);
-        let mut d = rnea::rnea_derivatives(
-            &full,
-            gravity,
-            &model.full_q(q),
-            &model.full_v(qd),
-            &model.full_v(&qdd),
-        );
-        add_passive_slopes(&full, &mut d.dtau_dq, &mut d.dtau_dqd);
-        (reduce(&d.dtau_dq, &g, n), reduce(&d.dtau_dqd, &g, n))
-    } else {
-        let mut d = rnea::rnea_derivatives(model, gravity, q, qd, &qdd);
-        add_passive_slopes(model, &mut d.dtau_dq, &mut d.dtau_dqd);
-        (d.dtau_dq, d.dtau_dqd)
+    let qdd_tree = match &full {
+        Some(_) => model.full_v(&qdd),
+        None => qdd.clone(),
+    };
+    let mut d = sweeps.derivatives(&qdd_tree);
+    add_passive_slopes(tree, &mut d.dq, &mut d.dqd);
+    let (mut dq, mut dqd) = match &g {
+        Some(g) => (reduce(&d.dq, g, n), reduce(&d.dqd, g, n)),
+        None => (d.dq, d.dqd),
     };
     for s in stops {
         dq[s.v * n + s.v] += s.stiffness;
         dqd[s.v * n + s.v] += s.damping;
     }
+    let (ddq_dq, ddq_dqd) = solve::neg_products(&minv, &dq, &dqd, n, fused);
     Ok(Derivatives {
         nv: n,
-        ddq_dq: solve::neg_product(&minv, &dq, n),
-        ddq_dqd: solve::neg_product(&minv, &dqd, n),
-        minv,
         qdd,
+        ddq_dq,
+        ddq_dqd,
+        minv,
     })
 }
 
@@ -189,17 +205,6 @@ fn add_passive_slopes(model: &ArticulationModel, dq: &mut [f64], dqd: &mut [f64]
 fn q_of(model: &ArticulationModel, q: &[f64], v: usize) -> f64 {
     let l = model.links.iter().find(|l| l.v_index == Some(v));
     l.and_then(|l| l.q_index).map_or(0.0, |iq| q[iq])
-}
-
-/// `M⁻¹`, or the error naming the failed pivot.
-fn inverse(mass: &[f64], n: usize) -> Result<Vec<f64>, StateError> {
-    solve::spd_inverse(mass, n).map_err(|(j, d)| StateError::Invalid {
-        quantity: "M(q)",
-        message: format!(
-            "the mass matrix is not positive definite (pivot {j} is {d:e}): \
-             some joint moves no mass"
-        ),
-    })
 }
 
 /// `G` (row-major `nv_full × nv`): column `j` is the full tree's velocity when the
@@ -238,6 +243,13 @@ fn reduce(a: &[f64], g: &[f64], n: usize) -> Vec<f64> {
         }
     }
     out
+}
+
+/// `Gᵀ·x` for `x` a vector over the full tree.
+fn reduce_vec(x: &[f64], g: &[f64], n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| x.iter().enumerate().map(|(r, xr)| g[r * n + i] * xr).sum())
+        .collect()
 }
 
 fn mat_vec(m: &[f64], x: &[f64], n: usize) -> Vec<f64> {

@@ -1,74 +1,181 @@
 //! Dense `n × n` linear algebra for the derivatives: the inverse of a symmetric
 //! positive-definite `M` by Cholesky, and `−M⁻¹·A`. Row-major `Vec<f64>`.
 //!
-//! O(n³): a chain's `M⁻¹` is dense, so is the product. The loops run along rows
-//! (`i`, `k`, then `j` contiguous), which LLVM vectorises.
+//! O(n³): a chain's `M⁻¹` is dense, so is the product, and this is most of the cost
+//! of the derivatives past a dozen joints. The loops run along contiguous rows, which
+//! LLVM vectorises; on CPUs with AVX2 and FMA they are compiled a second time with
+//! those features and fused multiply-adds ([`MulAdd`]), chosen at run time by the
+//! caller (`fused`). The two builds agree to rounding.
+
+use crate::spatial::fma::{Fused, MulAdd, Separate};
 
 /// `M⁻¹` of a symmetric positive-definite `m` (row-major `n × n`), or the index and
-/// value of the first pivot that is not positive.
-pub(super) fn spd_inverse(m: &[f64], n: usize) -> Result<Vec<f64>, (usize, f64)> {
-    // L·Lᵀ = M, L in the lower triangle.
-    let mut l = m.to_vec();
-    for j in 0..n {
-        let (done, rest) = l.split_at_mut(j * n);
-        let row_j = &mut rest[..n];
-        for k in 0..j {
-            let row_k = &done[k * n..k * n + k];
-            let s: f64 = row_j[..k].iter().zip(row_k).map(|(a, b)| a * b).sum();
-            row_j[k] = (row_j[k] - s) / done[k * n + k];
-        }
-        let d = row_j[j] - row_j[..j].iter().map(|x| x * x).sum::<f64>();
-        if !(d > 0.0) || !d.is_finite() {
-            return Err((j, d));
-        }
-        row_j[j] = d.sqrt();
+/// value of the first pivot that is not positive. `fused`: the AVX2 + FMA build,
+/// which the caller has checked this CPU has.
+pub(super) fn spd_inverse(m: &[f64], n: usize, fused: bool) -> Result<Vec<f64>, (usize, f64)> {
+    #[cfg(target_arch = "x86_64")]
+    if fused {
+        // SAFETY: the caller passes `fused` only where `Simd::detected()` found AVX2
+        // and FMA.
+        return unsafe { spd_inverse_fma(m, n) };
     }
-    // W = L⁻¹ (lower), row by row of forward substitution on the identity.
-    let mut w = vec![0.0; n * n];
-    for i in 0..n {
-        let d = 1.0 / l[i * n + i];
-        let (done, rest) = w.split_at_mut(i * n);
-        let row = &mut rest[..n];
-        for k in 0..i {
-            let lik = l[i * n + k];
-            if lik != 0.0 {
-                for (x, y) in row[..=k].iter_mut().zip(&done[k * n..k * n + k + 1]) {
-                    *x -= lik * y;
-                }
+    let _ = fused;
+    spd_inverse_with::<Separate>(m, n)
+}
+
+/// `(−A·B, −A·C)` of row-major `n × n` matrices, in one pass over `A`. `fused` as for
+/// [`spd_inverse`].
+pub(super) fn neg_products(
+    a: &[f64],
+    b: &[f64],
+    c: &[f64],
+    n: usize,
+    fused: bool,
+) -> (Vec<f64>, Vec<f64>) {
+    #[cfg(target_arch = "x86_64")]
+    if fused {
+        // SAFETY: as in `spd_inverse`.
+        return unsafe { neg_products_fma(a, b, c, n) };
+    }
+    let _ = fused;
+    neg_products_with::<Separate>(a, b, c, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn spd_inverse_fma(m: &[f64], n: usize) -> Result<Vec<f64>, (usize, f64)> {
+    spd_inverse_with::<Fused>(m, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn neg_products_fma(a: &[f64], b: &[f64], c: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
+    neg_products_with::<Fused>(a, b, c, n)
+}
+
+/// `y += s·x` along a row.
+#[inline(always)]
+fn axpy<M: MulAdd>(y: &mut [f64], s: f64, x: &[f64]) {
+    for (y, &x) in y.iter_mut().zip(x) {
+        *y = M::mul_add(s, x, *y);
+    }
+}
+
+/// `x·y` along a row (four partial sums, so it vectorises).
+#[inline(always)]
+fn dot<M: MulAdd>(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (x, y) in xc.zip(yc) {
+        for k in 0..4 {
+            acc[k] = M::mul_add(x[k], y[k], acc[k]);
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in xr.iter().zip(yr) {
+        s = M::mul_add(*x, *y, s);
+    }
+    s
+}
+
+#[inline(always)]
+fn spd_inverse_with<M: MulAdd>(m: &[f64], n: usize) -> Result<Vec<f64>, (usize, f64)> {
+    // Uᵀ·U = M with U upper triangular (right-looking: each step updates the rows
+    // below along their contiguous tails). M is symmetric, so its upper half is read.
+    let mut u = m.to_vec();
+    for k in 0..n {
+        let d = u[k * n + k];
+        if !(d > 0.0 && d.is_finite()) {
+            return Err((k, d));
+        }
+        let d = d.sqrt();
+        let (done, rest) = u.split_at_mut((k + 1) * n);
+        let row_k = &mut done[k * n..];
+        row_k[k] = d;
+        let inv = 1.0 / d;
+        row_k[k + 1..].iter_mut().for_each(|x| *x *= inv);
+        for i in k + 1..n {
+            let uki = row_k[i];
+            if uki != 0.0 {
+                let row_i = &mut rest[(i - k - 1) * n..(i - k) * n];
+                axpy::<M>(&mut row_i[i..], -uki, &row_k[i..]);
+            }
+        }
+    }
+    // V = U⁻¹ (upper), from the last row up: V_i = (e_i − Σ_{k>i} U_ik·V_k) / U_ii.
+    let mut v = vec![0.0; n * n];
+    for i in (0..n).rev() {
+        let (head, done) = v.split_at_mut((i + 1) * n);
+        let row = &mut head[i * n..];
+        for k in i + 1..n {
+            let uik = u[i * n + k];
+            if uik != 0.0 {
+                axpy::<M>(&mut row[k..], -uik, &done[(k - i - 1) * n + k..(k - i) * n]);
             }
         }
         row[i] = 1.0;
-        row[..=i].iter_mut().for_each(|x| *x *= d);
+        let d = 1.0 / u[i * n + i];
+        row[i..].iter_mut().for_each(|x| *x *= d);
     }
-    // M⁻¹ = Wᵀ·W: entry (r, c) = Σ_k W[k][r]·W[k][c], k ≥ max(r, c).
+    // M⁻¹ = V·Vᵀ: entry (r, c) is row r of V dotted with row c, over k ≥ max(r, c).
     let mut inv = vec![0.0; n * n];
-    for k in 0..n {
-        let wk = &w[k * n..k * n + k + 1];
-        for (r, &wr) in wk.iter().enumerate() {
-            if wr != 0.0 {
-                let row = &mut inv[r * n..r * n + k + 1];
-                for (x, &wc) in row.iter_mut().zip(wk) {
-                    *x += wr * wc;
-                }
-            }
+    for r in 0..n {
+        for c in r..n {
+            let x = dot::<M>(&v[r * n + c..(r + 1) * n], &v[c * n + c..(c + 1) * n]);
+            inv[r * n + c] = x;
+            inv[c * n + r] = x;
         }
     }
     Ok(inv)
 }
 
-/// `−A·B` of two row-major `n × n` matrices.
-pub(super) fn neg_product(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
-    let mut out = vec![0.0; n * n];
-    for (i, row) in out.chunks_exact_mut(n).enumerate() {
-        for (k, &aik) in a[i * n..(i + 1) * n].iter().enumerate() {
-            if aik != 0.0 {
-                for (x, &bkj) in row.iter_mut().zip(&b[k * n..(k + 1) * n]) {
-                    *x -= aik * bkj;
+/// Rows of the output a block of the product computes at once, and columns (two
+/// 256-bit registers): 4 × 8 accumulators stay in registers across the whole `k`
+/// loop, so each step loads two vectors of `B` for eight fused multiply-adds.
+const ROWS: usize = 4;
+const COLS: usize = 8;
+
+#[inline(always)]
+fn neg_products_with<M: MulAdd>(a: &[f64], b: &[f64], c: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut ab, mut ac) = (vec![0.0; n * n], vec![0.0; n * n]);
+    neg_product_into::<M>(a, b, n, &mut ab);
+    neg_product_into::<M>(a, c, n, &mut ac);
+    (ab, ac)
+}
+
+/// `out = −A·B`, by blocks of [`ROWS`] × [`COLS`], then the edges row by row.
+#[inline(always)]
+fn neg_product_into<M: MulAdd>(a: &[f64], b: &[f64], n: usize, out: &mut [f64]) {
+    let (full_rows, full_cols) = (n - n % ROWS, n - n % COLS);
+    for i in (0..full_rows).step_by(ROWS) {
+        for j in (0..full_cols).step_by(COLS) {
+            let mut acc = [[0.0; COLS]; ROWS];
+            for k in 0..n {
+                let bk: &[f64; COLS] = b[k * n + j..k * n + j + COLS].try_into().unwrap();
+                for (r, acc) in acc.iter_mut().enumerate() {
+                    let aik = -a[(i + r) * n + k];
+                    for (x, &y) in acc.iter_mut().zip(bk) {
+                        *x = M::mul_add(aik, y, *x);
+                    }
                 }
+            }
+            for (r, acc) in acc.iter().enumerate() {
+                out[(i + r) * n + j..(i + r) * n + j + COLS].copy_from_slice(acc);
             }
         }
     }
-    out
+    // The last columns of the blocked rows, then the last rows whole.
+    for i in 0..n {
+        let from = if i < full_rows { full_cols } else { 0 };
+        if from == n {
+            continue;
+        }
+        let row = &mut out[i * n + from..(i + 1) * n];
+        for (k, &aik) in a[i * n..(i + 1) * n].iter().enumerate() {
+            axpy::<M>(row, -aik, &b[k * n + from..(k + 1) * n]);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -94,13 +201,20 @@ mod tests {
                     + if r == c { n as f64 } else { 0.0 };
             }
         }
-        let inv = spd_inverse(&m, n).unwrap();
-        let prod = neg_product(&inv, &m, n);
-        for r in 0..n {
-            for c in 0..n {
-                let want = if r == c { -1.0 } else { 0.0 };
-                // cond(M) ≤ ~3 here: a few ulps of rounding per entry.
-                assert!((prod[r * n + c] - want).abs() < 1e-14, "({r}, {c})");
+        let fused = crate::simd::Simd::detected() >= crate::simd::Simd::Scalar;
+        if !fused {
+            println!("skipped: the AVX2 + FMA build (this CPU lacks them); baseline only");
+        }
+        for path in [false, true].into_iter().filter(|&p| !p || fused) {
+            let inv = spd_inverse(&m, n, path).unwrap();
+            let (prod, _) = neg_products(&inv, &m, &m, n, path);
+            for r in 0..n {
+                for c in 0..n {
+                    let want = if r == c { -1.0 } else { 0.0 };
+                    // cond(M) ≤ ~3 here: a few ulps of rounding per entry.
+                    let err = (prod[r * n + c] - want).abs();
+                    assert!(err < 1e-14, "fused {path}: ({r}, {c}) off by {err:e}");
+                }
             }
         }
     }
@@ -108,6 +222,6 @@ mod tests {
     #[test]
     fn a_matrix_that_is_not_positive_definite_names_its_pivot() {
         let m = [1.0, 2.0, 2.0, 1.0]; // eigenvalues 3, −1
-        assert_eq!(spd_inverse(&m, 2).unwrap_err().0, 1);
+        assert_eq!(spd_inverse(&m, 2, false).unwrap_err().0, 1);
     }
 }

@@ -85,6 +85,9 @@ class World:
         finished rows (``rollout``, ``rows_valid``)."""
     def forward(self) -> None:
         """Compute q̈ at the current state (into qdd) without advancing time."""
+    def derivatives(self) -> tuple[_F64, _F64, _F64]:
+        """(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at the current state, analytically, each (nv, nv) with
+        row i for q̈ᵢ; ∂/∂q in the tangent space for ball and free joints."""
     def reset(self) -> None:
         """Return to the scene's initial state at t = 0 (keeps dt, integrator, limits)."""
     @property
@@ -248,6 +251,8 @@ class Batch:
         (``rollout``, ``rows_valid``)."""
     def forward(self) -> None:
         """Compute q̈ of every copy without advancing time."""
+    def derivatives(self) -> tuple[_F64, _F64, _F64]:
+        """(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) of every copy, each (count, nv, nv)."""
     def reset(self) -> None:
         """Every copy back to the scene's initial state at t = 0."""
     @property

@@ -1,0 +1,441 @@
+//! The sweeps over the tree: `M`, the bias forces `h`, and the analytical derivatives
+//! of inverse dynamics `∂ID/∂q`, `∂ID/∂q̇` at `(q, q̇, q̈)` (Carpentier & Mansard,
+//! *Analytical derivatives of rigid body dynamics algorithms*, RSS 2018, Algorithm 1).
+//!
+//! Everything here is in **world coordinates** about the world origin (prefix `o` in
+//! Pinocchio): a joint's columns `s` are then the same vectors for every link below
+//! it, and moving joint `c` by `δ` moves its whole subtree rigidly by `s_c·δ`. That
+//! rigid motion changes a world-frame force `f` by `s_c ×* f` (the covariant part);
+//! what is left is carried by three columns per degree of freedom (link `i`, parent
+//! `λ`):
+//!
+//! - `dv_dq = v_λ × s_c`: the change of every subtree velocity the rigid motion does
+//!   not explain (`∂v_k/∂q_c = s_c × v_k + dv_dq`);
+//! - `da_dq = a_λ × s_c + v_λ × dv_dq`, the same for accelerations (gravity is in it,
+//!   as the fictitious base acceleration `a₀ = −g`);
+//! - `da_dqd = v_i × s_c + dv_dq`, `∂a_k/∂q̇_c − s_c × v_k`.
+//!
+//! Each subtree's composite inertia `Ic`, its velocity term
+//! `dIc = Σ (v ×* I − I·v× + (I·v)×̄*)` (how `v ×* I·v` changes with a velocity
+//! offset) and its net force `F` then give
+//!
+//! ```text
+//! ∂F/∂q_c = Ic·da_dq + dIc·dv_dq + dEc·s_c  (+ s_c ×* F for the rows above the joint)
+//! ∂F/∂q̇_c = Ic·da_dqd + dIc·s_c
+//! ∂τ_m/∂x = s_mᵀ·∂F/∂x,   M_mc = s_mᵀ·Ic·s_c,   h_m = s_mᵀ·F(q̈ = 0),
+//! ```
+//!
+//! where for a row `m` at or below column `c` the subtree is `m`'s (and the covariant
+//! part cancels against the turning of `s_m`), for a row above it `c`'s. `dEc` is the
+//! external forces' part: fixed in the world, not in the link, the rigid motion moves
+//! their point of action without turning them, `[ω × n + p × (ω × f); ω × f]` for
+//! `s_c = [ω; ·]`, less the covariant part.
+//!
+//! Four sweeps: outward kinematics, inward composites (`M`, `h`), outward
+//! accelerations at q̈, inward derivatives. Each pair of related joints is visited
+//! from the lower one walking up its ancestors: O(n·depth). Multi-dof joints are
+//! their columns side by side, the child frame's (`q ⊕ δ` moves the child frame by
+//! `exp(δ)`), so tangent-space derivatives come out with no special case.
+
+use crate::model::ArticulationModel;
+use crate::reference::dense::{Mat6, Vec6};
+use glam::{DMat3, DVec3};
+use std::ops::Range;
+
+/// One link's world-frame terms.
+struct Link {
+    parent: Option<usize>,
+    /// Its velocity coordinates (columns).
+    cols: Range<usize>,
+    v: Vec6,
+    /// The velocity-product acceleration `v × S·q̇`.
+    c: Vec6,
+    /// `a` at q̈ = 0, then at q̈.
+    a: Vec6,
+    inertia: Mat6,
+    /// `v ×* I·v − f_ext`.
+    bias: Vec6,
+    /// `Ic`, `dIc`, `dEc`: the link's own, summed over the subtree by the inward sweep.
+    ic: Mat6,
+    dic: Mat6,
+    dec: Option<Mat6>,
+    /// The subtree's net force.
+    f: Vec6,
+}
+
+/// One column `s_c` (world coordinates) and its sweep columns.
+#[derive(Clone, Copy, Default)]
+struct Column {
+    s: Vec6,
+    dv_dq: Vec6,
+    da_dq: Vec6,
+    da_dqd: Vec6,
+    ic_s: Vec6,
+    /// `∂F/∂q_c` (with the covariant part, as the rows above read it), `∂F/∂q̇_c`.
+    df_dq: Vec6,
+    df_dqd: Vec6,
+}
+
+/// The tree at `(q, q̇)`: kinematics, `M` and `h` (row-major), ready for
+/// [`Sweeps::derivatives`] once q̈ is known.
+pub(super) struct Sweeps {
+    links: Vec<Link>,
+    cols: Vec<Column>,
+    nv: usize,
+    /// The fictitious base acceleration `[0; −g]`.
+    a0: Vec6,
+    /// `M(q)` with armature, row-major `nv × nv`.
+    pub mass: Vec<f64>,
+    /// `h(q, q̇) = ID(q, q̇, 0)`: gravity, velocity products, external forces.
+    pub bias: Vec<f64>,
+}
+
+/// `∂ID/∂q` and `∂ID/∂q̇`, row-major `nv × nv` (row `i` is `τᵢ`).
+pub(super) struct IdDerivatives {
+    pub dq: Vec<f64>,
+    pub dqd: Vec<f64>,
+}
+
+impl Sweeps {
+    /// Kinematics, composites, `M` and `h` of `model` (no mimic joints) at `(q, q̇)`.
+    pub fn new(model: &ArticulationModel, gravity: DVec3, q: &[f64], qd: &[f64]) -> Self {
+        debug_assert!(!model.has_mimic(), "the caller sweeps the full tree");
+        let n = model.nv;
+        let mut links: Vec<Link> = Vec::with_capacity(model.links.len());
+        let mut cols = vec![Column::default(); n];
+        let mut poses: Vec<(DMat3, DVec3)> = Vec::with_capacity(model.links.len());
+        let a0 = vec6(DVec3::ZERO, -gravity);
+        // Outward: poses, columns, velocities, inertias and bias forces.
+        for l in &model.links {
+            let (r_local, p_local) = l.joint.transform(&q[l.q_range()]).pose();
+            let (rotation, origin) = match l.parent {
+                None => (r_local, p_local),
+                Some(p) => {
+                    let (rp, pp) = poses[p];
+                    (rp * r_local, pp + rp * p_local)
+                }
+            };
+            poses.push((rotation, origin));
+            let (v_p, a_p) = l
+                .parent
+                .map_or(([0.0; 6], a0), |p| (links[p].v, links[p].a));
+            let range = l.v_range();
+            let mut v_j = [0.0; 6];
+            for (col, m) in cols[range.clone()]
+                .iter_mut()
+                .zip(l.joint.motion_subspace())
+            {
+                let w = rotation * DVec3::from(m.ang);
+                // [R ω; R v + p × R ω]: the child-frame column about the world origin.
+                col.s = vec6(w, rotation * DVec3::from(m.lin) + origin.cross(w));
+            }
+            for (col, &x) in cols[range.clone()].iter().zip(&qd[range.clone()]) {
+                v_j = axpy(v_j, &col.s, x);
+            }
+            let v = add(&v_p, &v_j);
+            let c = cross_motion(&v, &v_j);
+            for col in &mut cols[range.clone()] {
+                col.dv_dq = cross_motion(&v_p, &col.s);
+                col.da_dqd = add(&cross_motion(&v, &col.s), &col.dv_dq);
+            }
+            let b = &l.body;
+            let inertia = rigid_inertia(
+                b.mass,
+                origin + rotation * b.com,
+                rotation * b.inertia * rotation.transpose(),
+            );
+            let h = mul_vec(&inertia, &v);
+            let mut bias = cross_force(&v, &h);
+            let mut dec = None;
+            if let Some(e) = &l.external {
+                let p = origin + rotation * e.point;
+                let wrench = vec6(e.torque + p.cross(e.force), e.force);
+                bias = sub(&bias, &wrench);
+                dec = Some(external_turn(e.torque, e.force, p));
+            }
+            links.push(Link {
+                parent: l.parent,
+                cols: range,
+                v,
+                c,
+                a: add(&a_p, &c),
+                inertia,
+                bias,
+                ic: inertia,
+                dic: velocity_term(&inertia, &v, &h),
+                dec,
+                f: [0.0; 6],
+            });
+        }
+        // Inward at q̈ = 0: composites, h, and M (CRBA in world coordinates).
+        let mut mass = vec![0.0; n * n];
+        let mut bias = vec![0.0; n];
+        for i in (0..links.len()).rev() {
+            let link = &mut links[i];
+            link.f = add(&link.f, &add(&mul_vec(&link.inertia, &link.a), &link.bias));
+            for c in link.cols.clone() {
+                cols[c].ic_s = mul_vec(&link.ic, &cols[c].s);
+                bias[c] = dot(&cols[c].s, &link.f);
+            }
+            let own = link.cols.clone();
+            for r in own.clone() {
+                for c in own.clone() {
+                    mass[r * n + c] = dot(&cols[r].s, &cols[c].ic_s);
+                }
+            }
+            let mut up = links[i].parent;
+            while let Some(j) = up {
+                for r in links[j].cols.clone() {
+                    for c in own.clone() {
+                        let m = dot(&cols[r].s, &cols[c].ic_s);
+                        mass[r * n + c] = m;
+                        mass[c * n + r] = m;
+                    }
+                }
+                up = links[j].parent;
+            }
+            if let Some(p) = links[i].parent {
+                let (lo, hi) = links.split_at_mut(i);
+                let (parent, child) = (&mut lo[p], &hi[0]);
+                add_mat(&mut parent.ic, &child.ic);
+                add_mat(&mut parent.dic, &child.dic);
+                if let Some(dec) = &child.dec {
+                    add_mat(parent.dec.get_or_insert([[0.0; 6]; 6]), dec);
+                }
+                parent.f = add(&parent.f, &child.f);
+            }
+        }
+        for l in &model.links {
+            if let (Some(j), Some(arm)) = (l.v_index, l.armature) {
+                mass[j * n + j] += arm;
+            }
+        }
+        Sweeps {
+            links,
+            cols,
+            nv: n,
+            a0,
+            mass,
+            bias,
+        }
+    }
+
+    /// `∂ID/∂q` and `∂ID/∂q̇` at the sweeps' `(q, q̇)` and `qdd` (passive joint forces
+    /// excluded, so armature and springs play no part).
+    pub fn derivatives(mut self, qdd: &[f64]) -> IdDerivatives {
+        let n = self.nv;
+        let a0 = self.a0;
+        let (links, cols) = (&mut self.links, &mut self.cols);
+        // Outward: accelerations at q̈, da_dq, and each link's own force.
+        for i in 0..links.len() {
+            let (v_p, a_p) = links[i]
+                .parent
+                .map_or(([0.0; 6], a0), |p| (links[p].v, links[p].a));
+            let link = &mut links[i];
+            let mut a = add(&a_p, &link.c);
+            for c in link.cols.clone() {
+                let col = &mut cols[c];
+                a = axpy(a, &col.s, qdd[c]);
+                col.da_dq = add(&cross_motion(&a_p, &col.s), &cross_motion(&v_p, &col.dv_dq));
+            }
+            link.a = a;
+            link.f = add(&mul_vec(&link.inertia, &a), &link.bias);
+        }
+        let mut out = IdDerivatives {
+            dq: vec![0.0; n * n],
+            dqd: vec![0.0; n * n],
+        };
+        // Inward: each subtree's force is complete when its root is reached.
+        for i in (0..links.len()).rev() {
+            let link = &links[i];
+            let own = link.cols.clone();
+            for col in &mut cols[own.clone()] {
+                col.df_dq = add(
+                    &mul_vec(&link.ic, &col.da_dq),
+                    &mul_vec(&link.dic, &col.dv_dq),
+                );
+                if let Some(dec) = &link.dec {
+                    col.df_dq = add(&col.df_dq, &mul_vec(dec, &col.s));
+                }
+                col.df_dqd = add(&mul_vec(&link.ic, &col.da_dqd), &mul_vec(&link.dic, &col.s));
+            }
+            // The joint's own block: the subtree is its own.
+            for r in own.clone() {
+                for c in own.clone() {
+                    out.dq[r * n + c] = dot(&cols[r].s, &cols[c].df_dq);
+                    out.dqd[r * n + c] = dot(&cols[r].s, &cols[c].df_dqd);
+                }
+            }
+            // For the rows above, ∂F/∂q_c gains the covariant turn of the subtree's force.
+            for col in &mut cols[own.clone()] {
+                col.df_dq = add(&col.df_dq, &cross_force(&col.s, &link.f));
+            }
+            // Rows `m` of this joint read their subtree's Ic·s_m, dIcᵀ·s_m, dEcᵀ·s_m.
+            let rows: Vec<(usize, Vec6, Vec6, Option<Vec6>)> = own
+                .clone()
+                .map(|m| {
+                    let s = &cols[m].s;
+                    let dec = link.dec.as_ref().map(|d| mul_t_vec(d, s));
+                    (m, cols[m].ic_s, mul_t_vec(&link.dic, s), dec)
+                })
+                .collect();
+            let mut up = link.parent;
+            while let Some(j) = up {
+                for a in links[j].cols.clone() {
+                    let anc = cols[a];
+                    for (m, ic_s, dic_s, dec_s) in &rows {
+                        // τ_m (below) by q_a, q̇_a (above): m's subtree.
+                        let mut dq = dot(ic_s, &anc.da_dq) + dot(dic_s, &anc.dv_dq);
+                        if let Some(dec_s) = dec_s {
+                            dq += dot(dec_s, &anc.s);
+                        }
+                        out.dq[m * n + a] = dq;
+                        out.dqd[m * n + a] = dot(ic_s, &anc.da_dqd) + dot(dic_s, &anc.s);
+                    }
+                    for c in own.clone() {
+                        // τ_a (above) by q_c, q̇_c (below): c's subtree.
+                        out.dq[a * n + c] = dot(&anc.s, &cols[c].df_dq);
+                        out.dqd[a * n + c] = dot(&anc.s, &cols[c].df_dqd);
+                    }
+                }
+                up = links[j].parent;
+            }
+            if let Some(p) = link.parent {
+                let f = link.f;
+                links[p].f = add(&links[p].f, &f);
+            }
+        }
+        out
+    }
+}
+
+/// `dI = v ×* I − I·v× + (I·v)×̄*` of a rigid inertia `I` at velocity `v`, `h = I·v`.
+/// With `I` symmetric, `I·v× = −(v ×* I)ᵀ`, so `dI = X + Xᵀ + h×̄*` with `X = v ×* I`.
+fn velocity_term(inertia: &Mat6, v: &Vec6, h: &Vec6) -> Mat6 {
+    let mut x = [[0.0; 6]; 6];
+    for c in 0..6 {
+        let col: Vec6 = std::array::from_fn(|r| inertia[r][c]);
+        let vc = cross_force(v, &col);
+        for r in 0..6 {
+            x[r][c] = vc[r];
+        }
+    }
+    let bar = cross_force_bar(h);
+    std::array::from_fn(|r| std::array::from_fn(|c| x[r][c] + x[c][r] + bar[r][c]))
+}
+
+/// `dE` of a world-fixed force `f` at world point `p` with torque `n`: the change of
+/// `−f_ext` under a rigid motion `[ω; ·]` less the covariant `[ω; ·] ×* (−f_ext)`,
+/// `[ω × n + p × (ω × f); ω × f]`, as a matrix acting on `[ω; ·]`.
+fn external_turn(n: DVec3, f: DVec3, p: DVec3) -> Mat6 {
+    let mut m = [[0.0; 6]; 6];
+    for c in 0..3 {
+        let w = unit(c);
+        let top = w.cross(n) + p.cross(w.cross(f));
+        let bottom = w.cross(f);
+        for r in 0..3 {
+            m[r][c] = top[r];
+            m[r + 3][c] = bottom[r];
+        }
+    }
+    m
+}
+
+/// The matrix of `m ↦ m ×* h` for a fixed force `h = [n; f]`:
+/// `[[−[n]×, −[f]×], [−[f]×, 0]]`.
+fn cross_force_bar(h: &Vec6) -> Mat6 {
+    let (n, f) = split(h);
+    let mut m = [[0.0; 6]; 6];
+    for c in 0..3 {
+        let e = unit(c);
+        let (tl, tr) = (e.cross(n), e.cross(f));
+        for r in 0..3 {
+            m[r][c] = tl[r];
+            m[r][c + 3] = tr[r];
+            m[r + 3][c] = tr[r];
+        }
+    }
+    m
+}
+
+/// The spatial inertia about the world origin of mass `m` at `c` with rotational
+/// inertia `ic` about `c`: `[[I_c + m [c]×[c]×ᵀ, m [c]×], [m [c]×ᵀ, m 1]]`.
+fn rigid_inertia(m: f64, c: DVec3, ic: DMat3) -> Mat6 {
+    crate::reference::dense::rigid_inertia(m, c, ic)
+}
+
+fn unit(c: usize) -> DVec3 {
+    DVec3::from_array(std::array::from_fn(|k| f64::from(u8::from(k == c))))
+}
+
+fn vec6(ang: DVec3, lin: DVec3) -> Vec6 {
+    [ang.x, ang.y, ang.z, lin.x, lin.y, lin.z]
+}
+
+fn split(x: &Vec6) -> (DVec3, DVec3) {
+    (DVec3::new(x[0], x[1], x[2]), DVec3::new(x[3], x[4], x[5]))
+}
+
+/// `x × y` of two motions.
+fn cross_motion(x: &Vec6, y: &Vec6) -> Vec6 {
+    let ((w, u), (wy, uy)) = (split(x), split(y));
+    vec6(w.cross(wy), w.cross(uy) + u.cross(wy))
+}
+
+/// `x ×* f` of a motion and a force.
+fn cross_force(x: &Vec6, f: &Vec6) -> Vec6 {
+    let ((w, u), (n, fl)) = (split(x), split(f));
+    vec6(w.cross(n) + u.cross(fl), w.cross(fl))
+}
+
+#[inline]
+fn mul_vec(a: &Mat6, x: &Vec6) -> Vec6 {
+    std::array::from_fn(|r| {
+        let row = &a[r];
+        row[0] * x[0]
+            + row[1] * x[1]
+            + row[2] * x[2]
+            + row[3] * x[3]
+            + row[4] * x[4]
+            + row[5] * x[5]
+    })
+}
+
+#[inline]
+fn mul_t_vec(a: &Mat6, x: &Vec6) -> Vec6 {
+    let mut out = [0.0; 6];
+    for (row, &xr) in a.iter().zip(x) {
+        for (o, &e) in out.iter_mut().zip(row) {
+            *o += e * xr;
+        }
+    }
+    out
+}
+
+#[inline]
+fn dot(x: &Vec6, y: &Vec6) -> f64 {
+    x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5]
+}
+
+#[inline]
+fn add(x: &Vec6, y: &Vec6) -> Vec6 {
+    std::array::from_fn(|k| x[k] + y[k])
+}
+
+#[inline]
+fn sub(x: &Vec6, y: &Vec6) -> Vec6 {
+    std::array::from_fn(|k| x[k] - y[k])
+}
+
+#[inline]
+fn axpy(y: Vec6, x: &Vec6, s: f64) -> Vec6 {
+    std::array::from_fn(|k| y[k] + x[k] * s)
+}
+
+fn add_mat(into: &mut Mat6, m: &Mat6) {
+    for (row, m) in into.iter_mut().zip(m) {
+        for (x, y) in row.iter_mut().zip(m) {
+            *x += y;
+        }
+    }
+}

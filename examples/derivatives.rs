@@ -17,7 +17,7 @@ use plume::{ArticulationSpec, Body, Integrator, Joint, LinkSpec, World};
 fn main() {
     let cube = Body::new(
         1.0,
-        DVec3::new(0.0, -0.7071, 0.0),
+        DVec3::new(0.0, -std::f64::consts::FRAC_1_SQRT_2, 0.0),
         DMat3::from_diagonal(DVec3::splat(1.0 / 6.0)),
     );
     // Upright: the first joint turned by π, the second straight.
@@ -27,7 +27,8 @@ fn main() {
             LinkSpec::new(
                 "lower",
                 cube,
-                Joint::revolute(DVec3::Z).at(DVec3::new(0.0, -1.4142, 0.0), DVec3::ZERO),
+                Joint::revolute(DVec3::Z)
+                    .at(DVec3::new(0.0, -std::f64::consts::SQRT_2, 0.0), DVec3::ZERO),
             )
             .parent("upper")
             .damping(0.05),
@@ -59,7 +60,13 @@ fn main() {
     world.step(dt).unwrap();
     let predicted: Vec<f64> = (0..n).map(|i| dt * d.ddq_dq[i * n] * tilt).collect();
     println!("after one step from a {tilt} rad tilt:");
-    println!("  linear model q̇ = {predicted:+.6e?}");
-    println!("  simulation   q̇ = {:+.6e?}", world.qd(id));
+    let show = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:+.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("  linear model q̇ = [{}]", show(&predicted));
+    println!("  simulation   q̇ = [{}]", show(&world.qd(id)));
     println!("(they agree to second order in the tilt and first order in dt)");
 }

@@ -48,12 +48,15 @@ def test_world_derivatives_match_central_differences():
 
 def test_batch_derivatives_are_each_copys():
     batch = plume.Batch(SCENES / "double_pendulum_135.toml", 3)
+    # The second joint bent: straight, a double pendulum's velocity products vanish.
+    batch.q = np.array([0.4, 0.9])
     batch.qd = np.array([[0.0, 0.0], [1.0, -2.0], [3.0, 0.5]])
     dq, dqd, minv = batch.derivatives()
     assert dq.shape == dqd.shape == minv.shape == (3, 2, 2)
     world = plume.load(SCENES / "double_pendulum_135.toml")
     for copy in range(3):
         world.qd = batch.qd[copy]
+        world.q = batch.q[copy]
         for got, want in zip((dq, dqd, minv), world.derivatives()):
             np.testing.assert_array_equal(got[copy], want)
     # At rest the pendulum's q̈ does not depend on q̇ (velocity products are quadratic).
@@ -73,23 +76,22 @@ def test_derivatives_of_a_floating_scene_are_in_the_tangent_space():
 pin = pytest.importorskip("pinocchio", reason="needs `pin` from PyPI (the `test` extra)")
 robots = pytest.importorskip("test_robots", reason="shares the robot-file helpers")
 
-# Robots without mimic joints, fixed and floating: an arm, a quadruped, a humanoid arm.
+# Robots without mimic joints, fixed and floating: two arms, two quadrupeds.
 ROBOT_CASES = [
     ("ur_description/urdf/ur5_robot.urdf", False),
-    ("solo_description/urdf/solo12.urdf", True),
-    ("panda_description/urdf/panda.urdf", False),
+    ("kinova_description/robots/kinova.urdf", False),
+    ("solo_description/robots/solo12.urdf", True),
+    ("anymal_b_simple_description/robots/anymal.urdf", True),
 ]
 
 
 @pytest.mark.parametrize(("rel", "floating_base"), ROBOT_CASES, ids=[f"{r}{'+free' if f else ''}" for r, f in ROBOT_CASES])
 def test_derivatives_match_pinocchio_on_robots(rel, floating_base):
     path = robots.ROBOTS / rel
-    if not path.exists():
-        pytest.skip(f"skipped: {rel} is not in this example-robot-data")
+    assert path.exists(), f"{rel} is in example-robot-data 6.0.0 (the pinned test extra)"
     follows = robots.followers(path)
     model = robots.pinocchio_model(path, floating_base)
-    if follows or model is None or robots.has_mimic(model):
-        pytest.skip(f"skipped: {rel} has mimic joints (computeABADerivatives refuses them)")
+    assert model is not None and not follows and not robots.has_mimic(model), f"{rel} loads without mimic joints"
     world = plume.load(path, floating_base=floating_base)
     world.max_qdd = np.inf
     root = world.joint_names[0] if floating_base else None

@@ -271,19 +271,19 @@ impl Sweeps {
                 col.df_dq = add(&col.df_dq, &cross_force(&col.s, &link.f));
             }
             // Rows `m` of this joint read their subtree's Ic·s_m, dIcᵀ·s_m, dEcᵀ·s_m.
-            let rows: Vec<(usize, Vec6, Vec6, Option<Vec6>)> = own
-                .clone()
-                .map(|m| {
-                    let s = &cols[m].s;
-                    let dec = link.dec.as_ref().map(|d| mul_t_vec(d, s));
-                    (m, cols[m].ic_s, mul_t_vec(&link.dic, s), dec)
-                })
-                .collect();
+            // (At most six rows: a free joint's.)
+            let mut rows = [(0, [0.0; 6], [0.0; 6], None); 6];
+            for (row, m) in rows.iter_mut().zip(own.clone()) {
+                let s = &cols[m].s;
+                let dec = link.dec.as_ref().map(|d| mul_t_vec(d, s));
+                *row = (m, cols[m].ic_s, mul_t_vec(&link.dic, s), dec);
+            }
+            let rows = &rows[..own.len()];
             let mut up = link.parent;
             while let Some(j) = up {
                 for a in links[j].cols.clone() {
-                    let anc = cols[a];
-                    for (m, ic_s, dic_s, dec_s) in &rows {
+                    let anc = &cols[a];
+                    for (m, ic_s, dic_s, dec_s) in rows {
                         // τ_m (below) by q_a, q̇_a (above): m's subtree.
                         let mut dq = dot(ic_s, &anc.da_dq) + dot(dic_s, &anc.dv_dq);
                         if let Some(dec_s) = dec_s {
@@ -328,34 +328,28 @@ fn velocity_term(inertia: &Mat6, v: &Vec6, h: &Vec6) -> Mat6 {
 /// `−f_ext` under a rigid motion `[ω; ·]` less the covariant `[ω; ·] ×* (−f_ext)`,
 /// `[ω × n + p × (ω × f); ω × f]`, as a matrix acting on `[ω; ·]`.
 fn external_turn(n: DVec3, f: DVec3, p: DVec3) -> Mat6 {
-    let mut m = [[0.0; 6]; 6];
-    for c in 0..3 {
+    // Column c for ω = e_c: [e_c × n + p × (e_c × f); e_c × f].
+    let cols: [Vec6; 3] = std::array::from_fn(|c| {
         let w = unit(c);
-        let top = w.cross(n) + p.cross(w.cross(f));
-        let bottom = w.cross(f);
-        for r in 0..3 {
-            m[r][c] = top[r];
-            m[r + 3][c] = bottom[r];
-        }
-    }
-    m
+        vec6(w.cross(n) + p.cross(w.cross(f)), w.cross(f))
+    });
+    std::array::from_fn(|r| std::array::from_fn(|c| if c < 3 { cols[c][r] } else { 0.0 }))
 }
 
 /// The matrix of `m ↦ m ×* h` for a fixed force `h = [n; f]`:
 /// `[[−[n]×, −[f]×], [−[f]×, 0]]`.
 fn cross_force_bar(h: &Vec6) -> Mat6 {
     let (n, f) = split(h);
-    let mut m = [[0.0; 6]; 6];
-    for c in 0..3 {
-        let e = unit(c);
-        let (tl, tr) = (e.cross(n), e.cross(f));
-        for r in 0..3 {
-            m[r][c] = tl[r];
-            m[r][c + 3] = tr[r];
-            m[r + 3][c] = tr[r];
+    // Column c: e_c ×* h for the unit motion e_c, [ω × n; ω × f] or [u × f; 0].
+    let cols: [Vec6; 6] = std::array::from_fn(|c| {
+        let e = unit(c % 3);
+        if c < 3 {
+            vec6(e.cross(n), e.cross(f))
+        } else {
+            vec6(e.cross(f), DVec3::ZERO)
         }
-    }
-    m
+    });
+    std::array::from_fn(|r| std::array::from_fn(|c| cols[c][r]))
 }
 
 /// The spatial inertia about the world origin of mass `m` at `c` with rotational

@@ -124,7 +124,7 @@ fn derivatives_match_pinocchio_on_every_fixture() {
         // the fixture README says.
         // On the worst-conditioned trees a product M⁻¹·∂τ loses more: its rounding is
         // up to ~ε·nv·cond(M) of its terms, which can be 100× the result where they
-        // cancel (floating_004: 57 dof, cond(M) = 4e4, lands at 4e-9).
+        // cancel (floating_004: 48 dof, cond(M) = 4e4, lands at 4e-9).
         let conditioned = 100.0 * f64::EPSILON * fx.qd.len() as f64 * fx.cond_m();
         let tol_dq = if fx.ddq_dq_is_analytic {
             1e-9

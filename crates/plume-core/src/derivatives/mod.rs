@@ -138,10 +138,13 @@ pub(crate) fn derivatives_with_stops(
         None => (model, q.to_vec(), qd.to_vec()),
     };
     let g = full.as_ref().map(|f| coupling(model, f.nv));
-    let sweeps = Sweeps::new(tree, gravity, &q_tree, &qd_tree);
+    let mut sweeps = Sweeps::new(tree, gravity, &q_tree, &qd_tree);
     let (mass, bias) = match &g {
         Some(g) => (reduce(&sweeps.mass, g, n), reduce_vec(&sweeps.bias, g, n)),
-        None => (sweeps.mass.clone(), sweeps.bias.clone()),
+        None => (
+            std::mem::take(&mut sweeps.mass),
+            std::mem::take(&mut sweeps.bias),
+        ),
     };
 
     // q̈ = M⁻¹·(τ + passive − h).

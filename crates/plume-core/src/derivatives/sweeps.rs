@@ -139,7 +139,7 @@ impl Sweeps {
                 col.da_dqd = add(&cross_motion(&v, &col.s), &col.dv_dq);
             }
             let b = &l.body;
-            let inertia = rigid_inertia(
+            let inertia = crate::reference::dense::rigid_inertia(
                 b.mass,
                 origin + rotation * b.com,
                 rotation * b.inertia * rotation.transpose(),
@@ -350,12 +350,6 @@ fn cross_force_bar(h: &Vec6) -> Mat6 {
         }
     });
     std::array::from_fn(|r| std::array::from_fn(|c| cols[c][r]))
-}
-
-/// The spatial inertia about the world origin of mass `m` at `c` with rotational
-/// inertia `ic` about `c`: `[[I_c + m [c]×[c]×ᵀ, m [c]×], [m [c]×ᵀ, m 1]]`.
-fn rigid_inertia(m: f64, c: DVec3, ic: DMat3) -> Mat6 {
-    crate::reference::dense::rigid_inertia(m, c, ic)
 }
 
 fn unit(c: usize) -> DVec3 {

@@ -10,7 +10,7 @@
 mod common;
 
 use common::{External, FloatingScene, Rng, Scene};
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DVec3};
 use plume::joint::lie;
 use plume::{
     ArticulationId, ArticulationSpec, Body, Derivatives, Joint, JointLimit, LinkSpec, World,
@@ -242,58 +242,6 @@ fn check_against_differences(world: &mut World, id: ArticulationId, what: &str) 
     d
 }
 
-/// A random tree with every kind of joint and every optional component: a free or
-/// spherical root, then spherical, revolute, prismatic and fixed joints, damping,
-/// springs, armature, and world-fixed external forces.
-fn random_full_tree(rng: &mut Rng, n: usize) -> ArticulationSpec {
-    let mut spec = ArticulationSpec::new();
-    for i in 0..n {
-        let roll = rng.uniform(0.0, 1.0);
-        let joint = match i {
-            0 if roll < 0.5 => Joint::free(),
-            0 => Joint::spherical(),
-            _ if roll < 0.25 => Joint::spherical(),
-            _ if roll < 0.35 => Joint::fixed(),
-            _ if roll < 0.75 => Joint::revolute(rng.unit()),
-            _ => Joint::prismatic(rng.unit()),
-        }
-        .at(rng.vec3(0.5), rng.vec3(3.0));
-        let mass = 10f64.powf(rng.uniform(-0.5, 0.5));
-        let d = DVec3::new(
-            rng.uniform(0.2, 1.0),
-            rng.uniform(0.2, 1.0),
-            rng.uniform(0.2, 1.0),
-        );
-        let moments = DVec3::new(d.y + d.z, d.x + d.z, d.x + d.y) * (mass / 10.0);
-        let r = DMat3::from_quat(DQuat::from_scaled_axis(rng.vec3(3.0)));
-        let body = Body::new(
-            mass,
-            rng.vec3(0.3),
-            r * DMat3::from_diagonal(moments) * r.transpose(),
-        );
-        let mut link = LinkSpec::new(format!("l{i}"), body, joint);
-        let nv = joint.kind.nv();
-        if nv > 0 {
-            let damping: Vec<f64> = (0..nv).map(|_| rng.uniform(0.0, 1.0)).collect();
-            link = link.damping(damping.as_slice());
-            if nv == 1 {
-                // Springs and armature are on 1-dof joints.
-                link = link
-                    .spring(rng.uniform(0.0, 10.0), rng.uniform(-1.0, 1.0))
-                    .armature(rng.uniform(0.0, 0.2));
-            }
-        }
-        if rng.uniform(0.0, 1.0) < 0.4 {
-            link = link.external(rng.vec3(5.0), rng.vec3(1.0), Some(rng.vec3(0.5)));
-        }
-        if i > 0 {
-            link = link.parent(format!("l{}", rng.below(i)));
-        }
-        spec = spec.link(link);
-    }
-    spec
-}
-
 /// A random state: q ⊕ (random δ) from the neutral q, random q̇ and τ.
 fn randomise(world: &mut World, id: ArticulationId, rng: &mut Rng) {
     let nv = world.nv(id);
@@ -313,7 +261,7 @@ fn derivatives_match_central_differences_on_random_trees_with_every_component() 
         let n = 2 + trial % 6;
         let mut world = World::new(common::random_gravity(&mut rng));
         let id = world
-            .add_articulation(&random_full_tree(&mut rng, n))
+            .add_articulation(&common::random_full_tree(&mut rng, n))
             .unwrap();
         randomise(&mut world, id, &mut rng);
         check_against_differences(&mut world, id, &format!("tree {trial} ({n} links)"));

@@ -109,6 +109,7 @@ fn convergence_orders() {
         (Integrator::ExplicitEuler, 1.0),
         (Integrator::Rk4, 4.0),
         (Integrator::ImplicitMidpoint, 2.0),
+        (Integrator::ImplicitEuler, 1.0),
     ] {
         let p = observed_order(integrator);
         assert!(

@@ -5,7 +5,7 @@ mod fixtures;
 #[allow(unused_imports)] // as for dead_code: not every test binary reads fixtures
 pub use fixtures::*;
 
-use glam::DVec3;
+use glam::{DMat3, DQuat, DVec3};
 use plume::{ArticulationSpec, Body, Joint, LinkSpec};
 
 /// SplitMix64: a tiny seeded generator, so every random test is reproducible.
@@ -110,4 +110,56 @@ pub fn random_tree(rng: &mut Rng, n: usize, extras: Extras) -> ArticulationSpec 
 
 pub fn random_gravity(rng: &mut Rng) -> DVec3 {
     rng.vec3(10.0)
+}
+
+/// A random tree with every kind of joint and every optional component: a free or
+/// spherical root, then spherical, revolute, prismatic and fixed joints, damping,
+/// springs, armature, and world-fixed external forces.
+pub fn random_full_tree(rng: &mut Rng, n: usize) -> ArticulationSpec {
+    let mut spec = ArticulationSpec::new();
+    for i in 0..n {
+        let roll = rng.uniform(0.0, 1.0);
+        let joint = match i {
+            0 if roll < 0.5 => Joint::free(),
+            0 => Joint::spherical(),
+            _ if roll < 0.25 => Joint::spherical(),
+            _ if roll < 0.35 => Joint::fixed(),
+            _ if roll < 0.75 => Joint::revolute(rng.unit()),
+            _ => Joint::prismatic(rng.unit()),
+        }
+        .at(rng.vec3(0.5), rng.vec3(3.0));
+        let mass = 10f64.powf(rng.uniform(-0.5, 0.5));
+        let d = DVec3::new(
+            rng.uniform(0.2, 1.0),
+            rng.uniform(0.2, 1.0),
+            rng.uniform(0.2, 1.0),
+        );
+        let moments = DVec3::new(d.y + d.z, d.x + d.z, d.x + d.y) * (mass / 10.0);
+        let r = DMat3::from_quat(DQuat::from_scaled_axis(rng.vec3(3.0)));
+        let body = Body::new(
+            mass,
+            rng.vec3(0.3),
+            r * DMat3::from_diagonal(moments) * r.transpose(),
+        );
+        let mut link = LinkSpec::new(format!("l{i}"), body, joint);
+        let nv = joint.kind.nv();
+        if nv > 0 {
+            let damping: Vec<f64> = (0..nv).map(|_| rng.uniform(0.0, 1.0)).collect();
+            link = link.damping(damping.as_slice());
+            if nv == 1 {
+                // Springs and armature are on 1-dof joints.
+                link = link
+                    .spring(rng.uniform(0.0, 10.0), rng.uniform(-1.0, 1.0))
+                    .armature(rng.uniform(0.0, 0.2));
+            }
+        }
+        if rng.uniform(0.0, 1.0) < 0.4 {
+            link = link.external(rng.vec3(5.0), rng.vec3(1.0), Some(rng.vec3(0.5)));
+        }
+        if i > 0 {
+            link = link.parent(format!("l{}", rng.below(i)));
+        }
+        spec = spec.link(link);
+    }
+    spec
 }

@@ -398,9 +398,13 @@ fn no_step_leaves_a_non_finite_value_in_the_world() {
     for s in scenes() {
         let chain = s.spec.links.len() > 100;
         for integrator in Integrator::ALL {
+            // The implicit schemes' dense LU is O(n³) per Newton matrix: 1000 links
+            // are for the stability report's budget, not this test.
             let implicit_on_chain = matches!(
                 integrator,
-                Integrator::DormandPrince { .. } | Integrator::ImplicitMidpoint
+                Integrator::DormandPrince { .. }
+                    | Integrator::ImplicitMidpoint
+                    | Integrator::ImplicitEuler
             );
             if chain && implicit_on_chain {
                 continue;

@@ -189,6 +189,37 @@ pub(crate) fn derivatives_with_stops(
     })
 }
 
+/// What a Newton iteration on forward dynamics needs of a tree without mimic joints
+/// at `(q, q̇, q̈)`, all row-major `nv × nv`: `M` (armature included), and the slopes
+/// of the joint-space force balance `ID(q, q̇, q̈) − passive(q, q̇)`, `∂ID/∂q + K` and
+/// `∂ID/∂q̇ + B`. Then `∂q̈/∂q = −M⁻¹·dq` and `∂q̈/∂q̇ = −M⁻¹·dqd`; an implicit
+/// integrator solves with `M` and these instead of forming `M⁻¹`.
+pub(crate) struct Slopes {
+    pub mass: Vec<f64>,
+    pub dq: Vec<f64>,
+    pub dqd: Vec<f64>,
+}
+
+/// [`Slopes`] of `tree` (no mimic joints; its damping, springs, armature and external
+/// forces as they are meant to act) at `(q, q̇)` and the q̈ forward dynamics gave there.
+pub(crate) fn slopes(
+    tree: &ArticulationModel,
+    gravity: DVec3,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Slopes {
+    let mut sweeps = Sweeps::new(tree, gravity, q, qd);
+    let mass = std::mem::take(&mut sweeps.mass);
+    let mut d = sweeps.derivatives(qdd);
+    add_passive_slopes(tree, &mut d.dq, &mut d.dqd);
+    Slopes {
+        mass,
+        dq: d.dq,
+        dqd: d.dqd,
+    }
+}
+
 /// Adds `K` and `B`, `−∂passive/∂q` and `−∂passive/∂q̇` (the joints' springs and
 /// dampers, on the diagonal), to `dq` and `dqd` (row-major `nv × nv`).
 fn add_passive_slopes(model: &ArticulationModel, dq: &mut [f64], dqd: &mut [f64]) {
@@ -226,7 +257,7 @@ fn coupling(model: &ArticulationModel, nv_full: usize) -> Vec<f64> {
 }
 
 /// `Gᵀ·A·G` for `A` the full tree's `nv_full × nv_full` matrix.
-fn reduce(a: &[f64], g: &[f64], n: usize) -> Vec<f64> {
+pub(crate) fn reduce(a: &[f64], g: &[f64], n: usize) -> Vec<f64> {
     let nf = g.len() / n.max(1);
     let mut out = vec![0.0; n * n];
     for r in 0..nf {

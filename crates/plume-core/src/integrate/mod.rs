@@ -8,11 +8,14 @@
 
 mod dopri5;
 mod explicit_euler;
+mod implicit_euler;
 mod implicit_midpoint;
+mod newton;
 mod rk4;
 mod semi_implicit_euler;
 
 use crate::chain::ChainGroup;
+use crate::model::ArticulationModel;
 use crate::spatial::Motion;
 
 /// The integration scheme a [`crate::World`] steps with.
@@ -38,24 +41,40 @@ pub enum Integrator {
         /// Error tolerance per substep.
         tol: f64,
     },
-    /// Implicit midpoint: `y₁ = y₀ + dt·f((y₀ + y₁)/2)`, second order, symplectic:
-    /// energy error stays bounded (no secular drift). Solved by a simplified Newton
-    /// iteration on the midpoint velocity with a finite-difference Jacobian: `dof + 1`
-    /// evaluations to form it and one per iteration, then an O(dof³) solve per
-    /// articulation; iterates until the update is below 1e-12·(1 + |q̇|), at most 50
-    /// times.
+    /// Implicit midpoint: `y₁ = y₀ + h·f((y₀ + y₁)/2)`, second order, symplectic:
+    /// energy error stays bounded (no secular drift). Solved by Newton's method on the
+    /// midpoint velocity with the analytical Jacobian ([`crate::derivatives`]): one
+    /// O(dof³) dense LU per articulation where the iteration starts (and again if it
+    /// stalls), one evaluation per iteration; iterates until the update is below
+    /// 1e-12·(1 + |q̇|), at most 50 times.
     ImplicitMidpoint,
+    /// Backward (implicit) Euler: `q̇₁ = q̇₀ + h·q̈(q₁, q̇₁)`, `q₁ = q₀ ⊕ h·q̇₁`. First
+    /// order, L-stable: modes far faster than `1/dt` are damped out instead of blowing
+    /// up, so stiff chains (a long rope, stiff springs) run at large steps, at the cost
+    /// of `O(dt)` numerical damping everywhere. Solved as implicit midpoint is, by
+    /// Newton's method with the analytical Jacobian, to the same tolerance.
+    ImplicitEuler,
 }
 
 impl Integrator {
     /// Every integrator, with the default tolerance for the adaptive one.
-    pub const ALL: [Integrator; 5] = [
+    pub const ALL: [Integrator; 6] = [
         Integrator::SemiImplicitEuler,
         Integrator::ExplicitEuler,
         Integrator::Rk4,
         Integrator::DormandPrince { tol: 1e-8 },
         Integrator::ImplicitMidpoint,
+        Integrator::ImplicitEuler,
     ];
+
+    /// Whether the scheme solves a Newton iteration with the analytical Jacobian, which
+    /// sweeps each member's full tree ([`Scratch::trees`]).
+    pub(crate) fn is_implicit(self) -> bool {
+        matches!(
+            self,
+            Integrator::ImplicitMidpoint | Integrator::ImplicitEuler
+        )
+    }
 
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
@@ -65,6 +84,7 @@ impl Integrator {
             Integrator::Rk4 => "rk4",
             Integrator::DormandPrince { .. } => "dopri5",
             Integrator::ImplicitMidpoint => "implicit-midpoint",
+            Integrator::ImplicitEuler => "implicit-euler",
         }
     }
 
@@ -97,6 +117,7 @@ impl Integrator {
             Integrator::ImplicitMidpoint => {
                 return implicit_midpoint::step(group, scratch, a_base, dt)
             }
+            Integrator::ImplicitEuler => return implicit_euler::step(group, scratch, a_base, dt),
         }
         Ok(())
     }
@@ -144,9 +165,17 @@ pub(crate) struct Scratch {
     pub h: f64,
     /// `h` before the world step in progress, to put back if the step fails.
     h_saved: f64,
-    /// Dense per-lane Newton matrices (implicit midpoint).
-    pub jac: Vec<f64>,
-    pub pivots: Vec<usize>,
+    /// Per member, its full tree (mimic joints as degrees of freedom): what the
+    /// implicit schemes sweep for their Jacobian. Filled by the world for those
+    /// schemes only, after a rebuild (which clears the scratch).
+    pub trees: Vec<ArticulationModel>,
+    /// Which velocity rows the implicit schemes solve for.
+    unknowns: newton::Unknowns,
+    /// Dense per-member Newton matrices, LU-factorised, and the mass matrices
+    /// (implicit schemes).
+    jac: Vec<f64>,
+    mass: Vec<f64>,
+    pivots: Vec<usize>,
 }
 
 impl Scratch {
@@ -164,7 +193,7 @@ impl Scratch {
         let stages = match integrator {
             Integrator::Rk4 => 4,
             Integrator::DormandPrince { .. } => 7,
-            Integrator::ImplicitMidpoint => 2,
+            Integrator::ImplicitMidpoint | Integrator::ImplicitEuler => 1,
             _ => 0,
         };
         if self.rows == (q_rows, v_rows) && self.kq.len() >= stages {

@@ -1064,6 +1064,9 @@ impl World {
         let integrator = self.integrator;
         self.scratch
             .resize_with(self.groups.len(), Default::default);
+        if integrator.is_implicit() {
+            self.give_trees();
+        }
         // Only a stop taken implicitly may engage on the predicted position: its force is
         // then the one at the end of the step. An explicit scheme evaluates it where the
         // joint is, so inside the range it would pull the joint towards the end.
@@ -1227,6 +1230,37 @@ impl World {
         self.built_version = Some(self.registry.structure_version());
         self.ecs_written = true;
         self.chain_builds += 1;
+    }
+
+    /// The chain groups and their integrator scratch as a step of an implicit scheme
+    /// finds them (trees given), and the base acceleration: for the Newton tests.
+    #[cfg(test)]
+    pub(crate) fn implicit_parts(&mut self) -> (&mut [ChainGroup], &mut [Scratch], Motion) {
+        self.prepare();
+        self.scratch
+            .resize_with(self.groups.len(), Default::default);
+        self.give_trees();
+        let a_base = self.base_acceleration();
+        (&mut self.groups, &mut self.scratch, a_base)
+    }
+
+    /// Give each group's scratch its members' full trees, for the implicit schemes'
+    /// Jacobian (once after a rebuild: the scratch is cleared with the groups).
+    fn give_trees(&mut self) {
+        for (g, s) in self.groups.iter().zip(&mut self.scratch) {
+            let l = &g.layout;
+            if s.trees.len() == l.lanes {
+                continue;
+            }
+            s.trees = (0..l.lanes)
+                .map(|m| {
+                    let links: Vec<Entity> = (0..l.n).map(|i| l.entity[i * l.lanes + m]).collect();
+                    ArticulationModel::from_registry(&self.registry, &links)
+                        .expect("links spawned by this world carry every required component")
+                        .without_mimic()
+                })
+                .collect();
+        }
     }
 
     /// Take `M_ii` (armature included) at the current configuration for each limited

@@ -142,7 +142,7 @@ class World:
     def dt(self, value: float) -> None: ...
     @property
     def integrator(self) -> str:
-        """'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5' or 'implicit-midpoint'."""
+        """'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5', 'implicit-midpoint' or 'implicit-euler'."""
     @integrator.setter
     def integrator(self, value: str) -> None: ...
     @property

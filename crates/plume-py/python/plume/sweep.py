@@ -18,7 +18,7 @@ spread over worker processes (``backend="local"``) or Ray tasks (``backend="ray"
 on whatever cluster ``ray.init()`` connects to; ``pip install plume[ray]``). A batch
 steps its copies in SIMD lanes with each copy's arithmetic its own, so a chunk gives
 each variation the bits it gives alone. Dormand–Prince and implicit midpoint choose
-their substeps and iterations for a whole batch, so their variations run one per
+their substeps and iterations for a whole batch (implicit Euler too), so their variations run one per
 batch. A copy that diverges stops its batch; the chunk then runs again without it.
 """
 
@@ -36,7 +36,7 @@ __all__ = ["run"]
 
 KEYS = ("q", "qd", "tau", "dt", "integrator")
 # Integrators whose step decisions are shared by a batch's copies (see above).
-ALONE = ("dopri5", "implicit-midpoint")
+ALONE = ("dopri5", "implicit-midpoint", "implicit-euler")
 
 
 def run(

@@ -1,0 +1,510 @@
+//! Newton's method for the implicit one-step schemes, with the analytical Jacobian.
+//!
+//! Implicit midpoint (`θ = ½`) and backward Euler (`θ = 1`) each solve for one
+//! velocity `u` (the midpoint velocity, or `q̇₁`):
+//!
+//! ```text
+//! R(u) = u − q̇₀ − θh·q̈(q₀ ⊕ θh·u, u) = 0.
+//! ```
+//!
+//! With `A = ∂ID/∂q + K` and `B = ∂ID/∂q̇ + D` (the slopes of the force balance,
+//! [`crate::derivatives`]), `∂q̈/∂q = −M⁻¹·A` and `∂q̈/∂q̇ = −M⁻¹·B`, so
+//!
+//! ```text
+//! ∂R/∂u = I + θh·M⁻¹·(θh·A + B) = M⁻¹·N,   N = M + θh·B + (θh)²·A,
+//! ```
+//!
+//! and a Newton step is `Δ = −N⁻¹·M·R`: one dense LU of `N` per articulation,
+//! O(nv³), and no `M⁻¹`. The matrices are formed where the iteration starts and again
+//! at the current iterate whenever an iteration fails to halve the update (simplified
+//! Newton, refreshed when it stalls). For spherical and free joints `∂q/∂u` is `θh`
+//! times the right Jacobian of the exponential map, taken here as the identity (exact
+//! at `u = 0`): that changes the steps the iteration takes, not the root it converges
+//! to. With mimic joints the unknowns are the independent coordinates: `N` and `M`
+//! become `Gᵀ·N·G` and `Gᵀ·M·G`, and each follower moves with its leader.
+
+use super::{IntegrateError, Scratch};
+use crate::aba::forward_dynamics;
+use crate::chain::{ChainGroup, Layout, EXTERNAL};
+use crate::components::{ExternalForce, JointSpring};
+use crate::derivatives::{reduce, slopes};
+use crate::model::ArticulationModel;
+use crate::spatial::Motion;
+use glam::DVec3;
+
+/// Iteration stops when the largest update is below `TOL·(1 + max|u|)`.
+const TOL: f64 = 1e-12;
+const MAX_ITERATIONS: usize = 50;
+
+/// How a group's velocity rows map to the Newton unknowns (the same in every member).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Unknowns {
+    /// Per unknown: its velocity coordinate in the group (rows `c·lanes + m`).
+    group: Vec<usize>,
+    /// Per unknown: its velocity coordinate in the full tree.
+    tree: Vec<usize>,
+    /// Per mimic follower: its group coordinate, its tree coordinate, its coupling
+    /// and the unknown its leader is.
+    follow: Vec<(usize, usize, usize, usize)>,
+    /// Velocity coordinates of the full tree.
+    nv_tree: usize,
+}
+
+impl Unknowns {
+    fn new(layout: &Layout, tree: &ArticulationModel) -> Self {
+        let mut u = Unknowns {
+            nv_tree: tree.nv,
+            ..Default::default()
+        };
+        let follower = |i: usize| layout.couplings.iter().position(|c| c.follower == i);
+        for (i, l) in tree.links.iter().enumerate() {
+            let Some(v) = l.v_index else { continue }; // fixed: no unknown, stays 0
+            if follower(i).is_none() {
+                for c in 0..l.joint.kind.nv() {
+                    u.group.push(layout.v_at[i] + c);
+                    u.tree.push(v + c);
+                }
+            }
+        }
+        for (j, c) in layout.couplings.iter().enumerate() {
+            let (f, l) = (&tree.links[c.follower], &tree.links[c.leader]);
+            let (Some(vf), Some(vl)) = (f.v_index, l.v_index) else {
+                continue;
+            };
+            let leader = u
+                .tree
+                .iter()
+                .position(|&t| t == vl)
+                .expect("a leader is free");
+            u.follow.push((layout.v_at[c.follower], vf, j, leader));
+        }
+        u
+    }
+
+    fn len(&self) -> usize {
+        self.group.len()
+    }
+}
+
+/// Solve `R(u) = 0` for the group's members; `u` is left in `s.kq[0]` and q̈ at the
+/// start of the step in `s.qdd0` (the caller writes the step's end state).
+pub(super) fn solve(
+    g: &mut ChainGroup,
+    s: &mut Scratch,
+    a_base: Motion,
+    h: f64,
+    theta: f64,
+) -> Result<(), IntegrateError> {
+    assert_eq!(
+        s.trees.len(),
+        g.layout.lanes,
+        "the world gives every member its tree"
+    );
+    let th = theta * h;
+    let lanes = g.layout.lanes;
+    if s.unknowns.nv_tree != s.trees[0].nv || s.unknowns.group.is_empty() {
+        s.unknowns = Unknowns::new(&g.layout, &s.trees[0]);
+    }
+    let n = s.unknowns.len();
+    s.jac.resize(lanes * n * n, 0.0);
+    s.mass.resize(lanes * n * n, 0.0);
+    s.pivots.resize(lanes * n, 0);
+    s.save_start(g);
+    forward_dynamics(g, a_base);
+    s.qdd0.copy_from_slice(&g.state.qdd);
+    // Start from u = q̇₀: for stiff joints the explicit predictor q̇₀ + θh·q̈₀ lands far
+    // from the solution (hundreds of rad/s for a spring with ω·dt ≈ 40).
+    s.kq[0].copy_from_slice(&s.qd0);
+    let gravity = -DVec3::from(a_base.lin);
+    let (mut residual, mut last) = (f64::INFINITY, f64::INFINITY);
+    let mut refresh = true;
+    let (mut b, mut y) = (vec![0.0; n], vec![0.0; n]);
+    for _ in 0..MAX_ITERATIONS {
+        eval_at(g, s, a_base, th);
+        if refresh {
+            form(g, s, gravity, th);
+        }
+        // Δ = N⁻¹·M·(−R) per member, at the unknowns; followers move with leaders.
+        let (mut max_step, mut max_u) = (0.0f64, 0.0f64);
+        for m in 0..lanes {
+            for (k, bk) in b.iter_mut().enumerate() {
+                let r = s.unknowns.group[k] * lanes + m;
+                *bk = -(s.kq[0][r] - s.qd0[r] - th * g.state.qdd[r]);
+            }
+            let mass = &s.mass[m * n * n..(m + 1) * n * n];
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = mass[i * n..(i + 1) * n]
+                    .iter()
+                    .zip(&b)
+                    .map(|(a, x)| a * x)
+                    .sum();
+            }
+            lu_solve(
+                &s.jac[m * n * n..(m + 1) * n * n],
+                &s.pivots[m * n..(m + 1) * n],
+                &mut y,
+                n,
+            );
+            for (k, &d) in y.iter().enumerate() {
+                let r = s.unknowns.group[k] * lanes + m;
+                s.kq[0][r] += d;
+                max_step = max_step.max(d.abs());
+                max_u = max_u.max(s.kq[0][r].abs());
+            }
+            for &(f, _, j, leader) in &s.unknowns.follow {
+                let gain = g.mimic.gain[j * lanes + m];
+                s.kq[0][f * lanes + m] += gain * y[leader];
+            }
+        }
+        residual = max_step;
+        if !max_step.is_finite() {
+            break;
+        }
+        if max_step <= TOL * (1.0 + max_u) {
+            return Ok(());
+        }
+        refresh = max_step > 0.5 * last;
+        last = max_step;
+    }
+    Err(IntegrateError::NotConverged {
+        iterations: MAX_ITERATIONS,
+        residual,
+    })
+}
+
+/// Evaluate q̈ at `(q₀ ⊕ θh·u, u)`, with `u` in `s.kq[0]`: the group's state is then
+/// that point.
+fn eval_at(g: &mut ChainGroup, s: &Scratch, a_base: Motion, th: f64) {
+    let st = &mut g.state;
+    st.qd.copy_from_slice(&s.kq[0]);
+    g.layout.integrate(&mut st.q, Some(&s.q0), &st.qd, th);
+    forward_dynamics(g, a_base);
+}
+
+/// `N = M + θh·B + (θh)²·A` and `M` over the unknowns, per member at the group's state,
+/// `N` LU-factorised.
+fn form(g: &ChainGroup, s: &mut Scratch, gravity: DVec3, th: f64) {
+    let n = s.unknowns.len();
+    for m in 0..g.layout.lanes {
+        let (newton, mass) = matrices(g, &mut s.trees[m], &s.unknowns, m, gravity, th);
+        s.jac[m * n * n..(m + 1) * n * n].copy_from_slice(&newton);
+        s.mass[m * n * n..(m + 1) * n * n].copy_from_slice(&mass);
+        lu_factor(
+            &mut s.jac[m * n * n..(m + 1) * n * n],
+            &mut s.pivots[m * n..(m + 1) * n],
+            n,
+        );
+    }
+}
+
+/// `(N, M)` of member `m` over the unknowns, row-major, at the group's state.
+fn matrices(
+    g: &ChainGroup,
+    tree: &mut ArticulationModel,
+    u: &Unknowns,
+    m: usize,
+    gravity: DVec3,
+    th: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    take_inputs(tree, g, m);
+    let [q, qd, qdd] = member_state(tree, g, m);
+    let sl = slopes(tree, gravity, &q, &qd, &qdd);
+    let newton: Vec<f64> = (0..sl.mass.len())
+        .map(|e| sl.mass[e] + th * sl.dqd[e] + th * th * sl.dq[e])
+        .collect();
+    if u.follow.is_empty() {
+        // The unknowns are the tree's coordinates in order.
+        (newton, sl.mass)
+    } else {
+        let c = coupling(u, g, m);
+        (reduce(&newton, &c, u.len()), reduce(&sl.mass, &c, u.len()))
+    }
+}
+
+/// `G` of member `m` (row-major `nv_tree × unknowns`): the tree's velocity when one
+/// unknown moves at 1.
+fn coupling(u: &Unknowns, g: &ChainGroup, m: usize) -> Vec<f64> {
+    let n = u.len();
+    let mut c = vec![0.0; u.nv_tree * n];
+    for (k, &t) in u.tree.iter().enumerate() {
+        c[t * n + k] = 1.0;
+    }
+    for &(_, t, j, leader) in &u.follow {
+        c[t * n + leader] = g.mimic.gain[j * g.layout.lanes + m];
+    }
+    c
+}
+
+/// Member `m`'s q, q̇ and q̈ in the tree's coordinates, from the group's rows.
+fn member_state(tree: &ArticulationModel, g: &ChainGroup, m: usize) -> [Vec<f64>; 3] {
+    let (l, st) = (&g.layout, &g.state);
+    let lanes = l.lanes;
+    let (mut q, mut qd, mut qdd) = (vec![0.0; tree.nq], vec![0.0; tree.nv], vec![0.0; tree.nv]);
+    for (i, link) in tree.links.iter().enumerate() {
+        for (c, t) in link.q_range().enumerate() {
+            q[t] = st.q[(l.q_at[i] + c) * lanes + m];
+        }
+        for (c, t) in link.v_range().enumerate() {
+            let r = (l.v_at[i] + c) * lanes + m;
+            (qd[t], qdd[t]) = (st.qd[r], st.qdd[r]);
+        }
+    }
+    [q, qd, qdd]
+}
+
+/// Put member `m`'s joint inputs, as the passes apply them this step (an engaged
+/// stop folded into the spring and damper), into its tree: what may change between
+/// steps without a rebuild.
+fn take_inputs(tree: &mut ArticulationModel, g: &ChainGroup, m: usize) {
+    let (l, inputs) = (&g.layout, &g.inputs);
+    let lanes = l.lanes;
+    for (i, link) in tree.links.iter_mut().enumerate() {
+        let row = |c: usize| (l.v_at[i] + c) * lanes + m;
+        let nv = link.v_range().len();
+        if nv > 0 && !inputs.damping.is_empty() {
+            link.damping = Some((0..nv).map(|c| inputs.damping[row(c)]).collect());
+        }
+        if nv == 1 && !inputs.stiffness.is_empty() {
+            link.spring = Some(JointSpring {
+                stiffness: inputs.stiffness[row(0)],
+                rest: inputs.rest[row(0)],
+            });
+        }
+        if nv == 1 && !inputs.armature.is_empty() {
+            link.armature = Some(inputs.armature[row(0)]);
+        }
+        if !inputs.external.is_empty() {
+            let x = |c: usize| inputs.external[(i * EXTERNAL + c) * lanes + m];
+            let v3 = |c: usize| DVec3::new(x(c), x(c + 1), x(c + 2));
+            link.external = Some(ExternalForce {
+                force: v3(0),
+                torque: v3(3),
+                // The group keeps the point in the re-based frame.
+                point: l.rebase[i * lanes + m] * v3(6),
+            });
+        }
+    }
+}
+
+/// In-place LU factorisation with partial pivoting of the row-major `n×n` matrix `m`.
+fn lu_factor(m: &mut [f64], pivots: &mut [usize], n: usize) {
+    for k in 0..n {
+        let p = (k..n)
+            .max_by(|&a, &b| m[a * n + k].abs().total_cmp(&m[b * n + k].abs()))
+            .unwrap_or(k);
+        pivots[k] = p;
+        if p != k {
+            for c in 0..n {
+                m.swap(k * n + c, p * n + c);
+            }
+        }
+        let d = m[k * n + k];
+        let (top, bottom) = m.split_at_mut((k + 1) * n);
+        let pivot_row = &top[k * n + k + 1..(k + 1) * n];
+        for r in 0..n - k - 1 {
+            let row = &mut bottom[r * n..(r + 1) * n];
+            let f = row[k] / d;
+            row[k] = f;
+            for (x, p) in row[k + 1..].iter_mut().zip(pivot_row) {
+                *x -= f * p;
+            }
+        }
+    }
+}
+
+/// Solve `m x = b` in place with the factors from [`lu_factor`].
+fn lu_solve(m: &[f64], pivots: &[usize], b: &mut [f64], n: usize) {
+    for (k, &p) in pivots.iter().enumerate() {
+        b.swap(k, p);
+    }
+    for r in 0..n {
+        let s: f64 = (0..r).map(|c| m[r * n + c] * b[c]).sum();
+        b[r] -= s;
+    }
+    for r in (0..n).rev() {
+        let s: f64 = (r + 1..n).map(|c| m[r * n + c] * b[c]).sum();
+        b[r] = (b[r] - s) / m[r * n + r];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Integrator;
+    use crate::{ArticulationSpec, Body, Joint, JointLimit, LinkSpec, World};
+    use glam::DMat3;
+
+    /// A branching tree of 1-dof joints with every joint input: a skew revolute, a
+    /// prismatic and a fixed joint, damping, springs, armature, an external force, a
+    /// mimic follower, and a limited joint set past its limit (its stop engaged).
+    /// `seed` varies the state, so the members of one group differ.
+    fn tree(seed: f64) -> ArticulationSpec {
+        let body = |i: f64| {
+            Body::new(
+                0.6 + 0.2 * i,
+                DVec3::new(0.04 * i, -0.3, 0.02),
+                DMat3::from_diagonal(DVec3::new(0.02, 0.015 + 0.002 * i, 0.018)),
+            )
+        };
+        let at = |y: f64, x: f64| (DVec3::new(x, y, 0.05), DVec3::new(0.1, 0.2, -0.3));
+        let skew = DVec3::new(1.0, 0.4, 0.8).normalize();
+        let (p1, r1) = at(-0.5, 0.1);
+        let (p2, r2) = at(-0.4, -0.1);
+        ArticulationSpec::new()
+            .link(
+                LinkSpec::new("a", body(0.0), Joint::revolute(DVec3::Z))
+                    .q(0.3 + 0.1 * seed)
+                    .qd(0.8 - seed)
+                    .damping(0.2)
+                    .spring(3.0, 0.1)
+                    .armature(0.05),
+            )
+            .link(
+                LinkSpec::new("b", body(1.0), Joint::revolute(skew).at(p1, r1))
+                    .parent("a")
+                    .q(-0.6)
+                    .qd(1.1 + 0.3 * seed)
+                    .external(
+                        DVec3::new(0.5, -1.0, 0.2),
+                        DVec3::new(0.0, 0.1, 0.3),
+                        Some(DVec3::X * 0.1),
+                    ),
+            )
+            .link(
+                LinkSpec::new("c", body(2.0), Joint::prismatic(DVec3::X).at(p2, r2))
+                    .parent("a")
+                    .q(0.05)
+                    .qd(-0.4)
+                    .damping(0.5)
+                    .spring(20.0, 0.0),
+            )
+            .link(
+                LinkSpec::new("d", body(3.0), Joint::prismatic(DVec3::X).at(p2, -r2))
+                    .parent("a")
+                    .damping(0.1)
+                    .mimic("c", -0.7, 0.02),
+            )
+            .link(LinkSpec::new("e", body(1.5), Joint::fixed().at(p1, r2)).parent("b"))
+            .link(
+                LinkSpec::new("f", body(0.5), Joint::revolute(DVec3::Y).at(p2, r1))
+                    .parent("e")
+                    .q(0.9 + 0.05 * seed)
+                    .qd(0.5)
+                    .limit(JointLimit::new(-0.5, 0.5)),
+            )
+    }
+
+    /// `R(u)` at the unknowns of every member, row `k·lanes + m`; `g`'s state is left
+    /// at `(q₀ ⊕ θh·u, u)`.
+    fn residual(
+        g: &mut ChainGroup,
+        s: &mut Scratch,
+        a_base: Motion,
+        th: f64,
+        u: &[f64],
+    ) -> Vec<f64> {
+        let lanes = g.layout.lanes;
+        s.kq[0].copy_from_slice(u);
+        eval_at(g, s, a_base, th);
+        let mut r = Vec::new();
+        for &c in &s.unknowns.group {
+            for m in 0..lanes {
+                let row = c * lanes + m;
+                r.push(u[row] - s.qd0[row] - th * g.state.qdd[row]);
+            }
+        }
+        r
+    }
+
+    #[test]
+    fn newton_matrix_is_the_mass_matrix_times_the_residuals_jacobian() {
+        // N = M·∂R/∂u, with ∂R/∂u by central differences of forward dynamics, for the
+        // midpoint's and Euler's θh at two step sizes, on three members at once.
+        let mut world = World::new(DVec3::new(0.3, -9.81, 0.1));
+        for seed in 0..3 {
+            world.add_articulation(&tree(f64::from(seed))).unwrap();
+        }
+        let (groups, scratch, a_base) = world.implicit_parts();
+        let gravity = -DVec3::from(a_base.lin);
+        let [(g, s)] = [(&mut groups[0], &mut scratch[0])];
+        let lanes = g.layout.lanes;
+        assert_eq!(lanes, 3, "one group of three members");
+        g.limits.apply(
+            &mut g.inputs,
+            &g.state.q.clone(),
+            &g.state.qd.clone(),
+            0.01,
+            false,
+        );
+        s.fit(g.state.q.len(), g.state.qd.len(), Integrator::ImplicitEuler);
+        s.unknowns = Unknowns::new(&g.layout, &s.trees[0]);
+        let n = s.unknowns.len();
+        assert_eq!(
+            n, 4,
+            "a, b, c and f: the follower and the weld are no unknowns"
+        );
+        s.save_start(g);
+        for th in [0.5 / 60.0, 1.0 / 60.0, 0.1] {
+            // A point away from q̇₀, with the followers on their leaders.
+            let mut u = s.qd0.clone();
+            for (k, &c) in s.unknowns.group.clone().iter().enumerate() {
+                for m in 0..lanes {
+                    u[c * lanes + m] += 0.3 * (k as f64 + 1.0) - 0.2 * m as f64;
+                }
+            }
+            let (follow, group) = (s.unknowns.follow.clone(), s.unknowns.group.clone());
+            let tie = |u: &mut [f64], g: &ChainGroup| {
+                for &(f, _, j, leader) in &follow {
+                    let l = group[leader];
+                    for m in 0..lanes {
+                        u[f * lanes + m] = g.mimic.gain[j * lanes + m] * u[l * lanes + m];
+                    }
+                }
+            };
+            tie(&mut u, g);
+            let _ = residual(g, s, a_base, th, &u);
+            let unknowns = s.unknowns.clone();
+            let got: Vec<(Vec<f64>, Vec<f64>)> = (0..lanes)
+                .map(|m| matrices(g, &mut s.trees[m], &unknowns, m, gravity, th))
+                .collect();
+            // ∂R/∂u column k, every member at once. Central differences with step ε:
+            // truncation ~ε²·|R'''| ≈ 1e-12, round-off ~1e-16·|R|/ε ≈ 1e-10.
+            let mut jac = vec![0.0; lanes * n * n];
+            for k in 0..n {
+                let eps = 1e-5;
+                let mut shifted = |sign: f64| {
+                    let mut v = u.clone();
+                    for m in 0..lanes {
+                        v[unknowns.group[k] * lanes + m] += sign * eps;
+                    }
+                    tie(&mut v, g);
+                    residual(g, s, a_base, th, &v)
+                };
+                let (plus, minus) = (shifted(1.0), shifted(-1.0));
+                for i in 0..n {
+                    for m in 0..lanes {
+                        let r = i * lanes + m;
+                        jac[m * n * n + i * n + k] = (plus[r] - minus[r]) / (2.0 * eps);
+                    }
+                }
+            }
+            for (m, (newton, mass)) in got.iter().enumerate() {
+                let fd = &jac[m * n * n..(m + 1) * n * n];
+                let scale = newton.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                let mut err = 0.0f64;
+                for i in 0..n {
+                    for j in 0..n {
+                        let mj: f64 = (0..n).map(|c| mass[i * n + c] * fd[c * n + j]).sum();
+                        err = err.max((mj - newton[i * n + j]).abs());
+                    }
+                }
+                println!("θh {th}: member {m}, |N − M·J| = {err:.2e} of {scale:.2e}");
+                // 1e-7: three orders above the differences' error of ~1e-10.
+                assert!(
+                    err <= 1e-7 * scale,
+                    "θh {th}, member {m}: {err:e} of {scale:e}"
+                );
+            }
+        }
+    }
+}

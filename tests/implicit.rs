@@ -1,0 +1,102 @@
+//! The implicit schemes (backward Euler, implicit midpoint) end each step on the root
+//! of their own equations, checked with plume's `forward` at the end (or middle) state:
+//! whatever Jacobian the Newton iteration uses, the root is what must be right.
+
+mod common;
+
+use common::Rng;
+use plume::joint::lie;
+use plume::{ArticulationId, Integrator, World};
+
+/// `q ⊕ δ` over a whole articulation.
+fn integrate(world: &World, id: ArticulationId, q: &[f64], delta: &[f64]) -> Vec<f64> {
+    let model = world.model(id);
+    let mut out = q.to_vec();
+    for l in &model.links {
+        if let (Some(iq), Some(iv)) = (l.q_index, l.v_index) {
+            let (nq, nv) = (l.joint.kind.nq(), l.joint.kind.nv());
+            lie::integrate(
+                l.joint.kind,
+                &q[iq..iq + nq],
+                &delta[iv..iv + nv],
+                &mut out[iq..iq + nq],
+            );
+        }
+    }
+    out
+}
+
+fn scaled(x: &[f64], s: f64) -> Vec<f64> {
+    x.iter().map(|x| s * x).collect()
+}
+
+fn max_abs(x: impl IntoIterator<Item = f64>) -> f64 {
+    x.into_iter().fold(0.0, |a, x| a.max(x.abs()))
+}
+
+/// q̈ of the articulation at `(q, q̇)` (its τ as set), leaving it there.
+fn qdd_at(world: &mut World, id: ArticulationId, q: &[f64], qd: &[f64]) -> Vec<f64> {
+    world.set_q(id, q).unwrap();
+    world.set_qd(id, qd).unwrap();
+    world.forward().unwrap();
+    world.qdd(id)
+}
+
+#[test]
+fn each_implicit_step_lands_on_the_root_of_its_equation() {
+    // Random trees with every joint kind and component (free or spherical roots,
+    // damping, springs, armature, τ, external forces), 2–7 links, at dt = 1/60.
+    let mut rng = Rng::new(0x1A9E);
+    let h = 1.0 / 60.0;
+    for trial in 0..12 {
+        let n = 2 + trial % 6;
+        for integrator in [Integrator::ImplicitEuler, Integrator::ImplicitMidpoint] {
+            let mut world = World::new(common::random_gravity(&mut rng));
+            let id = world
+                .add_articulation(&common::random_full_tree(&mut rng, n))
+                .unwrap();
+            let nv = world.nv(id);
+            let qd: Vec<f64> = (0..nv).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let tau: Vec<f64> = (0..nv).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            world.set_qd(id, &qd).unwrap();
+            world.set_tau(id, &tau).unwrap();
+            world.set_integrator(integrator);
+            let (q0, qd0) = (world.q(id), world.qd(id));
+            world.step(h).unwrap();
+            let (q1, qd1) = (world.q(id), world.qd(id));
+            // u: the velocity the step solved for; the state q̈ is taken at.
+            let (u, theta) = match integrator {
+                Integrator::ImplicitEuler => (qd1.clone(), 1.0),
+                _ => (
+                    qd0.iter().zip(&qd1).map(|(a, b)| 0.5 * (a + b)).collect(),
+                    0.5,
+                ),
+            };
+            let at = integrate(&world, id, &q0, &scaled(&u, theta * h));
+            let q_end = integrate(&world, id, &q0, &scaled(&u, h));
+            let qdd = qdd_at(&mut world, id, &at, &u);
+            let residual = max_abs((0..nv).map(|i| u[i] - qd0[i] - theta * h * qdd[i]));
+            let moved = max_abs(q_end.iter().zip(&q1).map(|(a, b)| a - b));
+            let scale = 1.0 + max_abs(u.iter().copied());
+            println!(
+                "{} tree {trial} ({n} links): |R| = {residual:.1e}, |q₁ − q₀ ⊕ h·u| = {moved:.1e}",
+                integrator.name()
+            );
+            // The iteration stops when its update is below 1e-12·(1 + |u|); the update
+            // of a converging Newton iteration bounds the residual left times |∂R/∂u|,
+            // of order 1 here (h·|∂q̈/∂q̇| and h²·|∂q̈/∂q| ≲ 1 at dt = 1/60), and q̈ is
+            // recomputed in a fresh world: 1e-10 leaves two orders for both.
+            assert!(
+                residual <= 1e-10 * scale,
+                "{}: residual {residual:e}",
+                integrator.name()
+            );
+            // The end configuration is q₀ ⊕ h·u to rounding (unit quaternions).
+            assert!(
+                moved <= 1e-13 * scale,
+                "{}: q₁ off by {moved:e}",
+                integrator.name()
+            );
+        }
+    }
+}

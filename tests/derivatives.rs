@@ -9,9 +9,8 @@
 
 mod common;
 
-use common::{External, FloatingScene, Rng, Scene};
+use common::{integrate, External, FloatingScene, Rng, Scene};
 use glam::{DMat3, DVec3};
-use plume::joint::lie;
 use plume::{
     ArticulationId, ArticulationSpec, Body, Derivatives, Joint, JointLimit, LinkSpec, World,
 };
@@ -149,24 +148,6 @@ fn derivatives_match_pinocchio_on_every_fixture() {
         }
     }
     println!("worst relative errors against Pinocchio (analytical references): {worst:?}");
-}
-
-/// `q ⊕ δ` over a whole articulation.
-fn integrate(world: &World, id: ArticulationId, q: &[f64], delta: &[f64]) -> Vec<f64> {
-    let model = world.model(id);
-    let mut out = q.to_vec();
-    for l in &model.links {
-        if let (Some(iq), Some(iv)) = (l.q_index, l.v_index) {
-            let (nq, nv) = (l.joint.kind.nq(), l.joint.kind.nv());
-            lie::integrate(
-                l.joint.kind,
-                &q[iq..iq + nq],
-                &delta[iv..iv + nv],
-                &mut out[iq..iq + nq],
-            );
-        }
-    }
-    out
 }
 
 fn qdd_at(world: &mut World, id: ArticulationId, q: &[f64], qd: &[f64], tau: &[f64]) -> Vec<f64> {

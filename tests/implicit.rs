@@ -5,26 +5,7 @@
 mod common;
 
 use common::Rng;
-use plume::joint::lie;
 use plume::{ArticulationId, Integrator, World};
-
-/// `q ⊕ δ` over a whole articulation.
-fn integrate(world: &World, id: ArticulationId, q: &[f64], delta: &[f64]) -> Vec<f64> {
-    let model = world.model(id);
-    let mut out = q.to_vec();
-    for l in &model.links {
-        if let (Some(iq), Some(iv)) = (l.q_index, l.v_index) {
-            let (nq, nv) = (l.joint.kind.nq(), l.joint.kind.nv());
-            lie::integrate(
-                l.joint.kind,
-                &q[iq..iq + nq],
-                &delta[iv..iv + nv],
-                &mut out[iq..iq + nq],
-            );
-        }
-    }
-    out
-}
 
 fn scaled(x: &[f64], s: f64) -> Vec<f64> {
     x.iter().map(|x| s * x).collect()
@@ -72,8 +53,8 @@ fn each_implicit_step_lands_on_the_root_of_its_equation() {
                     0.5,
                 ),
             };
-            let at = integrate(&world, id, &q0, &scaled(&u, theta * h));
-            let q_end = integrate(&world, id, &q0, &scaled(&u, h));
+            let at = common::integrate(&world, id, &q0, &scaled(&u, theta * h));
+            let q_end = common::integrate(&world, id, &q0, &scaled(&u, h));
             let qdd = qdd_at(&mut world, id, &at, &u);
             let residual = max_abs((0..nv).map(|i| u[i] - qd0[i] - theta * h * qdd[i]));
             let moved = max_abs(q_end.iter().zip(&q1).map(|(a, b)| a - b));

@@ -6,7 +6,8 @@ mod fixtures;
 pub use fixtures::*;
 
 use glam::{DMat3, DQuat, DVec3};
-use plume::{ArticulationSpec, Body, Joint, LinkSpec};
+use plume::joint::lie;
+use plume::{ArticulationId, ArticulationSpec, Body, Joint, LinkSpec, World};
 
 /// SplitMix64: a tiny seeded generator, so every random test is reproducible.
 pub struct Rng(u64);
@@ -162,4 +163,22 @@ pub fn random_full_tree(rng: &mut Rng, n: usize) -> ArticulationSpec {
         spec = spec.link(link);
     }
     spec
+}
+
+/// `q ⊕ δ` over a whole articulation.
+pub fn integrate(world: &World, id: ArticulationId, q: &[f64], delta: &[f64]) -> Vec<f64> {
+    let model = world.model(id);
+    let mut out = q.to_vec();
+    for l in &model.links {
+        if let (Some(iq), Some(iv)) = (l.q_index, l.v_index) {
+            let (nq, nv) = (l.joint.kind.nq(), l.joint.kind.nv());
+            lie::integrate(
+                l.joint.kind,
+                &q[iq..iq + nq],
+                &delta[iv..iv + nv],
+                &mut out[iq..iq + nq],
+            );
+        }
+    }
+    out
 }

@@ -26,11 +26,13 @@ fn qdd_at(world: &mut World, id: ArticulationId, q: &[f64], qd: &[f64]) -> Vec<f
 #[test]
 fn each_implicit_step_lands_on_the_root_of_its_equation() {
     // Random trees with every joint kind and component (free or spherical roots,
-    // damping, springs, armature, τ, external forces), 2–7 links, at dt = 1/60.
+    // damping, springs, armature, τ, external forces), 2–13 links (so 6 to ~40
+    // unknowns: below 10 the Newton matrix comes from differences, from 10 from the
+    // derivative sweeps), at dt = 1/60.
     let mut rng = Rng::new(0x1A9E);
     let h = 1.0 / 60.0;
     for trial in 0..12 {
-        let n = 2 + trial % 6;
+        let n = 2 + trial;
         for integrator in [Integrator::ImplicitEuler, Integrator::ImplicitMidpoint] {
             let mut world = World::new(common::random_gravity(&mut rng));
             let id = world
@@ -80,4 +82,41 @@ fn each_implicit_step_lands_on_the_root_of_its_equation() {
             );
         }
     }
+}
+
+#[test]
+fn absurd_steps_make_the_newton_solve_give_up_with_an_error() {
+    // The double pendulum from 135° at steps of seconds and rates far past anything
+    // physical: the solve must end in NotConverged (or a clean non-finite error), never
+    // an Ok step with a non-finite state, and implicit midpoint must give up on at
+    // least one of these (as the Python bindings' error test expects).
+    let scene = plume_scene::Scene::load("scenes/double_pendulum_135.toml").unwrap();
+    let mut gave_up = 0;
+    for integrator in [Integrator::ImplicitMidpoint, Integrator::ImplicitEuler] {
+        for (dt, qd) in [(0.5, 50.0), (5.0, 0.0), (50.0, 1e3), (50.0, 1e6)] {
+            let (mut world, id) = scene.build().unwrap();
+            world.set_integrator(integrator);
+            world.set_qd(id, &[qd, -qd]).unwrap();
+            for _ in 0..5 {
+                match world.step(dt) {
+                    Ok(()) => assert!(world
+                        .q(id)
+                        .iter()
+                        .chain(&world.qd(id))
+                        .all(|x| x.is_finite())),
+                    Err(e) => {
+                        println!("{} dt {dt} q̇ {qd}: {e}", integrator.name());
+                        let midpoint = integrator == Integrator::ImplicitMidpoint;
+                        gave_up +=
+                            usize::from(midpoint && e.to_string().contains("did not converge"));
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        gave_up > 0,
+        "no configuration made the midpoint's Newton solve fail"
+    );
 }

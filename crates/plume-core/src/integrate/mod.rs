@@ -1,7 +1,8 @@
 //! Time integrators: each advances a chain group's state by one step `dt`, calling
 //! forward dynamics (`q̈ = f(q, q̇)`, the ABA) as often as its scheme needs. They live
 //! side by side here, one small module each. Their work buffers ([`Scratch`]) are sized
-//! when the chains are built, so no integrator allocates per step.
+//! when the chains are built, so no explicit integrator allocates per step (the
+//! implicit ones' Jacobian, [`crate::derivatives`]' sweeps, allocates its own).
 //!
 //! Every scheme leaves `state.q`, `state.qd` at the end of the step and `state.qdd`
 //! holding q̈ at the *start* of the step (the value the step began from).
@@ -43,7 +44,8 @@ pub enum Integrator {
     },
     /// Implicit midpoint: `y₁ = y₀ + h·f((y₀ + y₁)/2)`, second order, symplectic:
     /// energy error stays bounded (no secular drift). Solved by Newton's method on the
-    /// midpoint velocity with the analytical Jacobian ([`crate::derivatives`]): one
+    /// midpoint velocity with the analytical Jacobian ([`crate::derivatives`]; below
+    /// 10 degrees of freedom by forward differences, which cost less there): one
     /// O(dof³) dense LU per articulation where the iteration starts (and again if it
     /// stalls), one evaluation per iteration; iterates until the update is below
     /// 1e-12·(1 + |q̇|), at most 50 times.

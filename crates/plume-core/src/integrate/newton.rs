@@ -15,9 +15,12 @@
 //! ```
 //!
 //! and a Newton step is `Δ = −N⁻¹·M·R`: one dense LU of `N` per articulation,
-//! O(nv³), and no `M⁻¹`. The matrices are formed where the iteration starts and again
-//! at the current iterate whenever an iteration fails to halve the update (simplified
-//! Newton, refreshed when it stalls). For spherical and free joints `∂q/∂u` is `θh`
+//! O(nv³), and no `M⁻¹`; below [`ANALYTIC_FROM`] unknowns forward differences
+//! (`n + 1` evaluations) cost less than the sweeps and form `∂R/∂u` instead. The
+//! matrices are formed where the iteration starts and again at the current iterate
+//! whenever an iteration fails to halve the update or needs a shorter step
+//! (simplified Newton, refreshed when it stalls); each step is shortened by
+//! backtracking until it lowers the residual. For spherical and free joints `∂q/∂u` is `θh`
 //! times the right Jacobian of the exponential map, taken here as the identity (exact
 //! at `u = 0`): that changes the steps the iteration takes, not the root it converges
 //! to. With mimic joints the unknowns are the independent coordinates: `N` and `M`
@@ -119,10 +122,14 @@ pub(super) fn solve(
     let (mut residual, mut last) = (f64::INFINITY, f64::INFINITY);
     let mut refresh = true;
     let (mut b, mut y) = (vec![0.0; n], vec![0.0; n]);
+    // Δ per velocity row goes into `s.theta`, u before the step into `s.kqd[0]`.
+    eval_at(g, s, a_base, th);
+    let mut norm = residual_norm(g, s, th);
     for _ in 0..MAX_ITERATIONS {
-        eval_at(g, s, a_base, th);
-        if refresh {
+        if refresh && analytic(n) {
             form(g, s, gravity, th);
+        } else if refresh {
+            form_by_differences(g, s, a_base, th);
         }
         // Δ = N⁻¹·M·(−R) per member, at the unknowns; followers move with leaders.
         let (mut max_step, mut max_u) = (0.0f64, 0.0f64);
@@ -147,13 +154,12 @@ pub(super) fn solve(
             );
             for (k, &d) in y.iter().enumerate() {
                 let r = s.unknowns.group[k] * lanes + m;
-                s.kq[0][r] += d;
+                s.theta[r] = d;
                 max_step = max_step.max(d.abs());
-                max_u = max_u.max(s.kq[0][r].abs());
+                max_u = max_u.max((s.kq[0][r] + d).abs());
             }
             for &(f, _, j, leader) in &s.unknowns.follow {
-                let gain = g.mimic.gain[j * lanes + m];
-                s.kq[0][f * lanes + m] += gain * y[leader];
+                s.theta[f * lanes + m] = g.mimic.gain[j * lanes + m] * y[leader];
             }
         }
         residual = max_step;
@@ -161,15 +167,62 @@ pub(super) fn solve(
             break;
         }
         if max_step <= TOL * (1.0 + max_u) {
+            add_scaled(&mut s.kq[0], &s.theta, 1.0);
             return Ok(());
         }
-        refresh = max_step > 0.5 * last;
-        last = max_step;
+        // Backtracking: take the largest λ = 1, ½, ¼, … whose step lowers max|R| by
+        // at least λ/4 of it (or leaves it at the tolerance, or the smallest tried). Far from the root, where the
+        // linear model of R does not hold (a rope released from rest at ω·dt ≫ 1), a
+        // full Newton step can overshoot without bound.
+        s.kqd[0].copy_from_slice(&s.kq[0]);
+        let mut lambda = 1.0;
+        loop {
+            s.kq[0].copy_from_slice(&s.kqd[0]);
+            add_scaled(&mut s.kq[0], &s.theta, lambda);
+            eval_at(g, s, a_base, th);
+            let trial = residual_norm(g, s, th);
+            // A residual already at the tolerance's level is rounding: take the step.
+            let floor = TOL * (1.0 + max_u);
+            if trial <= (1.0 - 0.25 * lambda) * norm || trial <= floor || lambda < MIN_LAMBDA {
+                norm = trial;
+                break;
+            }
+            lambda *= 0.5;
+        }
+        refresh = lambda < 1.0 || max_step > 0.5 * last;
+        last = lambda * max_step;
     }
     Err(IntegrateError::NotConverged {
         iterations: MAX_ITERATIONS,
         residual,
     })
+}
+
+/// The smallest step fraction the backtracking tries.
+const MIN_LAMBDA: f64 = 1.0 / 1024.0;
+
+fn add_scaled(u: &mut [f64], delta: &[f64], lambda: f64) {
+    for (u, d) in u.iter_mut().zip(delta) {
+        *u += lambda * d;
+    }
+}
+
+/// `max |R(u)|` over the unknowns of every member, at the group's state (the point of
+/// `u`); NaN and ∞ count as ∞.
+fn residual_norm(g: &ChainGroup, s: &Scratch, th: f64) -> f64 {
+    let lanes = g.layout.lanes;
+    let mut norm = 0.0f64;
+    for &c in &s.unknowns.group {
+        for r in c * lanes..(c + 1) * lanes {
+            let x = (s.kq[0][r] - s.qd0[r] - th * g.state.qdd[r]).abs();
+            norm = if x.is_nan() {
+                f64::INFINITY
+            } else {
+                norm.max(x)
+            };
+        }
+    }
+    norm
 }
 
 /// Evaluate q̈ at `(q₀ ⊕ θh·u, u)`, with `u` in `s.kq[0]`: the group's state is then
@@ -219,6 +272,70 @@ fn matrices(
         let c = coupling(u, g, m);
         (reduce(&newton, &c, u.len()), reduce(&sl.mass, &c, u.len()))
     }
+}
+
+/// Unknowns per articulation from which the analytical Jacobian is used. Below, the
+/// `n + 1` evaluations of forward differences cost less than one pass of the
+/// derivative sweeps, which allocate their work arrays per call: measured on one
+/// articulation of the 64-link chain scene cut to n links, implicit midpoint at
+/// 1/240 s, the differences are 1.7× faster at 2 links, even at 6–8, and 1.3× slower at
+/// 12 (README, Derivatives). The differences also keep the SIMD lanes of a batch,
+/// which the per-member sweeps do not: for batches the crossover lies higher (not
+/// measured).
+const ANALYTIC_FROM: usize = 10;
+
+fn analytic(n: usize) -> bool {
+    n >= ANALYTIC_FROM
+}
+
+/// `J = ∂R/∂u` by forward differences, one evaluation per unknown (in every member at
+/// once: they are independent), LU-factorised, with `M = I` so that the step
+/// `Δ = −J⁻¹·R` takes the same path as the analytical one. Needs the group's state at
+/// the iterate `u` and leaves its q̈ there.
+fn form_by_differences(g: &mut ChainGroup, s: &mut Scratch, a_base: Motion, th: f64) {
+    let (lanes, n) = (g.layout.lanes, s.unknowns.len());
+    s.kqd[0].copy_from_slice(&g.state.qdd);
+    let u = s.kq[0].clone();
+    for k in 0..n {
+        let col = s.unknowns.group[k];
+        for m in 0..lanes {
+            let eps = perturbation(u[col * lanes + m]);
+            s.kq[0][col * lanes + m] += eps;
+            for &(f, _, j, leader) in &s.unknowns.follow {
+                if leader == k {
+                    s.kq[0][f * lanes + m] += g.mimic.gain[j * lanes + m] * eps;
+                }
+            }
+        }
+        eval_at(g, s, a_base, th);
+        for m in 0..lanes {
+            let eps = perturbation(u[col * lanes + m]);
+            for i in 0..n {
+                let r = s.unknowns.group[i] * lanes + m;
+                let da = (g.state.qdd[r] - s.kqd[0][r]) / eps;
+                s.jac[m * n * n + i * n + k] = f64::from(u8::from(i == k)) - th * da;
+            }
+        }
+        s.kq[0].copy_from_slice(&u);
+    }
+    g.state.qdd.copy_from_slice(&s.kqd[0]);
+    for m in 0..lanes {
+        let mass = &mut s.mass[m * n * n..(m + 1) * n * n];
+        mass.fill(0.0);
+        for i in 0..n {
+            mass[i * n + i] = 1.0;
+        }
+        lu_factor(
+            &mut s.jac[m * n * n..(m + 1) * n * n],
+            &mut s.pivots[m * n..(m + 1) * n],
+            n,
+        );
+    }
+}
+
+fn perturbation(u: f64) -> f64 {
+    // √ε·(1 + |u|): balances truncation and round-off of the forward difference.
+    1.5e-8 * (1.0 + u.abs())
 }
 
 /// `G` of member `m` (row-major `nv_tree × unknowns`): the tree's velocity when one

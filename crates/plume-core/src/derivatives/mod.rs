@@ -33,6 +33,8 @@
 mod solve;
 mod sweeps;
 
+pub(crate) use solve::{lu_factor, lu_solve};
+
 use crate::model::ArticulationModel;
 use crate::simd::Simd;
 use crate::StateError;

@@ -1,5 +1,6 @@
-//! Dense `n × n` linear algebra for the derivatives: the inverse of a symmetric
-//! positive-definite `M` by Cholesky, and `−M⁻¹·A`. Row-major `Vec<f64>`.
+//! Dense `n × n` linear algebra for the derivatives and the implicit integrators: the
+//! inverse of a symmetric positive-definite `M` by Cholesky, `−M⁻¹·A`, and the LU
+//! factorisation of a general matrix with its solve. Row-major.
 //!
 //! O(n³): a chain's `M⁻¹` is dense, so is the product, and this is most of the cost
 //! of the derivatives past a dozen joints. The loops run along contiguous rows, which
@@ -51,6 +52,66 @@ fn spd_inverse_fma(m: &[f64], n: usize) -> Result<Vec<f64>, (usize, f64)> {
 #[target_feature(enable = "avx2,fma")]
 fn neg_products_fma(a: &[f64], b: &[f64], c: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
     neg_products_with::<Fused>(a, b, c, n)
+}
+
+/// In-place LU factorisation with partial pivoting of the row-major `n×n` matrix `m`
+/// (`L` below the diagonal, unit diagonal implied, `U` on and above), row swaps in
+/// `pivots`. `fused` as for [`spd_inverse`]. A zero pivot leaves ∞ or NaN in the
+/// factors, which [`lu_solve`] passes on: the caller checks its result.
+pub(crate) fn lu_factor(m: &mut [f64], pivots: &mut [usize], n: usize, fused: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if fused {
+        // SAFETY: as in `spd_inverse`.
+        return unsafe { lu_factor_fma(m, pivots, n) };
+    }
+    let _ = fused;
+    lu_factor_with::<Separate>(m, pivots, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn lu_factor_fma(m: &mut [f64], pivots: &mut [usize], n: usize) {
+    lu_factor_with::<Fused>(m, pivots, n)
+}
+
+/// Right-looking: after choosing row `k`'s pivot, each row below takes its multiple
+/// of row `k` along its contiguous tail.
+#[inline(always)]
+fn lu_factor_with<M: MulAdd>(m: &mut [f64], pivots: &mut [usize], n: usize) {
+    for k in 0..n {
+        let p = (k..n)
+            .max_by(|&a, &b| m[a * n + k].abs().total_cmp(&m[b * n + k].abs()))
+            .unwrap_or(k);
+        pivots[k] = p;
+        if p != k {
+            for c in 0..n {
+                m.swap(k * n + c, p * n + c);
+            }
+        }
+        let d = m[k * n + k];
+        let (top, bottom) = m.split_at_mut((k + 1) * n);
+        let pivot_row = &top[k * n + k + 1..(k + 1) * n];
+        for row in bottom.chunks_exact_mut(n) {
+            let f = row[k] / d;
+            row[k] = f;
+            axpy::<M>(&mut row[k + 1..], -f, pivot_row);
+        }
+    }
+}
+
+/// Solve `m·x = b` in place with the factors from [`lu_factor`] (O(n²)).
+pub(crate) fn lu_solve(m: &[f64], pivots: &[usize], b: &mut [f64], n: usize) {
+    for (k, &p) in pivots.iter().enumerate() {
+        b.swap(k, p);
+    }
+    for r in 0..n {
+        let s = dot::<Separate>(&m[r * n..r * n + r], &b[..r]);
+        b[r] -= s;
+    }
+    for r in (0..n).rev() {
+        let s = dot::<Separate>(&m[r * n + r + 1..(r + 1) * n], &b[r + 1..]);
+        b[r] = (b[r] - s) / m[r * n + r];
+    }
 }
 
 /// `y += s·x` along a row.
@@ -223,5 +284,39 @@ mod tests {
     fn a_matrix_that_is_not_positive_definite_names_its_pivot() {
         let m = [1.0, 2.0, 2.0, 1.0]; // eigenvalues 3, −1
         assert_eq!(spd_inverse(&m, 2, false).unwrap_err().0, 1);
+    }
+
+    #[test]
+    fn lu_solves_a_general_system_that_needs_pivoting() {
+        // A random non-symmetric 9×9 matrix with a zero in the first pivot position,
+        // so the factorisation must swap rows; x known, b = A·x.
+        let n = 9;
+        let mut seed = 777u64;
+        let mut rand = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+        a[0] = 0.0;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 - 3.5).collect();
+        let b: Vec<f64> = (0..n)
+            .map(|r| (0..n).map(|c| a[r * n + c] * x[c]).sum())
+            .collect();
+        let fused = crate::simd::Simd::detected() >= crate::simd::Simd::Scalar;
+        if !fused {
+            println!("skipped: the AVX2 + FMA build (this CPU lacks them); baseline only");
+        }
+        for path in [false, true].into_iter().filter(|&p| !p || fused) {
+            let (mut lu, mut pivots, mut got) = (a.clone(), vec![0; n], b.clone());
+            lu_factor(&mut lu, &mut pivots, n, path);
+            assert_ne!(pivots[0], 0, "the zero pivot was swapped away");
+            lu_solve(&lu, &pivots, &mut got, n);
+            for (g, w) in got.iter().zip(&x) {
+                // A random 9×9 has cond ~1e2: 1e-12 leaves a margin over its rounding.
+                assert!((g - w).abs() < 1e-12, "fused {path}: {g} vs {w}");
+            }
+        }
     }
 }

@@ -178,6 +178,9 @@ pub(crate) struct Scratch {
     jac: Vec<f64>,
     mass: Vec<f64>,
     pivots: Vec<usize>,
+    /// One member's right-hand side and solution over the unknowns (implicit schemes).
+    rhs: Vec<f64>,
+    sol: Vec<f64>,
 }
 
 impl Scratch {

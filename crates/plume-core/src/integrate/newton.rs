@@ -30,8 +30,9 @@ use super::{IntegrateError, Scratch};
 use crate::aba::forward_dynamics;
 use crate::chain::{ChainGroup, Layout, EXTERNAL};
 use crate::components::{ExternalForce, JointSpring};
-use crate::derivatives::{reduce, slopes};
+use crate::derivatives::{lu_factor, lu_solve, reduce, slopes};
 use crate::model::ArticulationModel;
+use crate::simd::Simd;
 use crate::spatial::Motion;
 use glam::DVec3;
 
@@ -121,7 +122,9 @@ pub(super) fn solve(
     let gravity = -DVec3::from(a_base.lin);
     let (mut residual, mut last) = (f64::INFINITY, f64::INFINITY);
     let mut refresh = true;
-    let (mut b, mut y) = (vec![0.0; n], vec![0.0; n]);
+    s.rhs.resize(n, 0.0);
+    s.sol.resize(n, 0.0);
+    let (mut b, mut y) = (std::mem::take(&mut s.rhs), std::mem::take(&mut s.sol));
     // Δ per velocity row goes into `s.theta`, u before the step into `s.kqd[0]`.
     eval_at(g, s, a_base, th);
     let mut norm = residual_norm(g, s, th);
@@ -168,6 +171,7 @@ pub(super) fn solve(
         }
         if max_step <= TOL * (1.0 + max_u) {
             add_scaled(&mut s.kq[0], &s.theta, 1.0);
+            (s.rhs, s.sol) = (b, y);
             return Ok(());
         }
         // Backtracking: take the largest λ = 1, ½, ¼, … whose step lowers max|R| by
@@ -192,6 +196,7 @@ pub(super) fn solve(
         refresh = lambda < 1.0 || max_step > 0.5 * last;
         last = lambda * max_step;
     }
+    (s.rhs, s.sol) = (b, y);
     Err(IntegrateError::NotConverged {
         iterations: MAX_ITERATIONS,
         residual,
@@ -246,6 +251,7 @@ fn form(g: &ChainGroup, s: &mut Scratch, gravity: DVec3, th: f64) {
             &mut s.jac[m * n * n..(m + 1) * n * n],
             &mut s.pivots[m * n..(m + 1) * n],
             n,
+            fused(),
         );
     }
 }
@@ -284,6 +290,11 @@ fn matrices(
 /// measured).
 const ANALYTIC_FROM: usize = 10;
 
+/// Whether the LU takes the AVX2 + FMA build (the CPU has them).
+fn fused() -> bool {
+    Simd::detected() >= Simd::Scalar
+}
+
 fn analytic(n: usize) -> bool {
     n >= ANALYTIC_FROM
 }
@@ -295,7 +306,8 @@ fn analytic(n: usize) -> bool {
 fn form_by_differences(g: &mut ChainGroup, s: &mut Scratch, a_base: Motion, th: f64) {
     let (lanes, n) = (g.layout.lanes, s.unknowns.len());
     s.kqd[0].copy_from_slice(&g.state.qdd);
-    let u = s.kq[0].clone();
+    s.theta.copy_from_slice(&s.kq[0]); // u, free until the step is solved for
+    let u = &s.theta;
     for k in 0..n {
         let col = s.unknowns.group[k];
         for m in 0..lanes {
@@ -316,7 +328,7 @@ fn form_by_differences(g: &mut ChainGroup, s: &mut Scratch, a_base: Motion, th: 
                 s.jac[m * n * n + i * n + k] = f64::from(u8::from(i == k)) - th * da;
             }
         }
-        s.kq[0].copy_from_slice(&u);
+        s.kq[0].copy_from_slice(u);
     }
     g.state.qdd.copy_from_slice(&s.kqd[0]);
     for m in 0..lanes {
@@ -329,6 +341,7 @@ fn form_by_differences(g: &mut ChainGroup, s: &mut Scratch, a_base: Motion, th: 
             &mut s.jac[m * n * n..(m + 1) * n * n],
             &mut s.pivots[m * n..(m + 1) * n],
             n,
+            fused(),
         );
     }
 }
@@ -400,47 +413,6 @@ fn take_inputs(tree: &mut ArticulationModel, g: &ChainGroup, m: usize) {
                 point: l.rebase[i * lanes + m] * v3(6),
             });
         }
-    }
-}
-
-/// In-place LU factorisation with partial pivoting of the row-major `n×n` matrix `m`.
-fn lu_factor(m: &mut [f64], pivots: &mut [usize], n: usize) {
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&a, &b| m[a * n + k].abs().total_cmp(&m[b * n + k].abs()))
-            .unwrap_or(k);
-        pivots[k] = p;
-        if p != k {
-            for c in 0..n {
-                m.swap(k * n + c, p * n + c);
-            }
-        }
-        let d = m[k * n + k];
-        let (top, bottom) = m.split_at_mut((k + 1) * n);
-        let pivot_row = &top[k * n + k + 1..(k + 1) * n];
-        for r in 0..n - k - 1 {
-            let row = &mut bottom[r * n..(r + 1) * n];
-            let f = row[k] / d;
-            row[k] = f;
-            for (x, p) in row[k + 1..].iter_mut().zip(pivot_row) {
-                *x -= f * p;
-            }
-        }
-    }
-}
-
-/// Solve `m x = b` in place with the factors from [`lu_factor`].
-fn lu_solve(m: &[f64], pivots: &[usize], b: &mut [f64], n: usize) {
-    for (k, &p) in pivots.iter().enumerate() {
-        b.swap(k, p);
-    }
-    for r in 0..n {
-        let s: f64 = (0..r).map(|c| m[r * n + c] * b[c]).sum();
-        b[r] -= s;
-    }
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|c| m[r * n + c] * b[c]).sum();
-        b[r] = (b[r] - s) / m[r * n + r];
     }
 }
 

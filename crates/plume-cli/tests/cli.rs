@@ -644,8 +644,9 @@ fn report_accuracy_writes_csv_charts_and_a_table() {
         );
     }
     let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
-    // A header plus one row per integrator and dt (5 × 9).
-    assert_eq!(csv.lines().count(), 1 + 5 * 9, "{csv}");
+    // A header plus one row per integrator and dt (nine of them).
+    let rows = plume_core::Integrator::ALL.len() * 9;
+    assert_eq!(csv.lines().count(), 1 + rows, "{csv}");
     for chart in ["accuracy.svg", "accuracy.png", "energy.svg", "energy.png"] {
         let bytes = std::fs::read(out.join(chart)).unwrap();
         assert!(bytes.len() > 1000, "{chart} is {} bytes", bytes.len());

@@ -1,6 +1,7 @@
-//! The implicit schemes (backward Euler, implicit midpoint) end each step on the root
-//! of their own equations, checked with plume's `forward` at the end (or middle) state:
-//! whatever Jacobian the Newton iteration uses, the root is what must be right.
+//! The implicit schemes (backward Euler, implicit midpoint, 2-stage Gauss–Legendre)
+//! end each step on the root of their own equations, checked with plume's `forward`
+//! at the end (or middle, or stage) states: whatever Jacobian the Newton iteration
+//! uses, the root is what must be right.
 
 mod common;
 
@@ -85,6 +86,64 @@ fn each_implicit_step_lands_on_the_root_of_its_equation() {
 }
 
 #[test]
+fn each_gauss4_step_lands_on_the_root_of_its_stage_equations() {
+    // Random trees of 1-dof joints with every component, 2–13 links (4 to 26 stage
+    // unknowns), at dt = 1/60. For 1-dof joints the two stage velocities follow from
+    // the step's ends: q₁ − q₀ = h·(V₁ + V₂)/2 and q̇₁ − q̇₀ = √3·(V₂ − V₁). Each must
+    // solve Vᵢ = q̇₀ + h·Σⱼ aᵢⱼ·q̈(Qⱼ, Vⱼ) with Qᵢ = q₀ + h·Σⱼ aᵢⱼVⱼ.
+    let r = 3f64.sqrt() / 6.0;
+    let a = [[0.25, 0.25 - r], [0.25 + r, 0.25]];
+    let mut rng = Rng::new(0x6A55);
+    let h = 1.0 / 60.0;
+    let extras = common::Extras {
+        damping: true,
+        spring: true,
+        armature: true,
+        fixed: true,
+    };
+    for trial in 0..12 {
+        let n = 2 + trial;
+        let mut world = World::new(common::random_gravity(&mut rng));
+        let id = world
+            .add_articulation(&common::random_tree(&mut rng, n, extras))
+            .unwrap();
+        let nv = world.nv(id);
+        world.set_integrator(Integrator::Gauss4);
+        let (q0, qd0) = (world.q(id), world.qd(id));
+        world.step(h).unwrap();
+        let (q1, qd1) = (world.q(id), world.qd(id));
+        let mean: Vec<f64> = (0..nv).map(|i| (q1[i] - q0[i]) / h).collect();
+        let half_gap: Vec<f64> = (0..nv)
+            .map(|i| (qd1[i] - qd0[i]) / 3f64.sqrt() / 2.0)
+            .collect();
+        let v = [0, 1].map(|s| -> Vec<f64> {
+            let sign = if s == 0 { -1.0 } else { 1.0 };
+            (0..nv).map(|i| mean[i] + sign * half_gap[i]).collect()
+        });
+        let stage_q = |i: usize| -> Vec<f64> {
+            (0..nv)
+                .map(|c| q0[c] + h * (a[i][0] * v[0][c] + a[i][1] * v[1][c]))
+                .collect()
+        };
+        let f = [0, 1].map(|i| qdd_at(&mut world, id, &stage_q(i), &v[i]));
+        let residual = max_abs((0..2).flat_map(|i| {
+            let (v, f) = (&v, &f);
+            let qd0 = &qd0;
+            (0..nv).map(move |c| v[i][c] - qd0[c] - h * (a[i][0] * f[0][c] + a[i][1] * f[1][c]))
+        }));
+        let scale = 1.0 + max_abs(v.iter().flatten().copied());
+        println!("gauss4 tree {trial} ({n} links): |R| = {residual:.1e}");
+        // As for the one-stage schemes (1e-10 against a stopping update of
+        // 1e-12·(1 + |V|)); recovering the stages from q₁ − q₀ divides its rounding
+        // (~1e-16·|q|) by h, ~1e-14 here, well inside.
+        assert!(
+            residual <= 1e-10 * scale,
+            "tree {trial}: residual {residual:e}"
+        );
+    }
+}
+
+#[test]
 fn absurd_steps_make_the_newton_solve_give_up_with_an_error() {
     // The double pendulum from 135° at steps of seconds and rates far past anything
     // physical: the solve must end in NotConverged (or a clean non-finite error), never
@@ -92,7 +151,12 @@ fn absurd_steps_make_the_newton_solve_give_up_with_an_error() {
     // least one of these (as the Python bindings' error test expects).
     let scene = plume_scene::Scene::load("scenes/double_pendulum_135.toml").unwrap();
     let mut gave_up = 0;
-    for integrator in [Integrator::ImplicitMidpoint, Integrator::ImplicitEuler] {
+    let implicit = [
+        Integrator::ImplicitMidpoint,
+        Integrator::ImplicitEuler,
+        Integrator::Gauss4,
+    ];
+    for integrator in implicit {
         for (dt, qd) in [(0.5, 50.0), (5.0, 0.0), (50.0, 1e3), (50.0, 1e6)] {
             let (mut world, id) = scene.build().unwrap();
             world.set_integrator(integrator);

@@ -110,6 +110,7 @@ fn convergence_orders() {
         (Integrator::Rk4, 4.0),
         (Integrator::ImplicitMidpoint, 2.0),
         (Integrator::ImplicitEuler, 1.0),
+        (Integrator::Gauss4, 4.0),
     ] {
         let p = observed_order(integrator);
         assert!(
@@ -164,6 +165,44 @@ fn implicit_midpoint_keeps_energy_bounded_on_the_135_degree_double_pendulum() {
     println!("implicit midpoint, 135°: max |ΔE| first 10⁴ steps {early:.4}, all 10⁵ steps {all:.4} m·g·L");
     assert!(all <= 2.0 * early, "energy error grew: {early} then {all}");
     assert!(all < 1.0, "max |ΔE| = {all} m·g·L");
+}
+
+#[test]
+fn gauss4_keeps_energy_bounded_at_fourth_order_on_the_135_degree_double_pendulum() {
+    // 600 s at dt = 1/60 and 1/120: no secular drift (the worst |ΔE| over the whole run
+    // within a small factor of the worst over the first tenth), and the bound shrinks
+    // by the fourth power of the step.
+    let mgl = 9.81 * std::f64::consts::FRAC_1_SQRT_2;
+    let worst = |dt: f64| {
+        let (mut world, id) = scene("pendulum2_045deg.json").world();
+        world.set_q(id, &[135f64.to_radians(), 0.0]).unwrap();
+        world.set_integrator(Integrator::Gauss4);
+        let e0 = world.energy(id).total();
+        let steps = (600.0 / dt).round() as usize;
+        let (mut early, mut all) = (0.0f64, 0.0f64);
+        for i in 0..steps {
+            world.step(dt).unwrap();
+            let de = ((world.energy(id).total() - e0) / mgl).abs();
+            all = all.max(de);
+            if i < steps / 10 {
+                early = early.max(de);
+            }
+        }
+        println!(
+            "gauss4 at 1/{:.0}, 135°: max |ΔE| first 60 s {early:.2e}, 600 s {all:.2e} m·g·L",
+            1.0 / dt
+        );
+        assert!(all <= 2.0 * early, "energy error grew: {early} then {all}");
+        all
+    };
+    let (coarse, fine) = (worst(1.0 / 60.0), worst(1.0 / 120.0));
+    // Measured: 2.9e-3 and 5.7e-5 m·g·L (implicit midpoint: 0.17 and 0.036). The
+    // bounds leave a factor ~2 for the chaotic trajectory's other paths (rounding in a
+    // different build changes which close passes the run makes).
+    assert!(coarse < 6e-3, "max |ΔE| at 1/60 = {coarse} m·g·L");
+    assert!(fine < 1.2e-4, "max |ΔE| at 1/120 = {fine} m·g·L");
+    // Halving dt shrinks it by ≥ 2⁴ (measured ×50: 1/60 is not yet asymptotic).
+    assert!(fine * 16.0 <= coarse, "{coarse} then {fine}");
 }
 
 #[test]

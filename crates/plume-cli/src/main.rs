@@ -180,7 +180,7 @@ pub struct RunArgs {
     /// Time step in s [default: the scene's dt].
     #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
-    /// Integrator [default: the scene's]: semi-implicit-euler, explicit-euler, rk4, dopri5 (tolerance 1e-8), implicit-midpoint, implicit-euler.
+    /// Integrator [default: the scene's]: semi-implicit-euler, explicit-euler, rk4, dopri5 (tolerance 1e-8), implicit-midpoint, implicit-euler, gauss4.
     #[arg(long, value_name = "NAME")]
     pub integrator: Option<String>,
     /// Write every K-th step to the trace (the first and last states are always written).

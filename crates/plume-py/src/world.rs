@@ -376,7 +376,7 @@ impl World {
     }
 
     /// The integrator's name: 'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5'
-    /// (tolerance 1e-8), 'implicit-midpoint' or 'implicit-euler'.
+    /// (tolerance 1e-8), 'implicit-midpoint', 'implicit-euler' or 'gauss4'.
     #[getter]
     fn integrator(&self) -> &'static str {
         self.sim.integrator().name()

@@ -277,7 +277,7 @@ def test_settings_dt_integrator_and_limits(double):
         with pytest.raises(ValueError, match="dt: must be finite and > 0"):
             double.dt = bad
     assert double.dt == 0.002
-    for name in ("semi-implicit-euler", "explicit-euler", "rk4", "dopri5", "implicit-midpoint", "implicit-euler"):
+    for name in ("semi-implicit-euler", "explicit-euler", "rk4", "dopri5", "implicit-midpoint", "implicit-euler", "gauss4"):
         double.integrator = name
         assert double.integrator == name
         double.step()

@@ -20,13 +20,14 @@ const SIZE: (u32, u32) = (1100, 760);
 
 /// One colour per integrator, in [`plume_core::Integrator::ALL`] order (matplotlib's
 /// tab10, distinguishable for most colour-blind readers).
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
 ];
 
 /// Register the shipped font with plotters (once per process); false if it does not

@@ -405,6 +405,7 @@ fn no_step_leaves_a_non_finite_value_in_the_world() {
                 Integrator::DormandPrince { .. }
                     | Integrator::ImplicitMidpoint
                     | Integrator::ImplicitEuler
+                    | Integrator::Gauss4
             );
             if chain && implicit_on_chain {
                 continue;

@@ -9,6 +9,7 @@
 
 mod dopri5;
 mod explicit_euler;
+mod gauss4;
 mod implicit_euler;
 mod implicit_midpoint;
 mod newton;
@@ -56,17 +57,26 @@ pub enum Integrator {
     /// of `O(dt)` numerical damping everywhere. Solved as implicit midpoint is, by
     /// Newton's method with the analytical Jacobian, to the same tolerance.
     ImplicitEuler,
+    /// 2-stage Gauss–Legendre collocation on `(q, q̇)`: fourth order, symmetric and
+    /// A-stable; on the Lagrangian form plume integrates, its energy error stays
+    /// bounded like implicit midpoint's (no secular drift), with an `O(dt⁴)` instead of
+    /// `O(dt²)` bound. Solved by Newton's method on the two stage velocities with the
+    /// analytical Jacobian: one dense LU of twice the articulation's dof where the
+    /// iteration starts (and again if it stalls), two evaluations per iteration, to the
+    /// tolerance of implicit midpoint.
+    Gauss4,
 }
 
 impl Integrator {
     /// Every integrator, with the default tolerance for the adaptive one.
-    pub const ALL: [Integrator; 6] = [
+    pub const ALL: [Integrator; 7] = [
         Integrator::SemiImplicitEuler,
         Integrator::ExplicitEuler,
         Integrator::Rk4,
         Integrator::DormandPrince { tol: 1e-8 },
         Integrator::ImplicitMidpoint,
         Integrator::ImplicitEuler,
+        Integrator::Gauss4,
     ];
 
     /// Whether the scheme solves a Newton iteration with the analytical Jacobian, which
@@ -74,7 +84,7 @@ impl Integrator {
     pub(crate) fn is_implicit(self) -> bool {
         matches!(
             self,
-            Integrator::ImplicitMidpoint | Integrator::ImplicitEuler
+            Integrator::ImplicitMidpoint | Integrator::ImplicitEuler | Integrator::Gauss4
         )
     }
 
@@ -87,6 +97,7 @@ impl Integrator {
             Integrator::DormandPrince { .. } => "dopri5",
             Integrator::ImplicitMidpoint => "implicit-midpoint",
             Integrator::ImplicitEuler => "implicit-euler",
+            Integrator::Gauss4 => "gauss4",
         }
     }
 
@@ -117,9 +128,14 @@ impl Integrator {
                 return dopri5::step(group, scratch, a_base, dt, tol)
             }
             Integrator::ImplicitMidpoint => {
-                return implicit_midpoint::step(group, scratch, a_base, dt)
+                return newton::step(group, scratch, a_base, dt, &implicit_midpoint::TABLEAU)
             }
-            Integrator::ImplicitEuler => return implicit_euler::step(group, scratch, a_base, dt),
+            Integrator::ImplicitEuler => {
+                return newton::step(group, scratch, a_base, dt, &implicit_euler::TABLEAU)
+            }
+            Integrator::Gauss4 => {
+                return newton::step(group, scratch, a_base, dt, &gauss4::TABLEAU)
+            }
         }
         Ok(())
     }
@@ -178,9 +194,16 @@ pub(crate) struct Scratch {
     jac: Vec<f64>,
     mass: Vec<f64>,
     pivots: Vec<usize>,
-    /// One member's right-hand side and solution over the unknowns (implicit schemes).
+    /// One member's right-hand side and solution over the stages' unknowns (implicit
+    /// schemes).
     rhs: Vec<f64>,
     sol: Vec<f64>,
+    /// Implicit schemes, per stage `i` at rows `i·rows..`: the stage velocities `Vᵢ`,
+    /// q̈ there, the Newton update, and `V` before the update.
+    stage_v: Vec<f64>,
+    stage_f: Vec<f64>,
+    delta: Vec<f64>,
+    saved: Vec<f64>,
 }
 
 impl Scratch {
@@ -198,7 +221,7 @@ impl Scratch {
         let stages = match integrator {
             Integrator::Rk4 => 4,
             Integrator::DormandPrince { .. } => 7,
-            Integrator::ImplicitMidpoint | Integrator::ImplicitEuler => 1,
+            Integrator::ImplicitMidpoint | Integrator::ImplicitEuler | Integrator::Gauss4 => 1,
             _ => 0,
         };
         if self.rows == (q_rows, v_rows) && self.kq.len() >= stages {

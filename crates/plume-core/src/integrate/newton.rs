@@ -1,30 +1,33 @@
-//! Newton's method for the implicit one-step schemes, with the analytical Jacobian.
+//! Newton's method for the implicit Runge–Kutta schemes, with the analytical Jacobian.
 //!
-//! Implicit midpoint (`θ = ½`) and backward Euler (`θ = 1`) each solve for one
-//! velocity `u` (the midpoint velocity, or `q̇₁`):
-//!
-//! ```text
-//! R(u) = u − q̇₀ − θh·q̈(q₀ ⊕ θh·u, u) = 0.
-//! ```
-//!
-//! With `A = ∂ID/∂q + K` and `B = ∂ID/∂q̇ + D` (the slopes of the force balance,
-//! [`crate::derivatives`]), `∂q̈/∂q = −M⁻¹·A` and `∂q̈/∂q̇ = −M⁻¹·B`, so
+//! Implicit midpoint, backward Euler and 2-stage Gauss–Legendre are collocation
+//! methods on `(q, q̇)` with a Butcher matrix `a` ([`Tableau`]). Their unknowns are
+//! the stage velocities `Vᵢ`, at the stage configurations `Qᵢ = q₀ ⊕ h·Σⱼ aᵢⱼVⱼ`:
 //!
 //! ```text
-//! ∂R/∂u = I + θh·M⁻¹·(θh·A + B) = M⁻¹·N,   N = M + θh·B + (θh)²·A,
+//! Rᵢ(V) = Vᵢ − q̇₀ − h·Σⱼ aᵢⱼ·q̈(Qⱼ, Vⱼ) = 0.
 //! ```
 //!
-//! and a Newton step is `Δ = −N⁻¹·M·R`: one dense LU of `N` per articulation,
-//! O(nv³), and no `M⁻¹`; below [`ANALYTIC_FROM`] unknowns forward differences
-//! (`n + 1` evaluations) cost less than the sweeps and form `∂R/∂u` instead. The
-//! matrices are formed where the iteration starts and again at the current iterate
-//! whenever an iteration fails to halve the update or needs a shorter step
-//! (simplified Newton, refreshed when it stalls); each step is shortened by
-//! backtracking until it lowers the residual. For spherical and free joints `∂q/∂u` is `θh`
-//! times the right Jacobian of the exponential map, taken here as the identity (exact
-//! at `u = 0`): that changes the steps the iteration takes, not the root it converges
-//! to. With mimic joints the unknowns are the independent coordinates: `N` and `M`
-//! become `Gᵀ·N·G` and `Gᵀ·M·G`, and each follower moves with its leader.
+//! With `K = ∂ID/∂q + K_spring` and `B = ∂ID/∂q̇ + D` (the slopes of the force balance,
+//! [`crate::derivatives`]), `∂q̈/∂q = −M⁻¹·K` and `∂q̈/∂q̇ = −M⁻¹·B`. Taking them at
+//! one point for every stage (simplified Newton),
+//!
+//! ```text
+//! ∂R/∂V = (I ⊗ M)⁻¹·N,   N = I ⊗ M + h·a ⊗ B + h²·a² ⊗ K,
+//! ```
+//!
+//! and a Newton step is `Δ = −N⁻¹·(I ⊗ M)·R`: one dense LU of `N` (`s·nv` square) per
+//! articulation, O((s·nv)³), and no `M⁻¹`. For one stage, `a = [θ]`: `N = M + θh·B +
+//! (θh)²·K` (θ = ½ midpoint, 1 Euler). Below [`ANALYTIC_FROM`] unknowns the one-stage
+//! schemes form `∂R/∂V` by forward differences instead (`n + 1` evaluations cost less
+//! than the sweeps there). The matrices are formed where the iteration starts (at the
+//! last stage's point) and again at the current iterate whenever an iteration fails
+//! to halve the update or needs a shorter step; each step is shortened by
+//! backtracking until it lowers the residual. For spherical and free joints `∂Qᵢ/∂V`
+//! takes the right Jacobian of the exponential map as the identity (exact at zero
+//! offset): that changes the steps the iteration takes, not the root it converges to.
+//! With mimic joints the unknowns are the independent coordinates: `M`, `B` and `K`
+//! become `Gᵀ·M·G`, `Gᵀ·B·G` and `Gᵀ·K·G`, and each follower moves with its leader.
 
 use super::{IntegrateError, Scratch};
 use crate::aba::forward_dynamics;
@@ -36,9 +39,32 @@ use crate::simd::Simd;
 use crate::spatial::Motion;
 use glam::DVec3;
 
-/// Iteration stops when the largest update is below `TOL·(1 + max|u|)`.
+/// Iteration stops when the largest update is below `TOL·(1 + max|V|)`.
 const TOL: f64 = 1e-12;
 const MAX_ITERATIONS: usize = 50;
+
+/// An implicit Runge–Kutta scheme on `(q, q̇)` with `stages` stages: its Butcher
+/// matrix `a` (row-major), its weights `b`
+/// (`q₁ = q₀ ⊕ h·Σ bᵢVᵢ`), and `d = bᵀ·a⁻¹`, which gives the end velocity from the
+/// stages without another evaluation: `q̇₁ = q̇₀ + Σ dᵢ·(Vᵢ − q̇₀)` (from `Rᵢ = 0`,
+/// `h·a·F = V − q̇₀`).
+pub(super) struct Tableau {
+    pub stages: usize,
+    pub a: &'static [f64],
+    pub b: &'static [f64],
+    pub d: &'static [f64],
+}
+
+impl Tableau {
+    fn a(&self, i: usize, j: usize) -> f64 {
+        self.a[i * self.stages + j]
+    }
+
+    /// `(a²)ᵢₖ`.
+    fn a2(&self, i: usize, k: usize) -> f64 {
+        (0..self.stages).map(|j| self.a(i, j) * self.a(j, k)).sum()
+    }
+}
 
 /// How a group's velocity rows map to the Newton unknowns (the same in every member).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -90,79 +116,122 @@ impl Unknowns {
     }
 }
 
-/// Solve `R(u) = 0` for the group's members; `u` is left in `s.kq[0]` and q̈ at the
-/// start of the step in `s.qdd0` (the caller writes the step's end state).
-pub(super) fn solve(
+/// Take one step of `h` with scheme `t`: solve `R(V) = 0` for the group's members and
+/// write the step's end state, with q̈ at its start.
+pub(super) fn step(
     g: &mut ChainGroup,
     s: &mut Scratch,
     a_base: Motion,
     h: f64,
-    theta: f64,
+    t: &Tableau,
+) -> Result<(), IntegrateError> {
+    solve(g, s, a_base, h, t)?;
+    let rows = s.qd0.len();
+    let (v, st) = (&s.stage_v, &mut g.state);
+    let mut tangent = std::mem::take(&mut s.delta);
+    for (r, x) in tangent[..rows].iter_mut().enumerate() {
+        *x = (0..t.stages).map(|i| t.b[i] * v[i * rows + r]).sum();
+    }
+    g.layout
+        .integrate(&mut st.q, Some(&s.q0), &tangent[..rows], h);
+    for (r, qd) in st.qd.iter_mut().enumerate() {
+        let qd0 = s.qd0[r];
+        *qd = qd0
+            + (0..t.stages)
+                .map(|i| t.d[i] * (v[i * rows + r] - qd0))
+                .sum::<f64>();
+    }
+    st.qdd.copy_from_slice(&s.qdd0);
+    s.delta = tangent;
+    Ok(())
+}
+
+/// Solve `R(V) = 0` for the group's members; the stages are left in `s.stage_v`
+/// (stage `i` at rows `i·rows..`) and q̈ at the start of the step in `s.qdd0`.
+fn solve(
+    g: &mut ChainGroup,
+    s: &mut Scratch,
+    a_base: Motion,
+    h: f64,
+    t: &Tableau,
 ) -> Result<(), IntegrateError> {
     assert_eq!(
         s.trees.len(),
         g.layout.lanes,
         "the world gives every member its tree"
     );
-    let th = theta * h;
-    let lanes = g.layout.lanes;
+    let (lanes, rows, st) = (g.layout.lanes, g.state.qd.len(), t.stages);
     if s.unknowns.nv_tree != s.trees[0].nv || s.unknowns.group.is_empty() {
         s.unknowns = Unknowns::new(&g.layout, &s.trees[0]);
     }
     let n = s.unknowns.len();
-    s.jac.resize(lanes * n * n, 0.0);
+    let sn = st * n;
+    s.jac.resize(lanes * sn * sn, 0.0);
     s.mass.resize(lanes * n * n, 0.0);
-    s.pivots.resize(lanes * n, 0);
+    s.pivots.resize(lanes * sn, 0);
+    for buf in [&mut s.stage_v, &mut s.stage_f, &mut s.delta, &mut s.saved] {
+        buf.resize(st * rows, 0.0);
+    }
     s.save_start(g);
     forward_dynamics(g, a_base);
     s.qdd0.copy_from_slice(&g.state.qdd);
-    // Start from u = q̇₀: for stiff joints the explicit predictor q̇₀ + θh·q̈₀ lands far
-    // from the solution (hundreds of rad/s for a spring with ω·dt ≈ 40).
-    s.kq[0].copy_from_slice(&s.qd0);
+    // Start every stage from V = q̇₀: for stiff joints the explicit predictor
+    // q̇₀ + θh·q̈₀ lands far from the solution (hundreds of rad/s for a spring with
+    // ω·dt ≈ 40).
+    for i in 0..st {
+        s.stage_v[i * rows..(i + 1) * rows].copy_from_slice(&s.qd0);
+    }
     let gravity = -DVec3::from(a_base.lin);
     let (mut residual, mut last) = (f64::INFINITY, f64::INFINITY);
     let mut refresh = true;
-    s.rhs.resize(n, 0.0);
-    s.sol.resize(n, 0.0);
+    s.rhs.resize(sn, 0.0);
+    s.sol.resize(sn, 0.0);
     let (mut b, mut y) = (std::mem::take(&mut s.rhs), std::mem::take(&mut s.sol));
-    // Δ per velocity row goes into `s.theta`, u before the step into `s.kqd[0]`.
-    eval_at(g, s, a_base, th);
-    let mut norm = residual_norm(g, s, th);
+    // Δ per stage and velocity row goes into `s.delta`, V before the step into `s.saved`.
+    eval_stages(g, s, a_base, h, t);
+    let mut norm = residual_norm(g, s, h, t);
     for _ in 0..MAX_ITERATIONS {
-        if refresh && analytic(n) {
-            form(g, s, gravity, th);
+        if refresh && (st > 1 || analytic(n)) {
+            form(g, s, gravity, h, t);
         } else if refresh {
-            form_by_differences(g, s, a_base, th);
+            form_by_differences(g, s, a_base, h * t.a[0]);
         }
-        // Δ = N⁻¹·M·(−R) per member, at the unknowns; followers move with leaders.
+        // Δ = N⁻¹·(I ⊗ M)·(−R) per member, at the unknowns; followers move with leaders.
         let (mut max_step, mut max_u) = (0.0f64, 0.0f64);
         for m in 0..lanes {
-            for (k, bk) in b.iter_mut().enumerate() {
-                let r = s.unknowns.group[k] * lanes + m;
-                *bk = -(s.kq[0][r] - s.qd0[r] - th * g.state.qdd[r]);
+            for i in 0..st {
+                for k in 0..n {
+                    let r = i * rows + s.unknowns.group[k] * lanes + m;
+                    b[i * n + k] = -residual_at(s, h, t, i, r);
+                }
             }
             let mass = &s.mass[m * n * n..(m + 1) * n * n];
-            for (i, yi) in y.iter_mut().enumerate() {
-                *yi = mass[i * n..(i + 1) * n]
-                    .iter()
-                    .zip(&b)
-                    .map(|(a, x)| a * x)
-                    .sum();
+            for i in 0..st {
+                for k in 0..n {
+                    y[i * n + k] = mass[k * n..(k + 1) * n]
+                        .iter()
+                        .zip(&b[i * n..(i + 1) * n])
+                        .map(|(a, x)| a * x)
+                        .sum();
+                }
             }
             lu_solve(
-                &s.jac[m * n * n..(m + 1) * n * n],
-                &s.pivots[m * n..(m + 1) * n],
+                &s.jac[m * sn * sn..(m + 1) * sn * sn],
+                &s.pivots[m * sn..(m + 1) * sn],
                 &mut y,
-                n,
+                sn,
             );
-            for (k, &d) in y.iter().enumerate() {
-                let r = s.unknowns.group[k] * lanes + m;
-                s.theta[r] = d;
-                max_step = max_step.max(d.abs());
-                max_u = max_u.max((s.kq[0][r] + d).abs());
-            }
-            for &(f, _, j, leader) in &s.unknowns.follow {
-                s.theta[f * lanes + m] = g.mimic.gain[j * lanes + m] * y[leader];
+            for i in 0..st {
+                let at = |c: usize| i * rows + c * lanes + m;
+                for k in 0..n {
+                    let (r, d) = (at(s.unknowns.group[k]), y[i * n + k]);
+                    s.delta[r] = d;
+                    max_step = max_step.max(d.abs());
+                    max_u = max_u.max((s.stage_v[r] + d).abs());
+                }
+                for &(f, _, j, leader) in &s.unknowns.follow {
+                    s.delta[at(f)] = g.mimic.gain[j * lanes + m] * y[i * n + leader];
+                }
             }
         }
         residual = max_step;
@@ -170,21 +239,21 @@ pub(super) fn solve(
             break;
         }
         if max_step <= TOL * (1.0 + max_u) {
-            add_scaled(&mut s.kq[0], &s.theta, 1.0);
+            add_scaled(&mut s.stage_v, &s.delta, 1.0);
             (s.rhs, s.sol) = (b, y);
             return Ok(());
         }
         // Backtracking: take the largest λ = 1, ½, ¼, … whose step lowers max|R| by
-        // at least λ/4 of it (or leaves it at the tolerance, or the smallest tried). Far from the root, where the
-        // linear model of R does not hold (a rope released from rest at ω·dt ≫ 1), a
-        // full Newton step can overshoot without bound.
-        s.kqd[0].copy_from_slice(&s.kq[0]);
+        // at least λ/4 of it (or leaves it at the tolerance, or the smallest tried).
+        // Far from the root, where the linear model of R does not hold (a rope released
+        // from rest at ω·dt ≫ 1), a full Newton step can overshoot without bound.
+        s.saved.copy_from_slice(&s.stage_v);
         let mut lambda = 1.0;
         loop {
-            s.kq[0].copy_from_slice(&s.kqd[0]);
-            add_scaled(&mut s.kq[0], &s.theta, lambda);
-            eval_at(g, s, a_base, th);
-            let trial = residual_norm(g, s, th);
+            s.stage_v.copy_from_slice(&s.saved);
+            add_scaled(&mut s.stage_v, &s.delta, lambda);
+            eval_stages(g, s, a_base, h, t);
+            let trial = residual_norm(g, s, h, t);
             // A residual already at the tolerance's level is rounding: take the step.
             let floor = TOL * (1.0 + max_u);
             if trial <= (1.0 - 0.25 * lambda) * norm || trial <= floor || lambda < MIN_LAMBDA {
@@ -212,82 +281,113 @@ fn add_scaled(u: &mut [f64], delta: &[f64], lambda: f64) {
     }
 }
 
-/// `max |R(u)|` over the unknowns of every member, at the group's state (the point of
-/// `u`); NaN and ∞ count as ∞.
-fn residual_norm(g: &ChainGroup, s: &Scratch, th: f64) -> f64 {
-    let lanes = g.layout.lanes;
+/// `Rᵢ` at row `r` of the stage arrays (stage `i`'s rows), from the stages' last
+/// evaluation.
+fn residual_at(s: &Scratch, h: f64, t: &Tableau, i: usize, r: usize) -> f64 {
+    let rows = s.qd0.len();
+    let c = r - i * rows;
+    let f: f64 = (0..t.stages)
+        .map(|j| t.a(i, j) * s.stage_f[j * rows + c])
+        .sum();
+    s.stage_v[r] - s.qd0[c] - h * f
+}
+
+/// `max |R|` over the stages and unknowns of every member, from the stages' last
+/// evaluation; NaN and ∞ count as ∞.
+fn residual_norm(g: &ChainGroup, s: &Scratch, h: f64, t: &Tableau) -> f64 {
+    let (lanes, rows) = (g.layout.lanes, s.qd0.len());
     let mut norm = 0.0f64;
-    for &c in &s.unknowns.group {
-        for r in c * lanes..(c + 1) * lanes {
-            let x = (s.kq[0][r] - s.qd0[r] - th * g.state.qdd[r]).abs();
-            norm = if x.is_nan() {
-                f64::INFINITY
-            } else {
-                norm.max(x)
-            };
+    for i in 0..t.stages {
+        for &c in &s.unknowns.group {
+            for r in c * lanes..(c + 1) * lanes {
+                let x = residual_at(s, h, t, i, i * rows + r).abs();
+                norm = if x.is_nan() {
+                    f64::INFINITY
+                } else {
+                    norm.max(x)
+                };
+            }
         }
     }
     norm
 }
 
-/// Evaluate q̈ at `(q₀ ⊕ θh·u, u)`, with `u` in `s.kq[0]`: the group's state is then
-/// that point.
-fn eval_at(g: &mut ChainGroup, s: &Scratch, a_base: Motion, th: f64) {
-    let st = &mut g.state;
-    st.qd.copy_from_slice(&s.kq[0]);
-    g.layout.integrate(&mut st.q, Some(&s.q0), &st.qd, th);
-    forward_dynamics(g, a_base);
-}
-
-/// `N = M + θh·B + (θh)²·A` and `M` over the unknowns, per member at the group's state,
-/// `N` LU-factorised.
-fn form(g: &ChainGroup, s: &mut Scratch, gravity: DVec3, th: f64) {
-    let n = s.unknowns.len();
-    for m in 0..g.layout.lanes {
-        let (newton, mass) = matrices(g, &mut s.trees[m], &s.unknowns, m, gravity, th);
-        s.jac[m * n * n..(m + 1) * n * n].copy_from_slice(&newton);
-        s.mass[m * n * n..(m + 1) * n * n].copy_from_slice(&mass);
-        lu_factor(
-            &mut s.jac[m * n * n..(m + 1) * n * n],
-            &mut s.pivots[m * n..(m + 1) * n],
-            n,
-            fused(),
-        );
+/// Evaluate q̈ at every stage `(Qᵢ, Vᵢ)` into `s.stage_f`: the group's state is then
+/// the last stage's point.
+fn eval_stages(g: &mut ChainGroup, s: &mut Scratch, a_base: Motion, h: f64, t: &Tableau) {
+    let rows = s.qd0.len();
+    for i in 0..t.stages {
+        let v = &s.stage_v;
+        // Qᵢ's tangent offset h·Σⱼ aᵢⱼVⱼ, built in the state's q̇ rows, then Vᵢ there.
+        let st = &mut g.state;
+        for (r, x) in st.qd.iter_mut().enumerate() {
+            *x = (0..t.stages).map(|j| t.a(i, j) * v[j * rows + r]).sum();
+        }
+        g.layout.integrate(&mut st.q, Some(&s.q0), &st.qd, h);
+        st.qd.copy_from_slice(&v[i * rows..(i + 1) * rows]);
+        forward_dynamics(g, a_base);
+        s.stage_f[i * rows..(i + 1) * rows].copy_from_slice(&g.state.qdd);
     }
 }
 
-/// `(N, M)` of member `m` over the unknowns, row-major, at the group's state.
+/// `N = I ⊗ M + h·a ⊗ B + h²·a² ⊗ K` and `M` over the unknowns, per member at the
+/// group's state, `N` LU-factorised.
+fn form(g: &ChainGroup, s: &mut Scratch, gravity: DVec3, h: f64, t: &Tableau) {
+    let (n, st) = (s.unknowns.len(), t.stages);
+    let sn = st * n;
+    for m in 0..g.layout.lanes {
+        let [mass, dqd, dq] = matrices(g, &mut s.trees[m], &s.unknowns, m, gravity);
+        let jac = &mut s.jac[m * sn * sn..(m + 1) * sn * sn];
+        for i in 0..st {
+            for k in 0..st {
+                let (eye, ha, h2a2) = (
+                    f64::from(u8::from(i == k)),
+                    h * t.a(i, k),
+                    h * h * t.a2(i, k),
+                );
+                for p in 0..n {
+                    for c in 0..n {
+                        let e = p * n + c;
+                        jac[(i * n + p) * sn + k * n + c] =
+                            eye * mass[e] + ha * dqd[e] + h2a2 * dq[e];
+                    }
+                }
+            }
+        }
+        s.mass[m * n * n..(m + 1) * n * n].copy_from_slice(&mass);
+        lu_factor(jac, &mut s.pivots[m * sn..(m + 1) * sn], sn, fused());
+    }
+}
+
+/// `[M, B, K]` of member `m` over the unknowns, row-major, at the group's state.
 fn matrices(
     g: &ChainGroup,
     tree: &mut ArticulationModel,
     u: &Unknowns,
     m: usize,
     gravity: DVec3,
-    th: f64,
-) -> (Vec<f64>, Vec<f64>) {
+) -> [Vec<f64>; 3] {
     take_inputs(tree, g, m);
     let [q, qd, qdd] = member_state(tree, g, m);
     let sl = slopes(tree, gravity, &q, &qd, &qdd);
-    let newton: Vec<f64> = (0..sl.mass.len())
-        .map(|e| sl.mass[e] + th * sl.dqd[e] + th * th * sl.dq[e])
-        .collect();
     if u.follow.is_empty() {
         // The unknowns are the tree's coordinates in order.
-        (newton, sl.mass)
+        [sl.mass, sl.dqd, sl.dq]
     } else {
         let c = coupling(u, g, m);
-        (reduce(&newton, &c, u.len()), reduce(&sl.mass, &c, u.len()))
+        [&sl.mass, &sl.dqd, &sl.dq].map(|x| reduce(x, &c, u.len()))
     }
 }
 
-/// Unknowns per articulation from which the analytical Jacobian is used. Below, the
-/// `n + 1` evaluations of forward differences cost less than one pass of the
-/// derivative sweeps, which allocate their work arrays per call: measured on one
-/// articulation of the 64-link chain scene cut to n links, implicit midpoint at
+/// Unknowns per articulation from which the one-stage schemes use the analytical
+/// Jacobian. Below, the `n + 1` evaluations of forward differences cost less than one
+/// pass of the derivative sweeps, which allocate their work arrays per call: measured
+/// on one articulation of the 64-link chain scene cut to n links, implicit midpoint at
 /// 1/240 s, the differences are 1.7× faster at 2 links, even at 6–8, and 1.3× slower at
 /// 12 (README, Derivatives). The differences also keep the SIMD lanes of a batch,
 /// which the per-member sweeps do not: for batches the crossover lies higher (not
-/// measured).
+/// measured). Gauss–Legendre always takes the analytical Jacobian (differences would
+/// need `2n` evaluations per stage point to separate `K` from `B`).
 const ANALYTIC_FROM: usize = 10;
 
 /// Whether the LU takes the AVX2 + FMA build (the CPU has them).
@@ -299,38 +399,48 @@ fn analytic(n: usize) -> bool {
     n >= ANALYTIC_FROM
 }
 
-/// `J = ∂R/∂u` by forward differences, one evaluation per unknown (in every member at
-/// once: they are independent), LU-factorised, with `M = I` so that the step
-/// `Δ = −J⁻¹·R` takes the same path as the analytical one. Needs the group's state at
-/// the iterate `u` and leaves its q̈ there.
+/// Backward Euler's tableau, which [`form_by_differences`] evaluates at `θh`.
+const ONE: Tableau = Tableau {
+    stages: 1,
+    a: &[1.0],
+    b: &[1.0],
+    d: &[1.0],
+};
+
+/// One-stage schemes (`a = [θ]`, `th = θh`): `J = ∂R/∂V` by forward differences, one
+/// evaluation per unknown (in every member at once: they are independent),
+/// LU-factorised, with `M = I` so that the step `Δ = −J⁻¹·R` takes the same path as
+/// the analytical one. Needs the group's state at the iterate and leaves its q̈ there.
 fn form_by_differences(g: &mut ChainGroup, s: &mut Scratch, a_base: Motion, th: f64) {
     let (lanes, n) = (g.layout.lanes, s.unknowns.len());
-    s.kqd[0].copy_from_slice(&g.state.qdd);
-    s.theta.copy_from_slice(&s.kq[0]); // u, free until the step is solved for
-    let u = &s.theta;
+    // V and its q̈, kept while the columns are evaluated (`s.delta` is free until the
+    // step is solved for).
+    s.saved.copy_from_slice(&s.stage_v);
+    s.delta.copy_from_slice(&s.stage_f);
     for k in 0..n {
         let col = s.unknowns.group[k];
         for m in 0..lanes {
-            let eps = perturbation(u[col * lanes + m]);
-            s.kq[0][col * lanes + m] += eps;
+            let eps = perturbation(s.saved[col * lanes + m]);
+            s.stage_v[col * lanes + m] += eps;
             for &(f, _, j, leader) in &s.unknowns.follow {
                 if leader == k {
-                    s.kq[0][f * lanes + m] += g.mimic.gain[j * lanes + m] * eps;
+                    s.stage_v[f * lanes + m] += g.mimic.gain[j * lanes + m] * eps;
                 }
             }
         }
-        eval_at(g, s, a_base, th);
+        // Q = q₀ ⊕ θh·V: the one-stage tableau with `a = 1` at a step of θh.
+        eval_stages(g, s, a_base, th, &ONE);
         for m in 0..lanes {
-            let eps = perturbation(u[col * lanes + m]);
+            let eps = perturbation(s.saved[col * lanes + m]);
             for i in 0..n {
                 let r = s.unknowns.group[i] * lanes + m;
-                let da = (g.state.qdd[r] - s.kqd[0][r]) / eps;
+                let da = (s.stage_f[r] - s.delta[r]) / eps;
                 s.jac[m * n * n + i * n + k] = f64::from(u8::from(i == k)) - th * da;
             }
         }
-        s.kq[0].copy_from_slice(u);
+        s.stage_v.copy_from_slice(&s.saved);
     }
-    g.state.qdd.copy_from_slice(&s.kqd[0]);
+    s.stage_f.copy_from_slice(&s.delta);
     for m in 0..lanes {
         let mass = &mut s.mass[m * n * n..(m + 1) * n * n];
         mass.fill(0.0);
@@ -483,8 +593,8 @@ mod tests {
             )
     }
 
-    /// `R(u)` at the unknowns of every member, row `k·lanes + m`; `g`'s state is left
-    /// at `(q₀ ⊕ θh·u, u)`.
+    /// `R(u)` at the unknowns of every member, row `k·lanes + m`, for the one-stage
+    /// scheme with `a = [θ]` and `th = θh`; `g`'s state is left at `(q₀ ⊕ θh·u, u)`.
     fn residual(
         g: &mut ChainGroup,
         s: &mut Scratch,
@@ -493,8 +603,8 @@ mod tests {
         u: &[f64],
     ) -> Vec<f64> {
         let lanes = g.layout.lanes;
-        s.kq[0].copy_from_slice(u);
-        eval_at(g, s, a_base, th);
+        s.stage_v.copy_from_slice(u);
+        eval_stages(g, s, a_base, th, &ONE);
         let mut r = Vec::new();
         for &c in &s.unknowns.group {
             for m in 0..lanes {
@@ -527,6 +637,9 @@ mod tests {
         );
         s.fit(g.state.q.len(), g.state.qd.len(), Integrator::ImplicitEuler);
         s.unknowns = Unknowns::new(&g.layout, &s.trees[0]);
+        for buf in [&mut s.stage_v, &mut s.stage_f] {
+            buf.resize(g.state.qd.len(), 0.0);
+        }
         let n = s.unknowns.len();
         assert_eq!(
             n, 4,
@@ -554,7 +667,13 @@ mod tests {
             let _ = residual(g, s, a_base, th, &u);
             let unknowns = s.unknowns.clone();
             let got: Vec<(Vec<f64>, Vec<f64>)> = (0..lanes)
-                .map(|m| matrices(g, &mut s.trees[m], &unknowns, m, gravity, th))
+                .map(|m| {
+                    let [mass, dqd, dq] = matrices(g, &mut s.trees[m], &unknowns, m, gravity);
+                    let newton = (0..mass.len())
+                        .map(|e| mass[e] + th * dqd[e] + th * th * dq[e])
+                        .collect();
+                    (newton, mass)
+                })
                 .collect();
             // ∂R/∂u column k, every member at once. Central differences with step ε:
             // truncation ~ε²·|R'''| ≈ 1e-12, round-off ~1e-16·|R|/ε ≈ 1e-10.

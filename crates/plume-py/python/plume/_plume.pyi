@@ -142,7 +142,7 @@ class World:
     def dt(self, value: float) -> None: ...
     @property
     def integrator(self) -> str:
-        """'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5', 'implicit-midpoint' or 'implicit-euler'."""
+        """'semi-implicit-euler', 'explicit-euler', 'rk4', 'dopri5', 'implicit-midpoint', 'implicit-euler' or 'gauss4'."""
     @integrator.setter
     def integrator(self, value: str) -> None: ...
     @property

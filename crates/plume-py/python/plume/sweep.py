@@ -36,7 +36,7 @@ __all__ = ["run"]
 
 KEYS = ("q", "qd", "tau", "dt", "integrator")
 # Integrators whose step decisions are shared by a batch's copies (see above).
-ALONE = ("dopri5", "implicit-midpoint", "implicit-euler")
+ALONE = ("dopri5", "implicit-midpoint", "implicit-euler", "gauss4")
 
 
 def run(

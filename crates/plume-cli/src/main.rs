@@ -17,7 +17,9 @@
 //! ## Subcommands
 //! - `plume check SCENE`: validate a scene; print its tree, dof count and components.
 //! - `plume run SCENE [--duration S | --steps N] [--dt H] [--integrator NAME] [--out FILE]`:
-//!   step it and write an MCAP trace.
+//!   step it and write an MCAP trace. `--live [--port P] [--speed K|max]` serves the run
+//!   to Foxglove as it steps (WebSocket on 127.0.0.1, at real time × K), and writes the
+//!   trace too if `--out` is given.
 //! - `plume report accuracy SCENE`: error against run time for every integrator.
 //! - `plume compare SCENE [--duration S] [--out FILE]`: run it in plume and in rapier3d
 //!   (`plume_rapier`) and print how far apart they end up (max |Δq| at 1 s, 10 s and the
@@ -168,9 +170,20 @@ pub struct RunArgs {
     pub scene: PathBuf,
     #[command(flatten)]
     pub load: LoadArgs,
-    /// Trace file to write [default: the scene file's stem + .mcap, in the current directory].
+    /// Trace file to write [default: the scene file's stem + .mcap, in the current
+    /// directory; with --live, none unless given].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
+    /// Serve the run live to Foxglove (its WebSocket protocol, on 127.0.0.1), streaming
+    /// the trace's topics; paced at real time unless --speed says otherwise.
+    #[arg(long)]
+    pub live: bool,
+    /// The live view's port (0: any free one; the URL printed says which).
+    #[arg(long, default_value_t = 8765, requires = "live")]
+    pub port: u16,
+    /// Pace of a live run: real time × K, or `max` for as fast as it steps.
+    #[arg(long, value_name = "K", default_value = "1", requires = "live")]
+    pub speed: String,
     /// Number of steps to run [default: the scene's duration / dt].
     #[arg(long, conflicts_with = "duration")]
     pub steps: Option<u64>,

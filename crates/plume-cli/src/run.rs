@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plume_core::components::LinkName;
 use plume_core::{ArticulationId, Energy, Integrator, StepError, World};
 use plume_scene::{integrator_names, Scene};
-use plume_trace::{TraceError, TraceWriter};
+use plume_trace::{Outputs, Pace, TraceError, TraceWriter};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -31,7 +31,7 @@ enum Ending {
 }
 
 pub fn run(args: &RunArgs) -> u8 {
-    let (scene, steps) = match prepare(args) {
+    let (scene, steps, speed) = match prepare(args) {
         Ok(x) => x,
         Err(message) => {
             eprintln!("error: {message}");
@@ -50,8 +50,15 @@ pub fn run(args: &RunArgs) -> u8 {
             eprintln!("note: {}: {note}", scene.file);
         }
     }
-    let out = args.out.clone().unwrap_or_else(|| default_out(&scene));
-    let mut rec = match TraceWriter::create(&out, &scene) {
+    let outputs = Outputs {
+        file: match (&args.out, args.live) {
+            (Some(out), _) => Some(out.clone()),
+            (None, false) => Some(default_out(&scene)),
+            (None, true) => None,
+        },
+        live_port: args.live.then_some(args.port),
+    };
+    let mut rec = match TraceWriter::open(&outputs, &scene) {
         Ok(trace) => Recorder {
             trace,
             stats: Stats::default(),
@@ -61,6 +68,14 @@ pub fn run(args: &RunArgs) -> u8 {
             return EXIT_FAILED;
         }
     };
+    if let Some(port) = rec.trace.live_port() {
+        // Printed even with --quiet: it is how to reach the run (and, with --port 0,
+        // which port it got).
+        eprintln!(
+            "live view: ws://{}:{port} (Foxglove: Open connection → Foxglove WebSocket)",
+            plume_trace::LIVE_HOST
+        );
+    }
     let interrupted = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&interrupted);
     if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
@@ -68,7 +83,13 @@ pub fn run(args: &RunArgs) -> u8 {
     }
 
     let started = Instant::now();
-    let result = simulate(args, &scene, steps, &mut world, id, &mut rec, &interrupted);
+    let run = Run {
+        args,
+        scene: &scene,
+        steps,
+        speed,
+    };
+    let result = simulate(&run, &mut world, id, &mut rec, &interrupted);
     let wall = started.elapsed();
     let (ending, stats) = match rec.finish(result, &world, id) {
         Ok(x) => x,
@@ -81,7 +102,8 @@ pub fn run(args: &RunArgs) -> u8 {
         if let Some(note) = effort_note(&mut world) {
             eprintln!("note: {}: {note}", scene.file);
         }
-        print!("{}", summary(&scene, &out, steps, &world, &stats, wall));
+        let out = outputs.file.as_deref();
+        print!("{}", summary(&scene, out, steps, &world, &stats, wall));
     }
     let t = world.time();
     match ending {
@@ -99,7 +121,9 @@ pub fn run(args: &RunArgs) -> u8 {
 }
 
 /// Load the scene and apply the command-line overrides; every error is bad input.
-fn prepare(args: &RunArgs) -> Result<(Scene, u64), String> {
+/// Also returns the step count and the live run's speed (× real time; `None`: as fast
+/// as it steps).
+fn prepare(args: &RunArgs) -> Result<(Scene, u64, Option<f64>), String> {
     let mut scene = args.load.load(&args.scene)?;
     if let Some(dt) = args.dt {
         if !(dt.is_finite() && dt > 0.0) {
@@ -130,10 +154,22 @@ fn prepare(args: &RunArgs) -> Result<(Scene, u64), String> {
             ));
         }
     }
+    let pace = match (args.live, args.speed.trim()) {
+        (false, _) | (true, "max") => None,
+        (true, k) => match k.parse::<f64>() {
+            Ok(k) if k.is_finite() && k > 0.0 => Some(k),
+            _ => {
+                return Err(format!(
+                    "--speed: must be a number > 0 or `max` (got \"{}\")",
+                    args.speed
+                ))
+            }
+        },
+    };
     let steps = args
         .steps
         .unwrap_or_else(|| Scene::steps_for(scene.duration, scene.dt));
-    Ok((scene, steps))
+    Ok((scene, steps, pace))
 }
 
 /// `<scene-stem>.mcap` in the current directory.
@@ -194,15 +230,24 @@ impl Recorder {
     }
 }
 
-fn simulate(
-    args: &RunArgs,
-    scene: &Scene,
+/// What a run is asked to do.
+struct Run<'a> {
+    args: &'a RunArgs,
+    scene: &'a Scene,
     steps: u64,
+    /// A live run's speed, × real time (`None`: no pacing).
+    speed: Option<f64>,
+}
+
+fn simulate(
+    run: &Run<'_>,
     world: &mut World,
     id: ArticulationId,
     rec: &mut Recorder,
     interrupted: &AtomicBool,
 ) -> Result<Ending, TraceError> {
+    let (args, scene, steps) = (run.args, run.scene, run.steps);
+    let mut pace = run.speed.and_then(|k| Pace::new(k, world.time()));
     // q̈ at the initial state, before any integration, for the first message.
     if let Err(e) = world.forward() {
         return Ok(Ending::Diverged(e.to_string()));
@@ -240,6 +285,9 @@ fn simulate(
         }
         if k % args.log_every == 0 || k == steps {
             rec.frame(world, id)?;
+        }
+        if let Some(pace) = &mut pace {
+            pace.keep(world.time());
         }
         if k % CHECK_EVERY == 0 && show_progress {
             if bar.is_none() && started.elapsed() > PROGRESS_AFTER {
@@ -285,7 +333,7 @@ fn effort_note(world: &mut World) -> Option<String> {
 
 fn summary(
     scene: &Scene,
-    out: &Path,
+    out: Option<&Path>,
     steps: u64,
     world: &World,
     stats: &Stats,
@@ -301,11 +349,11 @@ fn summary(
     let (dt, integrator) = (scene.dt, scene.integrator.name());
     let mut s = String::new();
     s += &format!("scene             {}\n", scene.file);
-    s += &format!(
-        "trace             {} ({} frames)\n",
-        out.display(),
-        stats.frames
+    let trace = out.map_or_else(
+        || "none (live view only)".into(),
+        |p| p.display().to_string(),
     );
+    s += &format!("trace             {trace} ({} frames)\n", stats.frames);
     s += &format!(
         "steps             {} of {steps} (dt = {dt} s, {integrator})\n",
         world.steps()

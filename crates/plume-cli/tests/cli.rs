@@ -1,14 +1,17 @@
 //! End-to-end: the `plume` binary on every shipped scene, on bad input, on a run that
 //! diverges and on a run interrupted by SIGINT. Traces are read back with the `mcap`
-//! crate's reader. Long scenes run with a small `--steps` so that every test stays fast
-//! in a debug build.
+//! crate's reader (plume-trace's `tests/support`). Long scenes run with a small
+//! `--steps` so that every test stays fast in a debug build.
+
+#[path = "../../plume-trace/tests/support/mod.rs"]
+mod support;
 
 use plume_scene::Scene;
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use support::{floats, Trace};
 
 const PLUME: &str = env!("CARGO_BIN_EXE_plume");
 
@@ -31,64 +34,6 @@ fn plume(args: &[&str], cwd: &Path) -> Output {
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
-}
-
-struct Trace {
-    /// (topic, log time, body), in file order.
-    messages: Vec<(String, u64, Value)>,
-    metadata: BTreeMap<String, BTreeMap<String, String>>,
-}
-
-impl Trace {
-    fn read(path: &Path) -> Trace {
-        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let summary = mcap::Summary::read(&bytes)
-            .unwrap()
-            .expect("a finished trace has a summary");
-        let metadata = summary
-            .metadata_indexes
-            .iter()
-            .map(|i| {
-                let m = mcap::read::metadata(&bytes, i).unwrap();
-                (m.name, m.metadata)
-            })
-            .collect();
-        let messages = mcap::MessageStream::new(&bytes)
-            .unwrap()
-            .map(|m| {
-                let m = m.unwrap();
-                (
-                    m.channel.topic.clone(),
-                    m.log_time,
-                    serde_json::from_slice(&m.data).unwrap(),
-                )
-            })
-            .collect();
-        Trace { messages, metadata }
-    }
-
-    fn on<'a>(&'a self, topic: &'a str) -> impl Iterator<Item = &'a Value> + 'a {
-        self.messages
-            .iter()
-            .filter(move |m| m.0 == topic)
-            .map(|m| &m.2)
-    }
-
-    fn frames(&self) -> usize {
-        self.on("/joint_states").count()
-    }
-
-    fn status(&self) -> &str {
-        &self.metadata["plume.outcome"]["status"]
-    }
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 const SHIPPED: [(&str, u64); 15] = [
@@ -231,7 +176,9 @@ fn log_every_thins_the_trace_but_keeps_the_ends() {
         11,
         "t = 0, every 10th step, and the last: {times:?}"
     );
-    assert!((times[10] - 95.0 / 60.0).abs() < 1e-12);
+    // The message's timestamp is whole nanoseconds: within 0.5 ns of 95/60 s, plus
+    // the round-off of sec + nsec·1e-9.
+    assert!((times[10] - 95.0 / 60.0).abs() < 1e-9);
 }
 
 #[test]
@@ -257,7 +204,7 @@ fn command_line_overrides_are_recorded() {
     assert_eq!(trace.metadata["plume"]["integrator"], "rk4");
     assert_eq!(trace.metadata["plume"]["dt"], "0.01");
     let last = trace.on("/joint_states").last().unwrap();
-    assert!((last["t"].as_f64().unwrap() - 0.04).abs() < 1e-15);
+    assert!((last["t"].as_f64().unwrap() - 0.04).abs() < 1e-9); // whole nanoseconds
 }
 
 /// Write `edit(good scene)` to a file, run and check it, and expect exit 2 with

@@ -1,4 +1,5 @@
-//! `World.record(path)`: the CLI's MCAP trace, written while Python steps the world.
+//! `World.record(path)` and `World.serve(port)`: the CLI's MCAP trace and live view,
+//! written while Python steps the world.
 //!
 //! The world owns the open [`Trace`] (so that `World.step` writes a frame after every
 //! step without asking anyone); the [`Recording`] returned to Python is only a handle
@@ -10,7 +11,7 @@
 
 use crate::errors::{guarded, trace_error, DivergenceError};
 use crate::world::World;
-use plume_trace::TraceWriter;
+use plume_trace::{Pace, TraceWriter};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyType;
@@ -18,9 +19,22 @@ use std::path::PathBuf;
 
 /// An open trace, owned by the world it records.
 pub struct Trace {
-    /// Which `record()` call opened it.
+    /// Which `record()` or `serve()` call opened it.
     pub token: u64,
     pub writer: TraceWriter,
+    /// A live view's pace, if it has one.
+    pub pace: Option<Pace>,
+}
+
+impl Trace {
+    /// Where it goes, for messages: the file, or the live view's address.
+    pub fn describe(&self) -> String {
+        match (self.writer.path(), self.writer.live_port()) {
+            (Some(p), _) => p.display().to_string(),
+            (None, Some(port)) => format!("ws://{}:{port}", plume_trace::LIVE_HOST),
+            (None, None) => "nowhere".to_owned(),
+        }
+    }
 }
 
 /// Close the world's trace if it is the one opened with `token`: last frame, outcome,
@@ -42,24 +56,26 @@ pub fn close(world: &mut World, token: u64, status: &str, detail: &str) -> PyRes
     Ok(Some(summary.frames))
 }
 
-/// An open MCAP recording of a world (from `World.record`). Closes on leaving a `with`
-/// block, or on `close()`.
+/// An open MCAP recording or live view of a world (from `World.record` or
+/// `World.serve`). Closes on leaving a `with` block, or on `close()`.
 #[pyclass(module = "plume", name = "Recording")]
 pub struct Recording {
     world: Py<World>,
     token: u64,
-    path: PathBuf,
+    path: Option<PathBuf>,
+    port: Option<u16>,
     /// Frames in the finished file, once closed.
     frames: Option<u64>,
 }
 
 impl Recording {
     /// A handle on the trace opened with `token` on `world`.
-    pub fn new(world: Py<World>, token: u64, path: PathBuf) -> Self {
+    pub fn new(world: Py<World>, token: u64, path: Option<PathBuf>, port: Option<u16>) -> Self {
         Self {
             world,
             token,
             path,
+            port,
             frames: None,
         }
     }
@@ -75,10 +91,24 @@ impl Recording {
 
 #[pymethods]
 impl Recording {
-    /// The trace file.
+    /// The trace file (None: a live view only).
     #[getter]
-    fn path(&self) -> PathBuf {
+    fn path(&self) -> Option<PathBuf> {
         self.path.clone()
+    }
+
+    /// The live view's port on 127.0.0.1 (None: no live view).
+    #[getter]
+    fn port(&self) -> Option<u16> {
+        self.port
+    }
+
+    /// The live view's address, `ws://127.0.0.1:PORT`, to open in Foxglove (None: no
+    /// live view).
+    #[getter]
+    fn url(&self) -> Option<String> {
+        self.port
+            .map(|p| format!("ws://{}:{p}", plume_trace::LIVE_HOST))
     }
 
     /// Whether the trace is closed (finished and readable).
@@ -141,9 +171,14 @@ impl Recording {
 
     fn __repr__(&self, py: Python<'_>) -> String {
         let state = if self.closed(py) { "closed" } else { "open" };
+        let to = match (&self.path, self.url()) {
+            (Some(p), None) => p.display().to_string(),
+            (None, Some(url)) => url,
+            (Some(p), Some(url)) => format!("{} and {url}", p.display()),
+            (None, None) => String::new(),
+        };
         format!(
-            "<plume.Recording {:?}: {} frames, {state}>",
-            self.path.display().to_string(),
+            "<plume.Recording {to:?}: {} frames, {state}>",
             self.frames(py)
         )
     }

@@ -12,8 +12,8 @@ use crate::stepping;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use plume_core::{reference, ArticulationId, Limits, World as Sim};
 use plume_scene::Scene;
-use plume_trace::TraceWriter;
-use pyo3::exceptions::PyRuntimeError;
+use plume_trace::{Outputs, Pace, TraceWriter};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -89,6 +89,46 @@ impl World {
     }
 }
 
+impl World {
+    /// Open a trace on `outputs` (paced at real time × `speed`, if given): the current
+    /// state now, then every step.
+    fn open_trace(
+        slf: Bound<'_, Self>,
+        outputs: Outputs,
+        speed: Option<f64>,
+    ) -> PyResult<Recording> {
+        let py = slf.py();
+        let (token, port) = {
+            let mut w = slf.borrow_mut();
+            if let Some(t) = &w.trace {
+                return Err(PyRuntimeError::new_err(format!(
+                    "already recording to {}",
+                    t.describe()
+                )));
+            }
+            w.traces_started += 1;
+            let token = w.traces_started;
+            let writer = guarded(|| TraceWriter::open(&outputs, &w.scene))?.map_err(trace_error)?;
+            let port = writer.live_port();
+            let pace = speed.and_then(|k| Pace::new(k, w.sim.time()));
+            w.trace = Some(Trace {
+                token,
+                writer,
+                pace,
+            });
+            // As the CLI does: q̈ at the current state, for the first message; if that
+            // fails, the trace holds the state and the outcome, and the error is raised.
+            if let Err(e) = catch(|| w.sim.forward()).map_err(|e| e.into_pyerr(py))? {
+                crate::record::close(&mut w, token, "diverged", &e.to_string())?;
+                return Err(step_error(py, e));
+            }
+            w.write_frame()?;
+            (token, port)
+        };
+        Ok(Recording::new(slf.unbind(), token, outputs.file, port))
+    }
+}
+
 /// Two vectors, as `momentum()` returns them.
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
@@ -128,6 +168,9 @@ impl World {
             Some(t) => stepping::run(py, n, n > INLINE_STEPS, || {
                 catch(|| sim.step(dt))?.map_err(Failure::Step)?;
                 catch(|| t.writer.write_frame(sim, id))?.map_err(Failure::Trace)?;
+                if let Some(pace) = &mut t.pace {
+                    pace.keep(sim.time());
+                }
                 Ok(())
             }),
         }
@@ -204,7 +247,7 @@ impl World {
         if let Some(t) = &self.trace {
             return Err(PyRuntimeError::new_err(format!(
                 "cannot reset while recording to {} (close the recording first)",
-                t.writer.path().display()
+                t.describe()
             )));
         }
         let (mut sim, ids) = scene::build(&self.scene, 1)?;
@@ -523,29 +566,45 @@ impl World {
     /// Raises RuntimeError if a recording is already open, OSError if the file cannot
     /// be written, DivergenceError if q̈ at the current state is not finite.
     fn record(slf: Bound<'_, Self>, path: PathBuf) -> PyResult<Recording> {
-        let py = slf.py();
-        let token = {
-            let mut w = slf.borrow_mut();
-            if let Some(t) = &w.trace {
-                return Err(PyRuntimeError::new_err(format!(
-                    "already recording to {}",
-                    t.writer.path().display()
-                )));
-            }
-            w.traces_started += 1;
-            let token = w.traces_started;
-            let writer = guarded(|| TraceWriter::create(&path, &w.scene))?.map_err(trace_error)?;
-            w.trace = Some(Trace { token, writer });
-            // As the CLI does: q̈ at the current state, for the first message; if that
-            // fails, the trace holds the state and the outcome, and the error is raised.
-            if let Err(e) = catch(|| w.sim.forward()).map_err(|e| e.into_pyerr(py))? {
-                crate::record::close(&mut w, token, "diverged", &e.to_string())?;
-                return Err(step_error(py, e));
-            }
-            w.write_frame()?;
-            token
+        let outputs = Outputs {
+            file: Some(path),
+            live_port: None,
         };
-        Ok(Recording::new(slf.unbind(), token, path))
+        Self::open_trace(slf, outputs, None)
+    }
+
+    /// Serve the run live to Foxglove over its WebSocket protocol on 127.0.0.1:`port`
+    /// (0: any free port; see the handle's `port` and `url`), the same topics as a
+    /// trace; also write the trace to `path` if given. While it is open, `step()` keeps
+    /// to real time × `speed` (None: as fast as it steps). Use as a context manager:
+    ///
+    ///     with world.serve(port=8765) as live:
+    ///         print("open", live.url, "in Foxglove")
+    ///         world.step(600)
+    ///
+    /// Raises RuntimeError if a recording is already open, ValueError for a speed that
+    /// is not > 0, OSError if the port cannot be listened on or the file written.
+    #[pyo3(signature = (port = 8765, speed = Some(1.0), path = None))]
+    fn serve(
+        slf: Bound<'_, Self>,
+        port: u16,
+        speed: Option<f64>,
+        path: Option<PathBuf>,
+    ) -> PyResult<Recording> {
+        let speed = match speed {
+            None => None,
+            Some(k) if k.is_finite() && k > 0.0 => Some(k),
+            Some(k) => {
+                return Err(PyValueError::new_err(format!(
+                    "speed: must be > 0 or None (got {k})"
+                )))
+            }
+        };
+        let outputs = Outputs {
+            file: path,
+            live_port: Some(port),
+        };
+        Self::open_trace(slf, outputs, speed)
     }
 
     fn __repr__(&self) -> String {

@@ -11,13 +11,19 @@ import plume
 from support import DOUBLE, SCENES
 
 
+def body(channel, data):
+    """JSON decoded; the Foxglove SDK's protobuf messages as their bytes (the CLI's
+    tests decode and check those against Foxglove's published schemas)."""
+    return json.loads(data) if channel.message_encoding == "json" else bytes(data)
+
+
 def read(path):
     """(messages as (topic, schema name, log time, body), metadata by name, summary)."""
     with open(path, "rb") as f:
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
         messages = [
-            (channel.topic, schema.name, message.log_time, json.loads(message.data))
+            (channel.topic, schema.name, message.log_time, body(channel, message.data))
             for schema, channel, message in reader.iter_messages()
         ]
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
@@ -45,8 +51,8 @@ def test_record_writes_the_same_trace_as_the_cli(plume_cli, tmp_path):
     py_messages, py_metadata, py_summary = read(tmp_path / "py.mcap")
     assert py_metadata == cli_metadata
     assert py_metadata["plume.outcome"] == {"status": "completed", "detail": "", "frames": str(steps + 1)}
-    # Same topics, log times and JSON bodies, number for number (the same Rust writer
-    # formats the same f64 values).
+    # Same topics, log times and bodies, number for number (the same Rust writer
+    # encodes the same f64 values).
     assert py_messages == cli_messages
     assert py_summary.statistics.channel_message_counts == cli_summary.statistics.channel_message_counts
     topics = {topic for topic, *_ in py_messages}

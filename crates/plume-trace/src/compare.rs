@@ -6,12 +6,13 @@
 //! plume knows nothing of — so this writer takes each state as plain numbers
 //! ([`EngineState`]) and never sees a world.
 
-use crate::messages::{self, EnergyMsg, FrameTransform, FrameTransforms, JointState};
-use crate::sink::{ChannelIndex, Sink};
+use crate::messages::{self, EnergyMsg, Joints, Transforms};
+use crate::sink::{ChannelIndex, Outputs, Sink};
 use crate::{
-    coordinate_names, metadata, schemas, TraceError, TraceSummary, TOPIC_ENERGY,
-    TOPIC_JOINT_STATES, TOPIC_SCENE, TOPIC_TF, WORLD_FRAME,
+    metadata, schemas, TraceError, TraceSummary, TOPIC_ENERGY, TOPIC_JOINT_STATES, TOPIC_SCENE,
+    TOPIC_TF, WORLD_FRAME,
 };
+use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
 use plume_core::{Energy, Placement};
 use plume_scene::Scene;
 use std::collections::BTreeMap;
@@ -37,7 +38,7 @@ pub struct EngineState<'a> {
     pub q: &'a [f64],
     /// Joint velocities (nv entries).
     pub qd: &'a [f64],
-    /// Joint accelerations (nv entries; written as given; see `plume.JointState`).
+    /// Joint accelerations (nv entries; written as given).
     pub qdd: &'a [f64],
     /// Applied joint forces (nv entries).
     pub tau: &'a [f64],
@@ -54,10 +55,10 @@ struct Engine {
     joint_states: ChannelIndex,
     energy: ChannelIndex,
     tf: ChannelIndex,
-    /// `<engine>/<link>`, per link.
-    link_frames: Vec<String>,
-    /// `<engine>/<frame>`, per fixed frame.
-    fixed_frames: Vec<String>,
+    /// `world` → `<engine>/<link>` per link, then `world` → `<engine>/<frame>` per
+    /// fixed frame.
+    transforms: Transforms,
+    links: usize,
     /// Log time of the last state written, to skip writing the same instant twice.
     last_time: Option<u64>,
     written: u64,
@@ -82,10 +83,8 @@ struct Engine {
 pub struct CompareTraceWriter {
     sink: Sink,
     engines: Vec<Engine>,
-    /// Names of the velocity coordinates (`joint_states.name`).
-    dof_names: Vec<String>,
-    /// Names of the configuration coordinates, where they differ (ball or free joints).
-    position_names: Option<Vec<String>>,
+    /// The `joint_states` message, shared by the engines (same joints).
+    joints: Joints,
     /// Per fixed frame: the link it is welded to (`None`: the world) and its placement
     /// there.
     fixed: Vec<(Option<usize>, Placement)>,
@@ -101,7 +100,11 @@ impl CompareTraceWriter {
         engines: &[Overlay<'_>],
         extra_metadata: &[(&str, String)],
     ) -> Result<Self, TraceError> {
-        let mut sink = Sink::create(path.as_ref())?;
+        let outputs = Outputs {
+            file: Some(path.as_ref().to_path_buf()),
+            live_port: None,
+        };
+        let mut sink = Sink::open(&outputs)?;
         let mut record = metadata(scene);
         let names: Vec<&str> = engines.iter().map(|e| e.name).collect();
         record.insert("engines".to_owned(), names.join(","));
@@ -114,61 +117,53 @@ impl CompareTraceWriter {
         let mut added = Vec::with_capacity(engines.len());
         for e in engines {
             let topic = |t: &str| format!("/{}{t}", e.name);
-            let joint_states = sink.add_channel(
-                &topic(TOPIC_JOINT_STATES),
-                schemas::JOINT_STATE,
-                &schemas::joint_state(),
-            )?;
+            let joint_states = sink.add_typed::<JointStates>(&topic(TOPIC_JOINT_STATES))?;
             let energy =
-                sink.add_channel(&topic(TOPIC_ENERGY), schemas::ENERGY, &schemas::energy())?;
-            let tf = sink.add_channel(
-                &topic(TOPIC_TF),
-                schemas::FRAME_TRANSFORMS,
-                &schemas::frame_transforms(),
-            )?;
+                sink.add_json(&topic(TOPIC_ENERGY), schemas::ENERGY, &schemas::energy())?;
+            let tf = sink.add_typed::<FrameTransforms>(&topic(TOPIC_TF))?;
             let frame = |n: &str| format!("{}/{n}", e.name);
+            let frames: Vec<String> = links
+                .iter()
+                .map(|l| frame(&l.name))
+                .chain(scene.fixed_frames.iter().map(|f| frame(&f.name)))
+                .collect();
             added.push(Engine {
                 name: e.name.to_owned(),
                 joint_states,
                 energy,
                 tf,
-                link_frames: links.iter().map(|l| frame(&l.name)).collect(),
-                fixed_frames: scene.fixed_frames.iter().map(|f| frame(&f.name)).collect(),
+                transforms: Transforms::new(frames.iter().map(|f| (WORLD_FRAME, f.as_str()))),
+                links: links.len(),
                 last_time: None,
                 written: 0,
             });
         }
-        let scene_channel =
-            sink.add_channel(TOPIC_SCENE, schemas::SCENE_UPDATE, &schemas::scene_update())?;
-        let entities: Vec<_> = engines
+        let scene_channel = sink.add_typed::<SceneUpdate>(TOPIC_SCENE)?;
+        let entities = engines
             .iter()
             .zip(&added)
             .flat_map(|(e, engine)| {
-                engine.link_frames.iter().zip(&scene.shapes).map(|(f, s)| {
+                let frames = &engine.transforms.0.transforms[..engine.links];
+                frames.iter().zip(&scene.shapes).map(|(f, s)| {
                     let shape = plume_scene::Shape {
                         color: e.color,
                         ..*s
                     };
-                    messages::entity(f, &shape)
+                    messages::entity(&f.child_frame_id, &shape)
                 })
             })
             .collect();
-        sink.write(
-            scene_channel,
-            0,
-            &serde_json::json!({ "deletions": [], "entities": entities }),
-        )?;
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities,
+        };
+        sink.write_typed(scene_channel, 0, &update, true);
 
         let link_index = |name: &str| links.iter().position(|l| l.name == name);
         Ok(CompareTraceWriter {
             sink,
             engines: added,
-            dof_names: coordinate_names(links, &scene.joint_names, false),
-            position_names: {
-                let q = coordinate_names(links, &scene.joint_names, true);
-                let v = coordinate_names(links, &scene.joint_names, false);
-                (q != v).then_some(q)
-            },
+            joints: Joints::new(links, &scene.joint_names),
             fixed: scene
                 .fixed_frames
                 .iter()
@@ -179,7 +174,10 @@ impl CompareTraceWriter {
 
     /// The trace file's path.
     pub fn path(&self) -> &Path {
-        &self.sink.path
+        self.sink
+            .path
+            .as_deref()
+            .expect("a comparison is written to a file")
     }
 
     /// Messages written so far; `frames` counts every engine's.
@@ -212,57 +210,30 @@ impl CompareTraceWriter {
         engine: usize,
         state: &EngineState<'_>,
     ) -> Result<bool, TraceError> {
-        let e = &self.engines[engine];
-        assert_eq!(
-            state.link_poses.len(),
-            e.link_frames.len(),
-            "one pose per link"
-        );
+        let e = &mut self.engines[engine];
+        assert_eq!(state.link_poses.len(), e.links, "one pose per link");
         let (t, log_time) = (state.t, messages::nanos(state.t));
         if e.last_time == Some(log_time) {
             return Ok(false);
         }
-        let fixed_poses: Vec<Placement> = self
-            .fixed
-            .iter()
-            .map(|&(link, p)| match link {
-                None => p,
-                Some(i) => {
-                    let l = &state.link_poses[i];
-                    Placement {
-                        rotation: l.rotation * p.rotation,
-                        translation: l.translation + l.rotation * p.translation,
-                    }
+        let fixed_poses = self.fixed.iter().map(|&(link, p)| match link {
+            None => p,
+            Some(i) => {
+                let l = &state.link_poses[i];
+                Placement {
+                    rotation: l.rotation * p.rotation,
+                    translation: l.translation + l.rotation * p.translation,
                 }
-            })
-            .collect();
-        let transforms: Vec<FrameTransform> = e
-            .link_frames
-            .iter()
-            .zip(state.link_poses)
-            .chain(e.fixed_frames.iter().zip(&fixed_poses))
-            .map(|(frame, p)| FrameTransform::new(t, WORLD_FRAME, frame, p))
-            .collect();
-        let joint_state = JointState {
-            position_name: self.position_names.as_deref(),
-            t,
-            name: &self.dof_names,
-            position: state.q,
-            velocity: state.qd,
-            acceleration: state.qdd,
-            effort: state.tau,
-        };
-        let (js, en, tf) = (e.joint_states, e.energy, e.tf);
-        self.sink.write(js, log_time, &joint_state)?;
-        self.sink
-            .write(en, log_time, &EnergyMsg::new(t, &state.energy))?;
-        self.sink.write(
-            tf,
-            log_time,
-            &FrameTransforms {
-                transforms: &transforms,
-            },
-        )?;
+            }
+        });
+        let fixed_poses: Vec<Placement> = fixed_poses.collect();
+        e.transforms.set(t, state.link_poses, &fixed_poses);
+        let joint_states = self.joints.set(t, state.q, state.qd, state.qdd, state.tau);
+        let sink = &mut self.sink;
+        sink.write_typed(e.joint_states, log_time, joint_states, false);
+        let energy = EnergyMsg::new(t, &state.energy);
+        sink.write_json(e.energy, log_time, &energy, false);
+        sink.write_typed(e.tf, log_time, &e.transforms.0, false);
         let e = &mut self.engines[engine];
         e.written += 1;
         e.last_time = Some(log_time);

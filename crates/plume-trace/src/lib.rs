@@ -1,31 +1,45 @@
 //! # plume-trace
 //!
-//! Record a simulation as an [MCAP](https://mcap.dev) file that Foxglove opens as it is:
-//! joint states and energy to plot, link poses and shapes for the 3D panel, and the
-//! scene text itself so that a trace says exactly what produced it.
+//! Record a simulation as an [MCAP](https://mcap.dev) file that Foxglove opens as it is,
+//! or serve it live to Foxglove over its WebSocket protocol: joint states and energy to
+//! plot, link poses and shapes for the 3D panel, and the scene text itself so that a
+//! trace says exactly what produced it. Both go through the
+//! [Foxglove SDK](https://docs.rs/foxglove) (`foxglove` crate): its typed messages, its
+//! MCAP writer and, with the `live` feature, its WebSocket server.
 //!
 //! A trace is only worth having if it survives the runs that go wrong, so the writer
 //! finishes the file (summary, footer) on [`TraceWriter::finish`] *and* when it is
 //! dropped — a run that diverges, is interrupted or hits an error still leaves a valid
 //! file. The writer only reads the world; it never steps or mutates it, so the same
-//! writer serves the command line and, later, the Python bindings.
+//! writer serves the command line and the Python bindings.
 //!
 //! ## What is in a trace
-//! All messages are JSON with JSON Schema schemas ([`schemas`]); log time = simulated
-//! time.
-//! - `/joint_states` (`plume.JointState`): `t`, `name`, `position`, `velocity`,
-//!   `acceleration`, `effort`, in dof order — one per [`TraceWriter::write_frame`].
-//! - `/energy` (`plume.Energy`): `t`, `kinetic`, `potential`, `total`, with each frame.
-//! - `/momentum` (`plume.Momentum`): `t`, `linear` and `angular` (`x`, `y`, `z`), the
-//!   articulation's total momentum in world coordinates about the world origin, with
+//! Log time = simulated time. Foxglove's own types are the SDK's protobuf messages
+//! (schema encoding `protobuf`, the SDK's descriptors), which Foxglove's panels read
+//! natively; plume's own are JSON with JSON Schemas ([`schemas`]).
+//! - `/joint_states` (`foxglove.JointStates`): per joint its `name`, `position`,
+//!   `velocity`, `acceleration` (q̈) and `effort` (τ), mimic joints included — one per
+//!   [`TraceWriter::write_frame`]. A ball or free joint has a position-only entry per
+//!   configuration coordinate (`joint.x`, `joint.y`, `joint.z` for a free joint, then
+//!   `joint.qx` … `joint.qw`) and a position-less entry per velocity coordinate
+//!   (`joint.vx` … `joint.wz`, or `joint.wx` … `joint.wz` for a ball joint).
+//! - `/energy` (`plume.Energy`, JSON): `t`, `kinetic`, `potential`, `total`, with each
+//!   frame.
+//! - `/momentum` (`plume.Momentum`, JSON): `t`, `linear` and `angular` (`x`, `y`, `z`),
+//!   the articulation's total momentum in world coordinates about the world origin, with
 //!   each frame (constant when no gravity, joint or external force acts).
 //! - `/tf` (`foxglove.FrameTransforms`): every link's frame in its parent's (root links
 //!   in `world`), plus the scene's fixed frames, with each frame.
 //! - `/scene` (`foxglove.SceneUpdate`): one entity per link (its box or capsule),
 //!   written once when the trace is created.
+//! - `/robot_description` (`foxglove.RobotDescription`, JSON), URDF scenes only: the
+//!   robot file itself (`format` `urdf`, the file base64 in `data`), written once.
 //! - metadata `plume`: `scene` (the text), `scene_file`, `scene_format`,
 //!   `plume_version`, `integrator`, `dt`, `gravity`; and `plume.outcome`
 //!   ([`TraceWriter::record_outcome`]) when the run says how it ended.
+//!
+//! A live view ([`Outputs::live_port`]) streams the same topics; a viewer that connects
+//! late still gets `/scene` and `/robot_description` when it subscribes.
 //!
 //! [`CompareTraceWriter`] writes the finished runs of several engines (`plume compare`:
 //! plume and rapier) into one trace, each engine's topics and frames under its own
@@ -49,17 +63,24 @@
 #![warn(missing_docs)]
 
 mod compare;
+#[cfg(feature = "live")]
+mod live;
 mod messages;
+mod pace;
 pub mod schemas;
 mod sink;
 
 pub use compare::{CompareTraceWriter, EngineState, Overlay};
-
+#[cfg(feature = "live")]
+pub use live::LIVE_HOST;
 pub use messages::WORLD_FRAME;
+pub use pace::Pace;
+pub use sink::Outputs;
 
-use messages::{EnergyMsg, FrameTransform, FrameTransforms, JointState, MomentumMsg};
-use plume_core::{reference, ArticulationId, Energy, Placement, World};
-use plume_scene::Scene;
+use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
+use messages::{EnergyMsg, Joints, MomentumMsg, RobotDescription, Transforms};
+use plume_core::{reference, ArticulationId, ArticulationModel, Energy, Placement, World};
+use plume_scene::{Scene, SceneFormat};
 use sink::{ChannelIndex, Sink};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -75,6 +96,8 @@ pub const TOPIC_MOMENTUM: &str = "/momentum";
 pub const TOPIC_TF: &str = "/tf";
 /// Topic of the link shapes.
 pub const TOPIC_SCENE: &str = "/scene";
+/// Topic of the robot file (URDF scenes).
+pub const TOPIC_ROBOT_DESCRIPTION: &str = "/robot_description";
 
 /// plume's version, as recorded in every trace.
 pub const PLUME_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -82,7 +105,7 @@ pub const PLUME_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// A trace that could not be written.
 #[derive(Debug, Error)]
 pub enum TraceError {
-    /// Creating or writing the file failed.
+    /// Creating the file failed.
     #[error("{path}: {source}")]
     Io {
         /// The trace file.
@@ -90,14 +113,18 @@ pub enum TraceError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The MCAP writer refused a record.
+    /// The Foxglove SDK refused: the MCAP file could not be written or finished, or the
+    /// live view could not listen.
     #[error("{path}: {source}")]
-    Mcap {
-        /// The trace file.
-        path: PathBuf,
-        /// The MCAP error.
-        source: mcap::McapError,
+    Foxglove {
+        /// The trace file, or the live view's address.
+        path: String,
+        /// The SDK's error.
+        source: foxglove::FoxgloveError,
     },
+    /// A live view was asked of a build without plume-trace's `live` feature.
+    #[error("this build of plume has no live view (plume-trace's `live` feature)")]
+    NoLive,
 }
 
 /// How many messages a trace holds.
@@ -106,95 +133,114 @@ pub struct TraceSummary {
     /// Frames written: messages on `/joint_states` (and on each of `/energy`,
     /// `/momentum` and `/tf`).
     pub frames: u64,
-    /// All messages, `/scene` included.
+    /// All messages, `/scene` (and `/robot_description`) included.
     pub messages: u64,
 }
 
-/// Writes one articulation's run into an MCAP file. Finishes the file when dropped.
+/// Writes one articulation's run into an MCAP file, a live view, or both. Finishes the
+/// file when dropped.
 #[derive(Debug)]
 pub struct TraceWriter {
     sink: Sink,
-    /// Names of the velocity coordinates (`/joint_states.name`).
-    dof_names: Vec<String>,
-    /// Names of the configuration coordinates, where they differ.
-    position_names: Option<Vec<String>>,
-    /// Per link: its name and its parent's frame.
-    frames: Vec<(String, String)>,
-    /// Fixed frames: (parent frame, name, placement).
-    fixed: Vec<(String, String, Placement)>,
+    joints: Joints,
+    transforms: Transforms,
+    /// Per fixed frame: its placement in its parent's.
+    fixed: Vec<Placement>,
+    /// The articulation written, built at its first frame: its structure never changes,
+    /// and rebuilding it at every frame costs a parent search per link.
+    model: Option<Model>,
     /// Log time of the last frame written, to skip writing the same instant twice.
     last_time: Option<u64>,
     written: u64,
+}
+
+/// The articulation a [`TraceWriter`] writes: the world's model, and the full tree with
+/// mimic joints as joints of their own.
+#[derive(Debug)]
+struct Model {
+    id: ArticulationId,
+    reduced: ArticulationModel,
+    full: ArticulationModel,
 }
 
 impl TraceWriter {
     /// Create (or truncate) the trace at `path` for `scene`: writes the metadata, the
     /// schemas and channels, and the `/scene` shapes.
     pub fn create(path: impl AsRef<Path>, scene: &Scene) -> Result<Self, TraceError> {
-        let mut sink = Sink::create(path.as_ref())?;
+        let outputs = Outputs {
+            file: Some(path.as_ref().to_path_buf()),
+            live_port: None,
+        };
+        Self::open(&outputs, scene)
+    }
+
+    /// Open a writer for `scene` on `outputs`: a file (as [`create`](Self::create)), a
+    /// live view, or both, which then get the same messages.
+    pub fn open(outputs: &Outputs, scene: &Scene) -> Result<Self, TraceError> {
+        let mut sink = Sink::open(outputs)?;
         sink.write_metadata("plume", metadata(scene))?;
-        for (topic, schema_name, schema) in [
-            (
-                Topic::JointStates,
-                schemas::JOINT_STATE,
-                schemas::joint_state(),
-            ),
-            (Topic::Energy, schemas::ENERGY, schemas::energy()),
-            (
-                Topic::Tf,
-                schemas::FRAME_TRANSFORMS,
-                schemas::frame_transforms(),
-            ),
-            (Topic::Scene, schemas::SCENE_UPDATE, schemas::scene_update()),
-            (Topic::Momentum, schemas::MOMENTUM, schemas::momentum()),
-        ] {
-            let added = sink.add_channel(topic.name(), schema_name, &schema)?;
+        for topic in Topic::ALL {
+            let added = match topic {
+                Topic::JointStates => sink.add_typed::<JointStates>(topic.name())?,
+                Topic::Energy => {
+                    sink.add_json(topic.name(), schemas::ENERGY, &schemas::energy())?
+                }
+                Topic::Tf => sink.add_typed::<FrameTransforms>(topic.name())?,
+                Topic::Scene => sink.add_typed::<SceneUpdate>(topic.name())?,
+                Topic::Momentum => {
+                    sink.add_json(topic.name(), schemas::MOMENTUM, &schemas::momentum())?
+                }
+                Topic::RobotDescription => sink.add_json(
+                    topic.name(),
+                    schemas::ROBOT_DESCRIPTION,
+                    &schemas::robot_description(),
+                )?,
+            };
             debug_assert_eq!(added, topic.channel(), "channels are added in Topic order");
         }
         let links = scene.links();
-        let entities: Vec<_> = links
+        let entities = links
             .iter()
             .zip(&scene.shapes)
             .map(|(l, s)| messages::entity(&l.name, s))
             .collect();
-        sink.write(
-            Topic::Scene.channel(),
-            0,
-            &serde_json::json!({ "deletions": [], "entities": entities }),
-        )?;
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities,
+        };
+        sink.write_typed(Topic::Scene.channel(), 0, &update, true);
+        if scene.format == SceneFormat::Urdf {
+            let robot = RobotDescription::urdf(&scene.source);
+            sink.write_json(Topic::RobotDescription.channel(), 0, &robot, true);
+        }
 
-        let world = || WORLD_FRAME.to_owned();
+        fn parent(p: &Option<String>) -> &str {
+            p.as_deref().unwrap_or(WORLD_FRAME)
+        }
+        let link_pairs = links.iter().map(|l| (parent(&l.parent), l.name.as_str()));
+        let fixed_pairs = scene
+            .fixed_frames
+            .iter()
+            .map(|f| (parent(&f.parent), f.name.as_str()));
         Ok(TraceWriter {
             sink,
-            dof_names: coordinate_names(links, &scene.joint_names, false),
-            position_names: {
-                let q = coordinate_names(links, &scene.joint_names, true);
-                let v = coordinate_names(links, &scene.joint_names, false);
-                (q != v).then_some(q)
-            },
-            frames: links
-                .iter()
-                .map(|l| (l.name.clone(), l.parent.clone().unwrap_or_else(world)))
-                .collect(),
-            fixed: scene
-                .fixed_frames
-                .iter()
-                .map(|f| {
-                    (
-                        f.parent.clone().unwrap_or_else(world),
-                        f.name.clone(),
-                        f.placement,
-                    )
-                })
-                .collect(),
+            joints: Joints::new(links, &scene.joint_names),
+            transforms: Transforms::new(link_pairs.chain(fixed_pairs)),
+            fixed: scene.fixed_frames.iter().map(|f| f.placement).collect(),
+            model: None,
             last_time: None,
             written: 0,
         })
     }
 
-    /// The trace file's path.
-    pub fn path(&self) -> &Path {
-        &self.sink.path
+    /// The trace file's path (`None`: a live view only).
+    pub fn path(&self) -> Option<&Path> {
+        self.sink.path.as_deref()
+    }
+
+    /// The port the live view listens on at [`LIVE_HOST`] (`None`: no live view).
+    pub fn live_port(&self) -> Option<u16> {
+        self.sink.live_port()
     }
 
     /// Messages written so far.
@@ -206,9 +252,14 @@ impl TraceWriter {
     }
 
     /// Write the articulation's current state at the world's current time: one message
-    /// on each of `/joint_states`, `/energy`, `/momentum` and `/tf`. `acceleration` is whatever q̈ the
-    /// world holds — call [`World::forward`] before the first frame. A second frame at
-    /// the same instant is skipped. Returns the energy written, or `None` if skipped.
+    /// on each of `/joint_states`, `/energy`, `/momentum` and `/tf`. `acceleration` is
+    /// whatever q̈ the world holds — call [`World::forward`] before the first frame. A
+    /// second frame at the same instant is skipped. Returns the energy written, or
+    /// `None` if skipped.
+    ///
+    /// # Panics
+    /// If `id` is not the articulation of the writer's first frame, or not one of the
+    /// scene's shape.
     pub fn write_frame(
         &mut self,
         world: &World,
@@ -219,19 +270,25 @@ impl TraceWriter {
         if self.last_time == Some(log_time) {
             return Ok(None);
         }
-        let reduced = world.model(id);
+        let model = self.model.get_or_insert_with(|| {
+            let reduced = world.model(id);
+            let full = reduced.without_mimic();
+            Model { id, reduced, full }
+        });
+        assert_eq!(model.id, id, "a trace writes one articulation");
+        let reduced = &model.reduced;
         let (q, qd) = (world.q(id), world.qd(id));
-        let energy = reference::energy(&reduced, world.gravity(), &q, &qd);
-        let (linear, angular) = reference::momentum(&reduced, &q, &qd);
+        let energy = reference::energy(reduced, world.gravity(), &q, &qd);
+        let (linear, angular) = reference::momentum(reduced, &q, &qd);
         // Every joint, mimic joints included: the full tree at its full state (the
         // reduced one itself when nothing follows another).
-        let model = reduced.without_mimic();
         let q = reduced.full_q(&q);
         let qd = reduced.full_v(&qd);
         let qdd = reduced.full_v(&world.qdd(id));
         let tau = reduced.full_tau(&world.tau(id));
         // Each link's frame in its parent's: the joint transform at its q.
         let poses: Vec<Placement> = model
+            .full
             .links
             .iter()
             .map(|l| {
@@ -242,51 +299,22 @@ impl TraceWriter {
                 }
             })
             .collect();
-        let links = self
-            .frames
-            .iter()
-            .zip(&poses)
-            .map(|((name, parent), p)| (parent, name, p));
-        let fixed = self.fixed.iter().map(|(parent, name, p)| (parent, name, p));
-        let transforms: Vec<FrameTransform> = links
-            .chain(fixed)
-            .map(|(parent, name, p)| FrameTransform::new(t, parent, name, p))
-            .collect();
-        let state = JointState {
-            t,
-            name: &self.dof_names,
-            position_name: self.position_names.as_deref(),
-            position: &q,
-            velocity: &qd,
-            acceleration: &qdd,
-            effort: &tau,
-        };
-        self.sink
-            .write(Topic::JointStates.channel(), log_time, &state)?;
-        self.sink.write(
-            Topic::Energy.channel(),
-            log_time,
-            &EnergyMsg::new(t, &energy),
-        )?;
-        self.sink.write(
-            Topic::Momentum.channel(),
-            log_time,
-            &MomentumMsg::new(t, linear, angular),
-        )?;
-        self.sink.write(
-            Topic::Tf.channel(),
-            log_time,
-            &FrameTransforms {
-                transforms: &transforms,
-            },
-        )?;
+        self.transforms.set(t, &poses, &self.fixed);
+        let states = self.joints.set(t, &q, &qd, &qdd, &tau);
+        let sink = &mut self.sink;
+        sink.write_typed(Topic::JointStates.channel(), log_time, states, false);
+        let energy_msg = EnergyMsg::new(t, &energy);
+        sink.write_json(Topic::Energy.channel(), log_time, &energy_msg, false);
+        let momentum = MomentumMsg::new(t, linear, angular);
+        sink.write_json(Topic::Momentum.channel(), log_time, &momentum, false);
+        sink.write_typed(Topic::Tf.channel(), log_time, &self.transforms.0, false);
         self.written += 1;
         self.last_time = Some(log_time);
         Ok(Some(energy))
     }
 
     /// Record how the run ended (metadata `plume.outcome`: `status`, e.g. `completed`,
-    /// `diverged`, `interrupted`, and free-form `detail`).
+    /// `diverged`, `interrupted`, and free-form `detail`). Only a file records it.
     pub fn record_outcome(&mut self, status: &str, detail: &str) -> Result<(), TraceError> {
         let mut m = BTreeMap::new();
         m.insert("status".to_owned(), status.to_owned());
@@ -295,7 +323,7 @@ impl TraceWriter {
         self.sink.write_metadata("plume.outcome", m)
     }
 
-    /// Write the summary and footer and close the file.
+    /// Write the summary and footer and close the file; stop the live view.
     pub fn finish(mut self) -> Result<TraceSummary, TraceError> {
         self.sink.close()?;
         Ok(self.summary())
@@ -309,7 +337,7 @@ impl Drop for TraceWriter {
     }
 }
 
-/// The four channels of a [`TraceWriter`], in the order they are added to its sink.
+/// The channels of a [`TraceWriter`], in the order they are added to its sink.
 #[derive(Clone, Copy)]
 enum Topic {
     JointStates,
@@ -317,9 +345,19 @@ enum Topic {
     Tf,
     Scene,
     Momentum,
+    RobotDescription,
 }
 
 impl Topic {
+    const ALL: [Topic; 6] = [
+        Topic::JointStates,
+        Topic::Energy,
+        Topic::Tf,
+        Topic::Scene,
+        Topic::Momentum,
+        Topic::RobotDescription,
+    ];
+
     fn name(self) -> &'static str {
         match self {
             Topic::JointStates => TOPIC_JOINT_STATES,
@@ -327,6 +365,7 @@ impl Topic {
             Topic::Tf => TOPIC_TF,
             Topic::Scene => TOPIC_SCENE,
             Topic::Momentum => TOPIC_MOMENTUM,
+            Topic::RobotDescription => TOPIC_ROBOT_DESCRIPTION,
         }
     }
 
@@ -349,32 +388,4 @@ fn metadata(scene: &Scene) -> BTreeMap<String, String> {
     .into_iter()
     .map(|(k, v)| (k.to_owned(), v))
     .collect()
-}
-
-/// The names of an articulation's coordinates, joint after joint: a 1-dof joint's
-/// name, or the name with a suffix per coordinate for a ball or free joint
-/// (configuration: `.x .y .z .qx .qy .qz .qw`; velocity: `.vx … .wz`).
-fn coordinate_names(
-    links: &[plume_core::LinkSpec],
-    names: &[String],
-    configuration: bool,
-) -> Vec<String> {
-    let mut out = Vec::new();
-    for (l, n) in links.iter().zip(names) {
-        let kind = l.joint.kind;
-        if kind == plume_core::JointKind::Fixed {
-            continue;
-        }
-        if !kind.is_multi() {
-            out.push(n.clone());
-            continue;
-        }
-        let suffixes: &[&str] = match (configuration, kind) {
-            (true, plume_core::JointKind::Free) => &["x", "y", "z", "qx", "qy", "qz", "qw"],
-            (true, _) => &["qx", "qy", "qz", "qw"],
-            (false, _) => kind.dof_suffixes(),
-        };
-        out.extend(suffixes.iter().map(|s| format!("{n}.{s}")));
-    }
-    out
 }

@@ -3,6 +3,8 @@
 //! plume world, so that the world poses written by [`CompareTraceWriter`] can be checked
 //! against the parent-relative frames a [`TraceWriter`] writes for the same states.
 
+mod support;
+
 use glam::{DQuat, DVec3};
 use plume_core::{ArticulationId, World};
 use plume_scene::Scene;
@@ -10,37 +12,7 @@ use plume_trace::{CompareTraceWriter, EngineState, Overlay, TraceWriter};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
-
-/// (topic, schema name, body) in file order, and the metadata records.
-type Read = (
-    Vec<(String, String, Value)>,
-    BTreeMap<String, BTreeMap<String, String>>,
-);
-
-fn read(path: &Path) -> Read {
-    let bytes = std::fs::read(path).unwrap();
-    let summary = mcap::Summary::read(&bytes)
-        .unwrap()
-        .expect("a finished trace has a summary");
-    let metadata = summary
-        .metadata_indexes
-        .iter()
-        .map(|i| {
-            let m = mcap::read::metadata(&bytes, i).unwrap();
-            (m.name, m.metadata)
-        })
-        .collect();
-    let messages = mcap::MessageStream::new(&bytes)
-        .unwrap()
-        .map(|m| {
-            let m = m.unwrap();
-            let schema = m.channel.schema.as_ref().unwrap().name.clone();
-            let body = serde_json::from_slice(&m.data).unwrap();
-            (m.channel.topic.clone(), schema, body)
-        })
-        .collect();
-    (messages, metadata)
-}
+use support::Trace;
 
 fn scene(name: &str) -> Scene {
     Scene::load(
@@ -127,24 +99,25 @@ fn each_engine_gets_its_own_topics_frames_and_shapes() {
     assert_eq!(summary.messages, 2 * 3 * (steps + 1) + 1);
     run.finish().unwrap();
 
-    let (messages, metadata) = read(&path);
-    let on = |topic: &str| -> Vec<&(String, String, Value)> {
-        messages.iter().filter(|m| m.0 == topic).collect()
+    let r = Trace::read(&path);
+    let metadata = &r.metadata;
+    let on = |topic: &str| -> Vec<&support::Msg> {
+        r.messages.iter().filter(|m| m.topic == topic).collect()
     };
     for engine in ["a", "b"] {
         for (topic, schema) in [
-            ("joint_states", "plume.JointState"),
+            ("joint_states", "foxglove.JointStates"),
             ("energy", "plume.Energy"),
             ("tf", "foxglove.FrameTransforms"),
         ] {
             let topic = format!("/{engine}/{topic}");
             assert_eq!(on(&topic).len() as u64, steps + 1, "{topic}");
-            assert!(on(&topic).iter().all(|m| m.1 == schema), "{topic}");
+            assert!(on(&topic).iter().all(|m| m.schema == schema), "{topic}");
         }
     }
     let scenes = on("/scene");
     assert_eq!(scenes.len(), 1);
-    let entities = scenes[0].2["entities"].as_array().unwrap();
+    let entities = scenes[0].body["entities"].as_array().unwrap();
     assert_eq!(entities.len(), 2 * s.links().len());
     let link = &s.links()[0].name;
     let first_b = &entities[s.links().len()];
@@ -167,8 +140,8 @@ fn each_engine_gets_its_own_topics_frames_and_shapes() {
 
     // Every frame, links and welded frames alike, hangs from `world` at its world pose:
     // the parent-relative chain of the plain trace, composed up to the world.
-    let (run_messages, _) = read(&run_path);
-    let last_run = &run_messages.iter().rev().find(|m| m.0 == "/tf").unwrap().2;
+    let run_trace = Trace::read(&run_path);
+    let last_run = run_trace.on("/tf").next_back().unwrap();
     let mut relative = BTreeMap::new();
     for t in last_run["transforms"].as_array().unwrap() {
         let child = t["child_frame_id"].as_str().unwrap().to_owned();
@@ -189,7 +162,7 @@ fn each_engine_gets_its_own_topics_frames_and_shapes() {
         (r, p)
     };
     let a_tf = on("/a/tf");
-    let last = &a_tf.last().unwrap().2;
+    let last = &a_tf.last().unwrap().body;
     let transforms = last["transforms"].as_array().unwrap();
     assert_eq!(transforms.len(), relative.len());
     for t in transforms {
@@ -216,7 +189,7 @@ fn dropping_the_compare_writer_still_leaves_a_finished_trace() {
         write(&mut trace, 0, &world, id);
         write(&mut trace, 1, &world, id);
     }
-    let (messages, _) = read(&path);
-    assert_eq!(messages.iter().filter(|m| m.0 == "/a/tf").count(), 2);
-    assert_eq!(messages.iter().filter(|m| m.0 == "/b/tf").count(), 1);
+    let r = Trace::read(&path);
+    assert_eq!(r.count("/a/tf"), 2);
+    assert_eq!(r.count("/b/tf"), 1);
 }

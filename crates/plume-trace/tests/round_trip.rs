@@ -1,59 +1,15 @@
 //! Write a trace, read it back with the `mcap` crate's own reader (none of plume's
-//! code on the reading side), and check what Foxglove will see: topics, schemas,
+//! code on the reading side; `support`), and check what Foxglove will see: topics, schemas,
 //! message counts, the metadata, and a first `/joint_states` message whose q̈ is the
 //! engine's forward dynamics at the initial state.
+
+mod support;
 
 use plume_scene::Scene;
 use plume_trace::TraceWriter;
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::path::Path;
-
-struct Read {
-    /// (topic, schema name, schema encoding, message encoding, log time, body)
-    messages: Vec<(String, String, String, String, u64, Value)>,
-    metadata: BTreeMap<String, BTreeMap<String, String>>,
-    schemas: BTreeMap<String, Value>,
-}
-
-fn read(path: &Path) -> Read {
-    let bytes = std::fs::read(path).unwrap();
-    let summary = mcap::Summary::read(&bytes)
-        .unwrap()
-        .expect("a finished trace has a summary");
-    let mut metadata = BTreeMap::new();
-    for index in &summary.metadata_indexes {
-        let m = mcap::read::metadata(&bytes, index).unwrap();
-        metadata.insert(m.name, m.metadata);
-    }
-    let mut messages = Vec::new();
-    let mut schemas = BTreeMap::new();
-    for m in mcap::MessageStream::new(&bytes).unwrap() {
-        let m = m.unwrap();
-        let schema = m
-            .channel
-            .schema
-            .as_ref()
-            .expect("every channel has a schema");
-        schemas.insert(
-            schema.name.clone(),
-            serde_json::from_slice(&schema.data).unwrap(),
-        );
-        messages.push((
-            m.channel.topic.clone(),
-            schema.name.clone(),
-            schema.encoding.clone(),
-            m.channel.message_encoding.clone(),
-            m.log_time,
-            serde_json::from_slice(&m.data).unwrap(),
-        ));
-    }
-    Read {
-        messages,
-        metadata,
-        schemas,
-    }
-}
+use support::{floats, Trace};
 
 fn scene(name: &str) -> Scene {
     Scene::load(
@@ -62,14 +18,6 @@ fn scene(name: &str) -> Scene {
             .join(name),
     )
     .unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 #[test]
@@ -92,36 +40,51 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
     assert_eq!(summary.frames, steps + 1);
     assert_eq!(summary.messages, 4 * (steps + 1) + 1);
 
-    let r = read(&path);
-    let count = |topic: &str| r.messages.iter().filter(|m| m.0 == topic).count() as u64;
+    let r = Trace::read(&path);
+    let count = |topic: &str| r.count(topic) as u64;
     assert_eq!(count("/joint_states"), steps + 1);
     assert_eq!(count("/energy"), steps + 1);
     assert_eq!(count("/momentum"), steps + 1);
     assert_eq!(count("/tf"), steps + 1);
     assert_eq!(count("/scene"), 1);
-    for (topic, schema, schema_encoding, encoding, _, _) in &r.messages {
-        let want = match topic.as_str() {
-            "/joint_states" => "plume.JointState",
+    for m in &r.messages {
+        let want = match m.topic.as_str() {
+            "/joint_states" => "foxglove.JointStates",
             "/energy" => "plume.Energy",
             "/momentum" => "plume.Momentum",
             "/tf" => "foxglove.FrameTransforms",
             "/scene" => "foxglove.SceneUpdate",
             other => panic!("unexpected topic {other}"),
         };
-        assert_eq!(schema, want);
-        assert_eq!(schema_encoding, "jsonschema");
-        assert_eq!(encoding, "json");
+        assert_eq!(m.schema, want);
+        // plume's own messages are JSON; Foxglove's are the SDK's protobuf ones.
+        let (schema_encoding, encoding) = if want.starts_with("plume.") {
+            ("jsonschema", "json")
+        } else {
+            ("protobuf", "protobuf")
+        };
+        assert_eq!(
+            (m.schema_encoding.as_str(), m.encoding.as_str()),
+            (schema_encoding, encoding)
+        );
     }
-    for (name, schema) in &r.schemas {
-        assert_eq!(schema["title"], Value::from(name.as_str()));
-        assert_eq!(schema["type"], "object");
+    for (name, (encoding, data)) in &r.schemas {
+        if encoding == "jsonschema" {
+            let schema: Value = serde_json::from_slice(data).unwrap();
+            assert_eq!(schema["title"], Value::from(name.as_str()));
+            assert_eq!(schema["type"], "object");
+        }
     }
 
     // The first joint state is the initial state with the engine's own q̈, before any
-    // integration. JSON keeps f64 exactly (shortest round-trip printing), so compare
-    // bit for bit.
-    let (_, _, _, _, t0, first) = r.messages.iter().find(|m| m.0 == "/joint_states").unwrap();
-    assert_eq!(*t0, 0);
+    // integration. protobuf keeps f64 exactly, so compare bit for bit.
+    let m0 = r
+        .messages
+        .iter()
+        .find(|m| m.topic == "/joint_states")
+        .unwrap();
+    let (t0, first) = (m0.log_time, &m0.body);
+    assert_eq!(t0, 0);
     assert_eq!(first["t"], 0.0);
     assert_eq!(first["name"], serde_json::json!(["upper", "lower"]));
     assert_eq!(
@@ -137,31 +100,25 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
         .messages
         .iter()
         .rev()
-        .find(|m| m.0 == "/joint_states")
+        .find(|m| m.topic == "/joint_states")
         .unwrap();
-    assert_eq!(last.4, (world.time() * 1e9).round() as u64);
-    assert_eq!(floats(&last.5["position"]), world.q(id));
+    assert_eq!(last.log_time, (world.time() * 1e9).round() as u64);
+    assert_eq!(floats(&last.body["position"]), world.q(id));
 
-    let energy = &r.messages.iter().find(|m| m.0 == "/energy").unwrap().5;
+    let energy = r.on("/energy").next().unwrap();
     let e = s.build().unwrap().0.energy(id);
     assert_eq!(energy["total"].as_f64().unwrap(), e.total());
     assert_eq!(energy["kinetic"].as_f64().unwrap(), 0.0);
 
     // The last frame's momentum is the world's, to the bit (same function, exact JSON).
-    let momentum = &r
-        .messages
-        .iter()
-        .rev()
-        .find(|m| m.0 == "/momentum")
-        .unwrap()
-        .5;
+    let momentum = r.on("/momentum").next_back().unwrap();
     let (linear, angular) = world.momentum(id);
     let xyz = |v: &Value| [&v["x"], &v["y"], &v["z"]].map(|c| c.as_f64().unwrap());
     assert_eq!(xyz(&momentum["linear"]), linear.to_array());
     assert_eq!(xyz(&momentum["angular"]), angular.to_array());
     assert!(angular.length() > 0.0, "the pendulum has swung");
 
-    let tf = &r.messages.iter().find(|m| m.0 == "/tf").unwrap().5["transforms"];
+    let tf = &r.on("/tf").next().unwrap()["transforms"];
     let pairs: Vec<(&str, &str)> = tf
         .as_array()
         .unwrap()
@@ -178,7 +135,7 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
     let rot = &tf[0]["rotation"];
     assert!((rot["z"].as_f64().unwrap() - (std::f64::consts::PI / 8.0).sin()).abs() < 1e-15);
 
-    let scene_update = &r.messages.iter().find(|m| m.0 == "/scene").unwrap().5;
+    let scene_update = r.on("/scene").next().unwrap();
     let entities = scene_update["entities"].as_array().unwrap();
     assert_eq!(entities.len(), 2);
     assert_eq!(entities[0]["frame_id"], "upper");
@@ -193,7 +150,7 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
         "models",
         "metadata",
     ] {
-        assert!(entities[0][key].is_array(), "Foxglove requires `{key}`");
+        assert!(entities[0][key].is_array(), "{key}");
     }
 
     let meta = &r.metadata["plume"];
@@ -218,11 +175,7 @@ fn dropping_the_writer_still_leaves_a_finished_trace() {
         trace.write_frame(&world, id).unwrap();
         // No finish(): an early return or a panic drops the writer here.
     }
-    let r = read(&path);
-    assert_eq!(
-        r.messages.iter().filter(|m| m.0 == "/joint_states").count(),
-        2
-    );
+    assert_eq!(Trace::read(&path).count("/joint_states"), 2);
 }
 
 #[test]
@@ -245,8 +198,18 @@ fn urdf_welded_frames_are_in_tf_and_capsules_in_the_scene() {
     let mut trace = TraceWriter::create(&path, &s).unwrap();
     trace.write_frame(&world, id).unwrap();
     trace.finish().unwrap();
-    let r = read(&path);
-    let tf = &r.messages.iter().find(|m| m.0 == "/tf").unwrap().5["transforms"];
+    let r = Trace::read(&path);
+    // The robot file itself, written once: the URDF text, base64 (JSON's bytes).
+    let robots: Vec<_> = r.on("/robot_description").collect();
+    assert_eq!(robots.len(), 1);
+    assert_eq!(robots[0]["format"], "urdf");
+    use base64::Engine;
+    let data = robots[0]["data"].as_str().unwrap();
+    let urdf = base64::engine::general_purpose::STANDARD
+        .decode(data)
+        .unwrap();
+    assert_eq!(String::from_utf8(urdf).unwrap(), s.source);
+    let tf = &r.on("/tf").next().unwrap()["transforms"];
     let children: Vec<&str> = tf
         .as_array()
         .unwrap()
@@ -260,18 +223,13 @@ fn urdf_welded_frames_are_in_tf_and_capsules_in_the_scene() {
     let first = &tf[0];
     assert_eq!(first["parent_frame_id"], "world");
     assert_eq!(first["translation"]["z"], 0.1);
-    let joint_names = &r
-        .messages
-        .iter()
-        .find(|m| m.0 == "/joint_states")
-        .unwrap()
-        .5["name"];
+    let joint_names = &r.on("/joint_states").next().unwrap()["name"];
     assert_eq!(
         *joint_names,
         serde_json::json!(["base_yaw", "shoulder", "elbow", "finger_slide"])
     );
     // No shapes in URDF scenes: each link is a capsule from its joint to its com.
-    let entities = r.messages.iter().find(|m| m.0 == "/scene").unwrap().5["entities"]
+    let entities = r.on("/scene").next().unwrap()["entities"]
         .as_array()
         .unwrap()
         .clone();

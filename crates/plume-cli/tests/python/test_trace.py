@@ -1,45 +1,91 @@
 """The `plume` CLI's MCAP traces, read by an independent reader: the `mcap` package
-from PyPI (no plume code on the reading side).
+from PyPI (no plume code on the reading side), with every Foxglove-schema message
+decoded by the protobuf schemas Foxglove publishes (`foxglove-schemas-protobuf`) and
+checked against the schema the trace itself carries.
 
-Run with `python3 -m pytest crates/plume-cli/tests/python` (needs `pip install mcap`).
-The binary is built with cargo unless PLUME_BIN names one.
+Run with `python3 -m pytest crates/plume-cli/tests/python` (needs `pip install mcap
+mcap-protobuf-support foxglove-schemas-protobuf websockets`). The binary is built with
+cargo unless PLUME_BIN names one.
 """
 
 import json
 import math
-import os
 import signal
 import subprocess
 import time
 from pathlib import Path
 
 import pytest
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from google.protobuf.json_format import MessageToDict
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 REPO = Path(__file__).resolve().parents[4]
 SCENES = REPO / "scenes"
-
-
-@pytest.fixture(scope="session")
-def plume():
-    if "PLUME_BIN" in os.environ:
-        return os.environ["PLUME_BIN"]
-    subprocess.run(["cargo", "build", "-q", "-p", "plume-cli"], cwd=REPO, check=True)
-    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    return str(target / "debug" / "plume")
 
 
 def run(plume, *args, cwd):
     return subprocess.run([plume, *map(str, args)], cwd=cwd, capture_output=True, text=True)
 
 
+# Foxglove's published schemas, by schema name.
+PUBLISHED = {
+    "foxglove.FrameTransforms": FrameTransforms,
+    "foxglove.JointStates": JointStates,
+    "foxglove.SceneUpdate": SceneUpdate,
+}
+
+
+def joint_states(msg):
+    """A `foxglove.JointStates` as per-coordinate lists: `name` and `velocity`,
+    `acceleration`, `effort` from the entries that have a velocity; `position` from
+    those that have a position, and their names as `position_name` where they differ
+    (ball and free joints)."""
+    moving = [j for j in msg.joints if j.HasField("velocity")]
+    placed = [j for j in msg.joints if j.HasField("position")]
+    out = {
+        "t": msg.timestamp.seconds + msg.timestamp.nanos * 1e-9,
+        "name": [j.name for j in moving],
+        "position": [j.position for j in placed],
+        "velocity": [j.velocity for j in moving],
+        "acceleration": [j.acceleration for j in moving],
+        "effort": [j.effort for j in moving],
+    }
+    if [j.name for j in placed] != out["name"]:
+        out["position_name"] = [j.name for j in placed]
+    return out
+
+
+def decode(schema, channel, data, embedded):
+    """A message's body: JSON as it is; protobuf decoded with Foxglove's published
+    schema, after checking that it holds nothing that schema does not know (it
+    re-encodes to the same bytes) and that the schema carried in the trace decodes it
+    the same way."""
+    if channel.message_encoding == "json":
+        assert schema.encoding == "jsonschema"
+        return json.loads(data)
+    assert channel.message_encoding == "protobuf" and schema.encoding == "protobuf"
+    msg = PUBLISHED[schema.name].FromString(data)
+    assert msg.SerializeToString() == data, schema.name
+    own = embedded.decoder_for("protobuf", schema)(data)
+    as_dict = lambda m: MessageToDict(m, preserving_proto_field_name=True)
+    assert as_dict(own) == as_dict(msg), schema.name
+    if schema.name == "foxglove.JointStates":
+        return joint_states(msg)
+    return MessageToDict(msg, preserving_proto_field_name=True, always_print_fields_with_no_presence=True)
+
+
 def read(path):
     """(summary, messages as (topic, schema name, log time, body), metadata by name)."""
+    embedded = DecoderFactory()
     with open(path, "rb") as f:
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
         messages = [
-            (channel.topic, schema.name, message.log_time, json.loads(message.data))
+            (channel.topic, schema.name, message.log_time, decode(schema, channel, message.data, embedded))
             for schema, channel, message in reader.iter_messages()
         ]
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
@@ -69,15 +115,18 @@ def test_topics_schemas_counts_metadata_and_first_message(plume, tmp_path):
 
     topics = {c.topic: (summary.schemas[c.schema_id], c) for c in summary.channels.values()}
     assert {t: s.name for t, (s, _) in topics.items()} == {
-        "/joint_states": "plume.JointState",
+        "/joint_states": "foxglove.JointStates",
         "/energy": "plume.Energy",
         "/momentum": "plume.Momentum",
         "/tf": "foxglove.FrameTransforms",
         "/scene": "foxglove.SceneUpdate",
     }
     for schema, channel in topics.values():
-        assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
-        assert json.loads(schema.data)["title"] == schema.name
+        if schema.name.startswith("plume."):
+            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            assert json.loads(schema.data)["title"] == schema.name
+        else:
+            assert schema.encoding == "protobuf" and channel.message_encoding == "protobuf"
     counts = {summary.channels[i].topic: n for i, n in summary.statistics.channel_message_counts.items()}
     assert counts == {
         "/joint_states": steps + 1,
@@ -190,3 +239,25 @@ def test_mimic_joints_are_in_joint_states_and_tf(plume, tmp_path):
     tf = [body for topic, _, _, body in messages if topic == "/tf"]
     right = lambda frame: [t for t in frame["transforms"] if t["child_frame_id"] == "panda_rightfinger"][0]
     assert right(tf[-1])["translation"] != right(tf[0])["translation"]
+
+
+def test_a_urdf_trace_carries_the_robot_file(plume, tmp_path):
+    # /robot_description holds the URDF itself (base64 in `data`, as JSON carries
+    # bytes), valid against the foxglove.RobotDescription schema the trace carries.
+    import base64
+
+    jsonschema = pytest.importorskip("jsonschema")
+    out = tmp_path / "arm.mcap"
+    r = run(plume, "run", SCENES / "arm.urdf", "--steps", "5", "-o", out, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    summary, messages, _ = read(out)
+    robots = [body for topic, _, _, body in messages if topic == "/robot_description"]
+    assert len(robots) == 1
+    (schema,) = [s for s in summary.schemas.values() if s.name == "foxglove.RobotDescription"]
+    jsonschema.validate(robots[0], json.loads(schema.data))
+    assert robots[0]["format"] == "urdf" and robots[0]["url"] == ""
+    assert base64.b64decode(robots[0]["data"]).decode() == (SCENES / "arm.urdf").read_text()
+    # A TOML scene has no robot file.
+    out = tmp_path / "double.mcap"
+    assert run(plume, "run", SCENES / "double_pendulum_45.toml", "--steps", "1", "-o", out, cwd=tmp_path).returncode == 0
+    assert all(topic != "/robot_description" for topic, *_ in read(out)[1])

@@ -195,14 +195,27 @@ class World:
         """Remove every external force."""
     def record(self, path: _Path) -> Recording:
         """Record to an MCAP trace at path (the file `plume run` writes); a context manager."""
+    def serve(
+        self, port: int = 8765, speed: float | None = 1.0, path: _Path | None = None
+    ) -> Recording:
+        """Serve the run live to Foxglove (WebSocket on 127.0.0.1:port; 0: any free port),
+        step() paced at real time × speed (None: unpaced), and write a trace to path if
+        given; a context manager."""
 
 @final
 class Recording:
-    """An open MCAP recording of a World; closes on leaving a with block or on close()."""
+    """An open MCAP recording or live view of a World; closes on leaving a with block or
+    on close()."""
 
     @property
-    def path(self) -> pathlib.Path:
-        """The trace file."""
+    def path(self) -> pathlib.Path | None:
+        """The trace file (None: a live view only)."""
+    @property
+    def port(self) -> int | None:
+        """The live view's port on 127.0.0.1 (None: no live view)."""
+    @property
+    def url(self) -> str | None:
+        """The live view's ws://127.0.0.1:PORT address, to open in Foxglove."""
     @property
     def closed(self) -> bool:
         """Whether the trace is finished."""

@@ -9,7 +9,7 @@
 use crate::{RunArgs, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILED, EXIT_INTERRUPTED};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plume_core::components::LinkName;
-use plume_core::{ArticulationId, Energy, Integrator, StepError, World};
+use plume_core::{ArticulationId, Energy, Integrator, Limits, StepError, World};
 use plume_scene::{integrator_names, Scene};
 use plume_trace::{Outputs, Pace, TraceError, TraceWriter};
 use std::io::IsTerminal;
@@ -45,6 +45,12 @@ pub fn run(args: &RunArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     };
+    // |q̈| above --max-qdd is divergence: the world's own bound, which refuses the step
+    // and keeps the last state within it.
+    world.set_limits(Limits {
+        max_qdd: args.max_qdd,
+        ..world.limits()
+    });
     if !args.quiet {
         for note in &scene.notes {
             eprintln!("note: {}: {note}", scene.file);
@@ -253,7 +259,6 @@ fn simulate(
         return Ok(Ending::Diverged(e.to_string()));
     }
     rec.frame(world, id)?;
-    let names = world.joint_names(id);
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let started = Instant::now();
     let mut bar: Option<ProgressBar> = None;
@@ -263,25 +268,15 @@ fn simulate(
             ending = Ending::Interrupted;
             break;
         }
-        let t_before = world.time();
         match world.step(scene.dt) {
             Ok(()) => {}
             Err(StepError::InvalidDt(dt)) => unreachable!("dt = {dt} was checked before the run"),
-            // Non-finite values, a Newton solve that will not converge, an adaptive
-            // substep that vanishes: the run cannot go on from here.
+            // Non-finite values, |q̈| over --max-qdd, a Newton solve that will not
+            // converge, an adaptive substep that vanishes: the run cannot go on from here.
             Err(e) => {
                 ending = Ending::Diverged(e.to_string());
                 break;
             }
-        }
-        let qdd = world.qdd(id);
-        if let Some(j) = qdd.iter().position(|a| a.abs() > args.max_qdd) {
-            let (link, value, bound) = (&names[j], qdd[j].abs(), args.max_qdd);
-            ending = Ending::Diverged(format!(
-                "step {} (t = {t_before} s): link \"{link}\": |qdd| = {value:e} exceeds --max-qdd {bound:e}",
-                k - 1
-            ));
-            break;
         }
         if k % args.log_every == 0 || k == steps {
             rec.frame(world, id)?;

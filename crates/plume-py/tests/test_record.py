@@ -59,7 +59,8 @@ def test_record_writes_the_same_trace_as_the_cli(plume_cli, tmp_path):
     assert topics == {"/joint_states", "/energy", "/momentum", "/tf", "/scene"}
 
 
-def test_a_diverging_run_ends_the_trace_as_the_cli_does(plume_cli, tmp_path):
+@pytest.mark.parametrize("max_qdd", [None, 1e308])
+def test_a_diverging_run_ends_the_trace_as_the_cli_does(plume_cli, tmp_path, max_qdd):
     # Explicit Euler on a joint spring with ω·dt ≈ 20 (k = 1e6 N·m/rad on I ≈ 0.67 kg·m²)
     # grows ~20× per step until q̈ overflows, after ~230 steps.
     text = (SCENES / "pendulum_45.toml").read_text()
@@ -68,29 +69,23 @@ def test_a_diverging_run_ends_the_trace_as_the_cli_does(plume_cli, tmp_path):
     )
     scene = tmp_path / "stiff.toml"
     scene.write_text(text)
-    # Both q̈ bounds out of the way (the same 1e6 by default, but the CLI checks its own
-    # after the step and words it otherwise), so that both runs end on the same
-    # non-finite step.
-    cli = [
-        plume_cli,
-        "run",
-        str(scene),
-        "--steps",
-        "1000",
-        "--max-qdd",
-        "1e308",
-        "-q",
-        "-o",
-        str(tmp_path / "cli.mcap"),
-    ]
+    # Both runs end on the same step: the first over the default |q̈| bound (1e6, the
+    # world's own in both), or with the bound out of the way the first non-finite one.
+    cli = [plume_cli, "run", str(scene), "--steps", "1000", "-q", "-o", str(tmp_path / "cli.mcap")]
+    if max_qdd is not None:
+        cli += ["--max-qdd", str(max_qdd)]
     assert subprocess.run(cli, capture_output=True).returncode == 3  # exit code: diverged
 
     world = plume.load(str(scene))
-    world.max_qdd = 1e308
+    if max_qdd is not None:
+        world.max_qdd = max_qdd
     with pytest.raises(plume.DivergenceError) as raised:
         with world.record(tmp_path / "py.mcap"):
             world.step(1000)
-    assert raised.value.step > 100
+    if max_qdd is None:
+        assert "exceeds the limit 1000000" in str(raised.value)
+    else:
+        assert raised.value.step > 100 and "is not finite" in str(raised.value)
     cli_messages, cli_metadata, _ = read(tmp_path / "cli.mcap")
     py_messages, py_metadata, _ = read(tmp_path / "py.mcap")
     assert py_metadata["plume.outcome"]["status"] == "diverged"

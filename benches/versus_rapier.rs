@@ -1,7 +1,7 @@
 //! plume against rapier3d-f64, in the same criterion groups, on the same scenes, at the
 //! same h and the same precision (f64): the thesis double pendulum and 1024 double
 //! pendulums in one world (h = 1/60 s), chains of n = 1, 2, 4, …, 128 links (h = 1 ms,
-//! see `common::CHAIN_H`), and `scenes/ragdoll.toml` (17 bodies: a free pelvis, seven
+//! see `common::CHAIN_H`), and `scenes/ragdoll.toml` (16 bodies: a free pelvis, seven
 //! ball joints, six hinges, every joint damped; its own h = 1 ms). plume steps every
 //! pair with semi-implicit Euler (the ragdoll file asks for RK4), the scheme rapier's
 //! one-substep step is a variant of. `cargo bench --bench versus_rapier -- ragdoll` runs

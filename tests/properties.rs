@@ -64,12 +64,13 @@ proptest! {
         let id = world.add_articulation(&spec).unwrap();
         world.forward().unwrap();
         prop_assert!(world.qdd(id).iter().all(|x| x.is_finite()));
-        // Stepping a valid world either succeeds with a finite state or reports an
-        // error; it never stores a non-finite value.
-        for _ in 0..steps {
-            if world.step(1e-3).is_err() {
-                break;
-            }
+        // Every step succeeds: a world's default limits are finiteness alone, and
+        // nothing in these trees can overflow f64 within 50 steps of 1 ms (that takes
+        // growth by ~1e6 per step; the stiffest mode, a spring of ≤ 20 N·m/rad or a
+        // damper of ≤ 2 N·m·s/rad on ≥ 4e-4 kg·m², has h·ω ≤ 0.23 and h·c/I ≤ 5).
+        for k in 0..steps {
+            let stepped = world.step(1e-3);
+            prop_assert!(stepped.is_ok(), "step {k}: {stepped:?}");
         }
         let state = [world.q(id), world.qd(id), world.qdd(id)].concat();
         prop_assert!(state.iter().all(|x| x.is_finite()));

@@ -32,10 +32,11 @@ fn check(scene_file: &str, traj_file: &str) {
             let dqd = (qd[j] - row[1 + dof + j]).abs();
             worst = worst.max(dq);
             // Same map, f64 on both sides: differences come only from round-off in two
-            // ABA implementations, amplified by the chaotic double pendulum; 1e-9 rad
-            // over 5 s is the bound the reference's authors give.
+            // ABA implementations, amplified by the chaotic double pendulum. Measured
+            // over 5 s: 2.2e-16 rad (single), 1.5e-15 rad (double); the README says
+            // 2e-15 rad, and this holds it to that.
             assert!(
-                dq <= 1e-9,
+                dq <= 2e-15,
                 "{scene_file} step {i}: q{j} {} vs {} (Δ {dq:e})",
                 q[j],
                 row[1 + j]
@@ -89,7 +90,7 @@ fn double_pendulum_45_gains_energy_under_semi_implicit_euler() {
         "energy drift over {} s: plume {drift:.9} m·g·L, reference {want:.9} m·g·L",
         world.time()
     );
-    // The two maps agree to ~1e-15 rad over the first 5 s; over 60 s the 45° double
+    // The two maps agree to 2e-15 rad over the first 5 s (`check`); over 60 s the 45° double
     // pendulum stays close enough that the final energies agree to 1e-6 m·g·L
     // (measured: identical to 9 digits). A gain of ≈ 2.27 m·g·L is expected.
     assert!(

@@ -293,7 +293,7 @@ fn qdd_matches_plume_on_the_floating_scenes() {
 
 #[test]
 fn qdd_matches_plume_from_random_states_of_the_ragdoll() {
-    // scenes/ragdoll.toml (17 bodies, 7 ball joints, a free pelvis) at random
+    // scenes/ragdoll.toml (16 bodies, 7 ball joints, a free pelvis) at random
     // orientations, velocities and joint forces. Same bound as above (the damping
     // term is the same size; measured worst 5.7e-11).
     let s = scene("ragdoll");

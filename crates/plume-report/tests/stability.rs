@@ -121,10 +121,44 @@ fn every_stress_scene_loads_and_says_what_it_stresses() {
             "weightless_tip",
         ]
     );
-    for s in scenes() {
-        let text = std::fs::read_to_string(stress_dir().join(format!("{}.toml", s.name))).unwrap();
-        assert!(text.starts_with("# "), "{} opens with a comment", s.name);
+    // Each file opens with a comment that names its stress, in the numbers the
+    // assertions below (and the next test) hold the scene to.
+    let stresses = [
+        ("chain_1000", "A 1000-link chain released from horizontal"),
+        ("double_pendulum_dt10", "stepped at dt = 1/10 s"),
+        (
+            "gyroscopic_spin",
+            "spinning at 100 rad/s about a non-principal axis",
+        ),
+        ("heavy_damping", "c·dt/I = 100 at dt = 1/60"),
+        ("mass_ratio", "Mass ratio 1e4 both ways"),
+        (
+            "motorised_arm_torques",
+            "motors apply 150, 60 and\n# 10 N·m",
+        ),
+        ("ragdoll", "ragdoll of 16 bodies"),
+        ("stiff_spring", "ω·dt ≈ 40 at dt = 1/60"),
+        ("tumbling_box", "about its intermediate axis y"),
+        ("weightless_tip", "a third link of 1e-9 kg"),
+    ];
+    for (name, stress) in stresses {
+        let text = std::fs::read_to_string(stress_dir().join(format!("{name}.toml"))).unwrap();
+        let comment: String = text
+            .lines()
+            .take_while(|l| l.starts_with('#'))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert!(
+            comment.contains(stress),
+            "{name}: its opening comment says {stress:?}"
+        );
     }
+    assert_eq!(scene("ragdoll").spec.links.len(), 16);
+    let torques: Vec<f64> = scene("motorised_arm_torques").spec.links[1..]
+        .iter()
+        .map(|l| l.tau.as_ref().unwrap()[0])
+        .collect();
+    assert_eq!(torques, [150.0, 60.0, 10.0]);
     let chain = scene("chain_1000");
     assert_eq!(chain.spec.links.len(), 1000);
     // Released from horizontal: the top joint at 90°, the rest straight.

@@ -15,15 +15,7 @@
 //! energy-drift chart as SVG and PNG ([`AccuracyReport::write_charts`]), and a
 //! markdown table ([`AccuracyReport::markdown`]).
 //!
-//! ## Flow
-//! `options` → `reference` (two RK4 runs) → `sweep` (per combination: calibrate
-//! against the budget, timed runs via `run`, an energy run via `energy`) →
-//! [`AccuracyReport`] → `report` (CSV, markdown) and `charts` (SVG, PNG). Nothing
-//! here mutates the scene; every run starts from a fresh [`plume_core::World`].
-//!
-//! Divergence is data, not failure: a step error ends that combination with
-//! [`Status::Diverged`]. Work is capped: a combination whose calibrated cost exceeds
-//! [`AccuracyOptions::budget_s`] is [`Status::Skipped`].
+//! How it works is in the [`accuracy()`] module's outline (`src/accuracy/`).
 //!
 //! ## Stability
 //! [`stability`] runs a list of [`StressScene`]s (`scenes/stress/`, read by
@@ -38,24 +30,23 @@
 //! licence, `assets/DejaVuSans-LICENSE`), so they render the same on any machine.
 #![warn(missing_docs)]
 
-mod charts;
+mod accuracy;
+mod draw;
 mod energy;
 mod error;
-mod options;
+mod labels;
 mod progress;
-mod reference;
-mod report;
-mod run;
 mod stability;
-mod sweep;
 
+pub use accuracy::{
+    accuracy, default_dts, AccuracyOptions, AccuracyReport, ReferenceCheck, Row, Status,
+    REFERENCE_REFINEMENT, REFERENCE_TOLERANCE, UNRESOLVED_FACTOR,
+};
 pub use energy::{EnergyBasis, EnergyUnit};
 pub use error::ReportError;
-pub use options::{default_dts, AccuracyOptions, Progress, ProgressUpdate};
-pub use reference::{ReferenceCheck, REFERENCE_REFINEMENT, REFERENCE_TOLERANCE};
-pub use report::{dt_label, integrator_label, AccuracyReport, Row, Status};
+pub use labels::{dt_label, integrator_label};
+pub use progress::{Progress, ProgressUpdate};
 pub use stability::{
     load_stress_scenes, stability, stability_dts, EnergyScale, Engine, SceneSummary,
     StabilityOptions, StabilityReport, StabilityRow, StabilityStatus, StressScene,
 };
-pub use sweep::{accuracy, UNRESOLVED_FACTOR};

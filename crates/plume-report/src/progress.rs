@@ -1,7 +1,42 @@
-//! Turns the sweep's step counts into [`Progress`] reports.
+//! Where a report says how far it got ([`Progress`]), and the [`Tracker`] that turns
+//! its step counts into those reports.
 
-use crate::options::{Progress, ProgressUpdate};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt;
+use std::sync::Arc;
+
+/// Where a sweep reports its progress.
+#[derive(Clone, Default)]
+pub enum Progress {
+    /// Nowhere (the default).
+    #[default]
+    Hidden,
+    /// An indicatif progress bar on stderr (hidden when stderr is not a terminal).
+    Bar,
+    /// Call this after each piece of work. It is never called inside a timed run.
+    Callback(Arc<dyn Fn(&ProgressUpdate) + Send + Sync>),
+}
+
+impl fmt::Debug for Progress {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Progress::Hidden => f.write_str("Hidden"),
+            Progress::Bar => f.write_str("Bar"),
+            Progress::Callback(_) => f.write_str("Callback(..)"),
+        }
+    }
+}
+
+/// One progress report: work is counted in simulation steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProgressUpdate {
+    /// Steps done so far (skipped work counts as done).
+    pub done: u64,
+    /// Steps the whole sweep will take.
+    pub total: u64,
+    /// What is running, e.g. `rk4 dt = 1/60: energy`.
+    pub stage: String,
+}
 
 /// Counts steps done against the total and tells the chosen [`Progress`] sink.
 pub(crate) struct Tracker {

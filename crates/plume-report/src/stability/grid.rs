@@ -6,9 +6,9 @@
 //! font machinery of the other charts ([`crate::charts`]).
 
 use super::{short, StabilityReport, StabilityRow, StabilityStatus};
-use crate::charts::{chart_error, register_font, write_rgb_png, DrawResult, FAMILY};
+use crate::draw::{chart_error, register_font, write_rgb_png, DrawResult, FAMILY};
 use crate::error::ReportError;
-use crate::report::dt_label;
+use crate::labels::dt_label;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

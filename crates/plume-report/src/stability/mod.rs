@@ -24,9 +24,8 @@ mod table;
 pub use scale::EnergyScale;
 
 use crate::error::ReportError;
-use crate::options::Progress;
-use crate::progress::Tracker;
-use crate::report::{dt_label, integrator_label};
+use crate::labels::{dt_label, integrator_label};
+use crate::progress::{Progress, Tracker};
 use glam::DVec3;
 use plume_core::{ArticulationSpec, Integrator, StepError};
 use std::path::Path;

@@ -3,7 +3,7 @@
 
 use super::{short, StabilityReport, StabilityRow, StabilityStatus};
 use crate::error::ReportError;
-use crate::report::dt_label;
+use crate::labels::dt_label;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -6,16 +6,15 @@
 //! backend also rasterises it (ab_glyph), so no system font is needed. The SVG names
 //! the family `sans-serif`, which any viewer has.
 
+use super::report::{AccuracyReport, Row, Status};
+use crate::draw::{chart_error, register_font, write_rgb_png, DrawResult, FAMILY};
 use crate::error::ReportError;
-use crate::report::{dt_label, integrator_label, AccuracyReport, Row, Status};
+use crate::labels::{dt_label, integrator_label};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-pub(crate) const FAMILY: &str = "sans-serif";
 const SIZE: (u32, u32) = (1100, 760);
 
 /// One colour per integrator, in [`plume_core::Integrator::ALL`] order (matplotlib's
@@ -29,16 +28,6 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
 ];
-
-/// Register the shipped font with plotters (once per process); false if it does not
-/// parse, which the tests would catch.
-pub(crate) fn register_font() -> bool {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    *REGISTERED
-        .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok())
-}
-
-pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Which chart to draw.
 #[derive(Clone, Copy, Debug)]
@@ -306,22 +295,6 @@ impl AccuracyReport {
     }
 }
 
-/// Encode an 8-bit RGB buffer of `size` (width, height) as the PNG file `path`.
-pub(crate) fn write_rgb_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> Result<(), ReportError> {
-    let io = |source| ReportError::Io {
-        path: path.to_owned(),
-        source,
-    };
-    let file = std::fs::File::create(path).map_err(io)?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder
-        .write_header()
-        .and_then(|mut writer| writer.write_image_data(rgb))
-        .map_err(|e| chart_error(path, e.into()))
-}
-
 /// The energy chart's point of a row: (1/dt, drift). A drift of exactly 0 has no
 /// place on a log axis: it is shown at 1e-16 units, below any f64 round-off of an
 /// O(1) energy.
@@ -413,12 +386,5 @@ fn tick(v: f64) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
         format!("{v:.0e}")
-    }
-}
-
-pub(crate) fn chart_error(path: &Path, e: Box<dyn std::error::Error>) -> ReportError {
-    ReportError::Chart {
-        path: path.to_owned(),
-        reason: e.to_string(),
     }
 }

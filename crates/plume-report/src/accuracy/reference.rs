@@ -1,8 +1,8 @@
 //! The reference state at the horizon: RK4 at a step far below the sweep's, checked by
 //! halving that step once more.
 
+use super::run::{max_abs_diff, Run, Schedule};
 use crate::progress::Tracker;
-use crate::run::{max_abs_diff, Run, Schedule};
 use glam::DVec3;
 use plume_core::{ArticulationSpec, BuildError, Integrator};
 

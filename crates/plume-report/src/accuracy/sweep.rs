@@ -1,12 +1,13 @@
 //! The sweep: every (integrator, dt) combination measured against the reference.
 
+use super::options::AccuracyOptions;
+use super::reference::{self, ReferenceCheck};
+use super::report::{AccuracyReport, Row, Status};
+use super::run::{max_abs_diff, Run, Schedule};
 use crate::energy::{EnergyMeter, EnergyUnit};
 use crate::error::ReportError;
-use crate::options::AccuracyOptions;
+use crate::labels::{dt_label, integrator_label};
 use crate::progress::Tracker;
-use crate::reference::{self, ReferenceCheck};
-use crate::report::{dt_label, integrator_label, AccuracyReport, Row, Status};
-use crate::run::{max_abs_diff, Run, Schedule};
 use glam::DVec3;
 use plume_core::{ArticulationSpec, Integrator};
 use std::time::Instant;

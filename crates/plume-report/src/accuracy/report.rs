@@ -1,8 +1,9 @@
 //! The result of a sweep, [`AccuracyReport`], and its text forms: CSV and markdown.
 
+use super::reference::ReferenceCheck;
 use crate::energy::EnergyUnit;
 use crate::error::ReportError;
-use crate::reference::ReferenceCheck;
+use crate::labels::{dt_label, integrator_label};
 use plume_core::Integrator;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -99,27 +100,6 @@ pub struct AccuracyReport {
     pub reference: ReferenceCheck,
     /// One row per (integrator, dt), integrators outer, in the options' order.
     pub rows: Vec<Row>,
-}
-
-/// The integrator's name ([`Integrator::name`]), with its tolerance appended when it
-/// is not the default one: `dopri5`, `dopri5(tol=1e-6)`.
-pub fn integrator_label(integrator: Integrator) -> String {
-    match integrator {
-        Integrator::DormandPrince { tol } if tol != 1e-8 => format!("dopri5(tol={tol:e})"),
-        other => other.name().to_owned(),
-    }
-}
-
-/// `1/60` for a dt whose inverse is an integer, else the dt in s.
-pub fn dt_label(dt: f64) -> String {
-    let rate = 1.0 / dt;
-    // 1e-6 relative: 1/(15·2^k) inverts to an integer to round-off, while a dt
-    // typed in decimal (0.0167) is left alone.
-    if (rate - rate.round()).abs() < 1e-6 * rate && rate >= 1.0 {
-        format!("1/{}", rate.round())
-    } else {
-        format!("{dt}")
-    }
 }
 
 /// `-` for a missing value, else three significant digits.

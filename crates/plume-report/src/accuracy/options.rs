@@ -1,8 +1,7 @@
 //! What a sweep measures and how hard it may work: [`AccuracyOptions`].
 
+use crate::progress::Progress;
 use plume_core::Integrator;
-use std::fmt;
-use std::sync::Arc;
 
 /// The default dt sweep: 1/15 s halving down to 1/3840 s (nine steps; 1/60 s is the
 /// usual game rate, 1/3840 s is 64 substeps of it).
@@ -57,37 +56,4 @@ impl Default for AccuracyOptions {
             progress: Progress::Hidden,
         }
     }
-}
-
-/// Where a sweep reports its progress.
-#[derive(Clone, Default)]
-pub enum Progress {
-    /// Nowhere (the default).
-    #[default]
-    Hidden,
-    /// An indicatif progress bar on stderr (hidden when stderr is not a terminal).
-    Bar,
-    /// Call this after each piece of work. It is never called inside a timed run.
-    Callback(Arc<dyn Fn(&ProgressUpdate) + Send + Sync>),
-}
-
-impl fmt::Debug for Progress {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Progress::Hidden => f.write_str("Hidden"),
-            Progress::Bar => f.write_str("Bar"),
-            Progress::Callback(_) => f.write_str("Callback(..)"),
-        }
-    }
-}
-
-/// One progress report: work is counted in simulation steps.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ProgressUpdate {
-    /// Steps done so far (skipped work counts as done).
-    pub done: u64,
-    /// Steps the whole sweep will take.
-    pub total: u64,
-    /// What is running, e.g. `rk4 dt = 1/60: energy`.
-    pub stage: String,
 }

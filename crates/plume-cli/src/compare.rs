@@ -15,7 +15,7 @@
 //! The scene and `--duration` are checked, and rapier must accept the scene, before the
 //! trace is created: bad input exits 2 and leaves no file behind. Once the trace exists,
 //! every way out — done, an engine stopping early, Ctrl-C, a write error — finishes it.
-//! Each engine's states go in up to its last finite one (JSON has no NaN or ∞), and an
+//! Each engine's states go in up to its last finite one (`/energy` is JSON, which has no NaN or ∞, and a non-finite pose draws nothing), and an
 //! engine that stopped early, or whose trace was cut there, makes the exit code 3.
 
 use crate::{CompareArgs, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILED, EXIT_INTERRUPTED};
@@ -114,7 +114,7 @@ enum Written {
     Interrupted,
 }
 
-/// Whether every number of a state can go into the trace (JSON has no NaN or ∞).
+/// Whether every number of a state can go into the trace (`/energy` is JSON, which has no NaN or ∞, and a non-finite pose draws nothing).
 fn finite(s: &Sample, qdd: &[f64]) -> bool {
     let e = &s.energy;
     let numbers = s.q.iter().chain(&s.qd).chain(qdd);

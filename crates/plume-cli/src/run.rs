@@ -115,7 +115,13 @@ pub fn run(args: &RunArgs) -> u8 {
     match ending {
         Ending::Completed => 0,
         Ending::Diverged(why) => {
-            eprintln!("error: diverged: {why}");
+            // The world's q̈ limit is the CLI's --max-qdd: say which option moves it.
+            let hint = if why.contains("|qdd|") {
+                " (--max-qdd)"
+            } else {
+                ""
+            };
+            eprintln!("error: diverged: {why}{hint}");
             eprintln!("the trace ends at the last finite state (t = {t:.6} s)");
             EXIT_DIVERGED
         }
@@ -163,10 +169,11 @@ fn prepare(args: &RunArgs) -> Result<(Scene, u64, Option<f64>), String> {
     let pace = match (args.live, args.speed.trim()) {
         (false, _) | (true, "max") => None,
         (true, k) => match k.parse::<f64>() {
-            Ok(k) if k.is_finite() && k > 0.0 => Some(k),
+            Ok(k) if Pace::new(k, 0.0).is_some() => Some(k),
             _ => {
                 return Err(format!(
-                    "--speed: must be a number > 0 or `max` (got \"{}\")",
+                    "--speed: must be a number ≥ {} or `max` (got \"{}\")",
+                    Pace::MIN_SPEED,
                     args.speed
                 ))
             }

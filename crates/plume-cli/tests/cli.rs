@@ -479,7 +479,7 @@ fn divergence_exits_3_and_the_trace_ends_at_the_last_finite_state() {
     // dt = 0.5 s is far too coarse: q̈ runs away within a few steps. Once through the
     // q̈ bound, once (bound lifted) until a value is NaN or infinite.
     for (extra, needle) in [
-        (None, "exceeds the limit 1000000"),
+        (None, "exceeds the limit 1000000 (--max-qdd)"),
         (Some("1e300"), "is not finite"),
     ] {
         let out = dir.path().join("div.mcap");

@@ -165,7 +165,8 @@ impl World {
             None => stepping::run(py, n, n > INLINE_STEPS, || {
                 catch(|| sim.step(dt))?.map_err(Failure::Step)
             }),
-            Some(t) => stepping::run(py, n, n > INLINE_STEPS, || {
+            // A paced step sleeps: never with the GIL held.
+            Some(t) => stepping::run(py, n, n > INLINE_STEPS || t.pace.is_some(), || {
                 catch(|| sim.step(dt))?.map_err(Failure::Step)?;
                 catch(|| t.writer.write_frame(sim, id))?.map_err(Failure::Trace)?;
                 if let Some(pace) = &mut t.pace {
@@ -583,7 +584,7 @@ impl World {
     ///         world.step(600)
     ///
     /// Raises RuntimeError if a recording is already open, ValueError for a speed that
-    /// is not > 0, OSError if the port cannot be listened on or the file written.
+    /// is not ≥ 0.001, OSError if the port cannot be listened on or the file written.
     #[pyo3(signature = (port = 8765, speed = Some(1.0), path = None))]
     fn serve(
         slf: Bound<'_, Self>,
@@ -593,10 +594,11 @@ impl World {
     ) -> PyResult<Recording> {
         let speed = match speed {
             None => None,
-            Some(k) if k.is_finite() && k > 0.0 => Some(k),
+            Some(k) if Pace::new(k, 0.0).is_some() => Some(k),
             Some(k) => {
                 return Err(PyValueError::new_err(format!(
-                    "speed: must be > 0 or None (got {k})"
+                    "speed: must be ≥ {} or None (got {k})",
+                    Pace::MIN_SPEED
                 )))
             }
         };

@@ -10,12 +10,16 @@ use plume_trace::TraceWriter;
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
-/// scenes/chain_64.toml's chain at `n` links (thin rods end to end, axes alternating
-/// between z and x, the top joint at 0.5 rad), without gravity: it holds still however
-/// many frames a measurement takes, at the same cost per frame as a moving one.
+/// Frames between rebuilds of the world (10 s of simulated time at 1/240 s).
+const FRESH: u32 = 2400;
+
+/// scenes/chain_64.toml's chain at `n` links: thin rods end to end, axes alternating
+/// between z and x, the top joint at 0.5 rad. It swings (so that frames differ, as in
+/// a real run: protobuf leaves zeros out and zstd squeezes repeats); the bench rebuilds
+/// it every [`FRESH`] frames, long before it could run away.
 fn chain(n: usize) -> String {
     let mut s = String::from(
-        "[world]\ngravity = [0.0, 0.0, 0.0]\ndt = 0.004166666666666667\nduration = 1.0\n",
+        "[world]\ngravity = [0.0, -9.81, 0.0]\ndt = 0.004166666666666667\nduration = 1.0\n",
     );
     for i in 0..n {
         let parent = if i == 0 {
@@ -64,6 +68,11 @@ fn frame(c: &mut Criterion) {
             b.iter_custom(|iters| {
                 let mut spent = Duration::ZERO;
                 for _ in 0..iters {
+                    if world.steps() % u64::from(FRESH) == u64::from(FRESH) - 1 {
+                        // Time starts over; the writer keeps writing (log times in an
+                        // MCAP file need not increase).
+                        world = scene.build().unwrap().0;
+                    }
                     world.step(scene.dt).unwrap();
                     let started = Instant::now();
                     trace.write_frame(&world, id).unwrap();

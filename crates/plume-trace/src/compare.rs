@@ -210,6 +210,7 @@ impl CompareTraceWriter {
         engine: usize,
         state: &EngineState<'_>,
     ) -> Result<bool, TraceError> {
+        self.sink.check()?;
         let e = &mut self.engines[engine];
         assert_eq!(state.link_poses.len(), e.links, "one pose per link");
         let (t, log_time) = (state.t, messages::nanos(state.t));

@@ -10,7 +10,7 @@
 //! A trace is only worth having if it survives the runs that go wrong, so the writer
 //! finishes the file (summary, footer) on [`TraceWriter::finish`] *and* when it is
 //! dropped — a run that diverges, is interrupted or hits an error still leaves a valid
-//! file. The writer only reads the world; it never steps or mutates it, so the same
+//! file. A write that fails (a full disk) is returned by the next frame. The writer only reads the world; it never steps or mutates it, so the same
 //! writer serves the command line and the Python bindings.
 //!
 //! ## What is in a trace
@@ -32,8 +32,9 @@
 //!   in `world`), plus the scene's fixed frames, with each frame.
 //! - `/scene` (`foxglove.SceneUpdate`): one entity per link (its box or capsule),
 //!   written once when the trace is created.
-//! - `/robot_description` (`foxglove.RobotDescription`, JSON), URDF scenes only: the
-//!   robot file itself (`format` `urdf`, the file base64 in `data`), written once.
+//! - `/robot_description` (`foxglove.RobotDescription`, JSON, the schema Foxglove has
+//!   proposed), URDF scenes only: the robot file itself (`format` `urdf`, the file
+//!   base64 in `data`), written once.
 //! - metadata `plume`: `scene` (the text), `scene_file`, `scene_format`,
 //!   `plume_version`, `integrator`, `dt`, `gravity`; and `plume.outcome`
 //!   ([`TraceWriter::record_outcome`]) when the run says how it ended.
@@ -105,7 +106,7 @@ pub const PLUME_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// A trace that could not be written.
 #[derive(Debug, Error)]
 pub enum TraceError {
-    /// Creating the file failed.
+    /// Creating or writing the file failed, or the trace is already finished.
     #[error("{path}: {source}")]
     Io {
         /// The trace file.
@@ -265,6 +266,8 @@ impl TraceWriter {
         world: &World,
         id: ArticulationId,
     ) -> Result<Option<Energy>, TraceError> {
+        // A write that failed since the last frame (the SDK's writer only logs it).
+        self.sink.check()?;
         let t = world.time();
         let log_time = messages::nanos(t);
         if self.last_time == Some(log_time) {

@@ -15,6 +15,9 @@ use std::sync::Arc;
 /// The loopback address the live view listens on: never another interface.
 pub const LIVE_HOST: &str = "127.0.0.1";
 
+/// How long closing the live view waits for its connections to close.
+const STOP_WAIT: std::time::Duration = std::time::Duration::from_secs(2);
+
 pub(crate) struct Server {
     handle: WebSocketServerHandle,
 }
@@ -60,8 +63,15 @@ impl Server {
         self.handle.port()
     }
 
-    /// Close every connection and stop listening, waiting until it has.
+    /// Close every connection and stop listening, waiting until it has for at most
+    /// [`STOP_WAIT`]: a viewer that stopped reading must not hold the run's end.
     pub(crate) fn stop(self) {
-        self.handle.stop().wait_blocking();
+        let shutdown = self.handle.stop();
+        let (done, wait) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            shutdown.wait_blocking();
+            let _ = done.send(());
+        });
+        let _ = wait.recv_timeout(STOP_WAIT);
     }
 }

@@ -3,9 +3,10 @@
 //!
 //! plume's own types (`plume.Energy`, `plume.Momentum`) are flat JSON objects of
 //! numbers so that Foxglove's Plot panel can address `/energy.total` and
-//! `/momentum.angular.z` directly. `foxglove.RobotDescription` is Foxglove's schema for a
-//! robot file, which the SDK 0.30 has no type for: it follows the JSON Schema Foxglove
-//! wrote for it (`url`, `data` as base64, `format`) field for field.
+//! `/momentum.angular.z` directly. `foxglove.RobotDescription` is the schema Foxglove
+//! proposed for a robot file (in the foxglove-sdk repository, not yet released: the SDK
+//! 0.30 has no type for it, nor the published schema packages): it follows that JSON
+//! Schema (`url`, `data` as base64, `format`) field for field.
 
 use serde_json::{json, Value};
 

@@ -3,18 +3,18 @@
 //! a WebSocket server. Each message is encoded once and reaches every sink; closing is
 //! idempotent so that `Drop` can always finish the file.
 //!
-//! The SDK's channels report nothing when a sink fails to take a message (it logs a
-//! warning); a file that could not be written shows up as an error when the writer
-//! finishes it.
+//! The SDK's channels return nothing when a sink fails to take a message, so the file
+//! is written through a [`Watched`] writer that keeps the first I/O error: the next
+//! frame, metadata record or finish returns it.
 
 use crate::TraceError;
 use foxglove::{Context, Encode, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// A channel added to a [`Sink`]: an index into its channel list, in the order added.
 /// Valid for the sink that returned it.
@@ -23,14 +23,66 @@ pub(crate) struct ChannelIndex(pub(crate) usize);
 
 /// The messages written once that a live viewer connecting later must still get
 /// (`/scene`, `/robot_description`): per channel, the encoded message and its log time.
-pub(crate) type Latched = std::sync::Mutex<Vec<(Arc<RawChannel>, Vec<u8>, u64)>>;
+pub(crate) type Latched = Mutex<Vec<(Arc<RawChannel>, Vec<u8>, u64)>>;
+
+/// What a trace is written to: the file (or, in tests, a stand-in).
+pub(crate) trait Output: Write + Seek + Send {}
+impl<T: Write + Seek + Send> Output for T {}
+
+/// The trace file, keeping the first error the SDK's writer met on it.
+pub(crate) struct Watched {
+    file: Box<dyn Output>,
+    failed: Arc<Mutex<Option<std::io::Error>>>,
+}
+
+impl Watched {
+    fn keep<T>(&self, r: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &r {
+            let mut failed = self.failed.lock().unwrap_or_else(|e| e.into_inner());
+            if failed.is_none() {
+                *failed = Some(copy(e));
+            }
+        }
+        r
+    }
+}
+
+/// An I/O error again (`io::Error` is not `Clone`), its OS code kept where it has one.
+fn copy(e: &std::io::Error) -> std::io::Error {
+    match e.raw_os_error() {
+        Some(code) => std::io::Error::from_raw_os_error(code),
+        None => std::io::Error::new(e.kind(), e.to_string()),
+    }
+}
+
+impl Write for Watched {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let r = self.file.write(buf);
+        self.keep(r)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        let r = self.file.flush();
+        self.keep(r)
+    }
+}
+
+impl Seek for Watched {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        let r = self.file.seek(pos);
+        self.keep(r)
+    }
+}
 
 pub(crate) struct Sink {
     /// The trace file (`None`: live view only).
     pub(crate) path: Option<PathBuf>,
     context: Arc<Context>,
     /// `None` once closed, or without a file.
-    file: Option<McapWriterHandle<BufWriter<File>>>,
+    file: Option<McapWriterHandle<Watched>>,
+    /// The first I/O error on the file.
+    failed: Arc<Mutex<Option<std::io::Error>>>,
+    /// Whether [`close`](Self::close) ran.
+    closed: bool,
     #[cfg(feature = "live")]
     live: Option<crate::live::Server>,
     channels: Vec<Arc<RawChannel>>,
@@ -65,27 +117,8 @@ impl Sink {
     pub(crate) fn open(outputs: &Outputs) -> Result<Self, TraceError> {
         let context = Context::new();
         let latched: Arc<Latched> = Arc::default();
-        let path = outputs.file.clone();
-        let file = match &path {
-            None => None,
-            Some(path) => {
-                let file = File::create(path).map_err(|source| TraceError::Io {
-                    path: path.clone(),
-                    source,
-                })?;
-                // zstd level 1: on JSON traces it compressed as well as the default level
-                // (64-link chain, 4800 frames: 15.7 MB against 17.2 MB) in half the run time.
-                let options = McapWriteOptions::new().compression_level(1);
-                let handle = context
-                    .mcap_writer_with_options(options)
-                    .create(BufWriter::new(file))
-                    .map_err(|source| TraceError::Foxglove {
-                        path: path.display().to_string(),
-                        source,
-                    })?;
-                Some(handle)
-            }
-        };
+        // The live view first: a port that is taken must not cost the user the file
+        // that `--out` names.
         #[cfg(feature = "live")]
         let live = match outputs.live_port {
             None => None,
@@ -95,10 +128,39 @@ impl Sink {
         if outputs.live_port.is_some() {
             return Err(TraceError::NoLive);
         }
+        let failed = Arc::default();
+        let path = outputs.file.clone();
+        let file = match &path {
+            None => None,
+            Some(path) => {
+                let file = File::create(path).map_err(|source| TraceError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
+                let watched = Watched {
+                    file: Box::new(BufWriter::new(file)),
+                    failed: Arc::clone(&failed),
+                };
+                // zstd level 1: on plume's first (JSON) traces it compressed as well as
+                // the default level (64-link chain, 4800 frames: 15.7 MB against
+                // 17.2 MB) in half the run time.
+                let options = McapWriteOptions::new().compression_level(1);
+                let handle = context
+                    .mcap_writer_with_options(options)
+                    .create(watched)
+                    .map_err(|source| TraceError::Foxglove {
+                        path: path.display().to_string(),
+                        source,
+                    })?;
+                Some(handle)
+            }
+        };
         Ok(Sink {
             path,
             context,
             file,
+            failed,
+            closed: false,
             #[cfg(feature = "live")]
             live,
             channels: Vec::new(),
@@ -106,6 +168,25 @@ impl Sink {
             messages: 0,
             buffer: Vec::new(),
         })
+    }
+
+    /// The first error the file met, if any: every later call reports it again, since
+    /// the file stays broken.
+    pub(crate) fn check(&mut self) -> Result<(), TraceError> {
+        if self.closed {
+            return Err(TraceError::Io {
+                path: self.path.clone().unwrap_or_default(),
+                source: std::io::Error::other("the trace is already finished"),
+            });
+        }
+        let failed = self.failed.lock().unwrap_or_else(|e| e.into_inner());
+        match failed.as_ref() {
+            None => Ok(()),
+            Some(e) => Err(TraceError::Io {
+                path: self.path.clone().unwrap_or_default(),
+                source: copy(e),
+            }),
+        }
     }
 
     /// The port of the live view, if there is one.
@@ -167,10 +248,15 @@ impl Sink {
 
     fn send(&mut self, channel: ChannelIndex, log_time: u64, latch: bool) {
         let raw = &self.channels[channel.0];
-        raw.log_with_meta(&self.buffer, PartialMetadata::with_log_time(log_time));
+        let meta = PartialMetadata::with_log_time(log_time);
         if latch {
+            // Kept and logged under one lock: a viewer subscribing meanwhile gets it
+            // once, either way (the resend takes the same lock).
             let mut latched = self.latched.lock().unwrap_or_else(|e| e.into_inner());
             latched.push((raw.clone(), self.buffer.clone(), log_time));
+            raw.log_with_meta(&self.buffer, meta);
+        } else {
+            raw.log_with_meta(&self.buffer, meta);
         }
         self.messages += 1;
     }
@@ -209,6 +295,7 @@ impl Sink {
         name: &str,
         metadata: BTreeMap<String, String>,
     ) -> Result<(), TraceError> {
+        self.check()?;
         let Some(file) = &self.file else {
             return Ok(());
         };
@@ -216,16 +303,107 @@ impl Sink {
             .map_err(|source| self.fail(source))
     }
 
-    /// Write the summary section and footer, flush, and close the file; stop the live
-    /// view. Idempotent.
+    /// Write the summary section and footer, flush, and close the file; then stop the
+    /// live view. Idempotent.
     pub(crate) fn close(&mut self) -> Result<(), TraceError> {
+        if self.closed {
+            return Ok(());
+        }
+        let finished = match self.file.take() {
+            None => Ok(()),
+            Some(file) => match (self.check(), file.close()) {
+                (Err(e), _) => Err(e),
+                (Ok(()), Ok(_)) => self.check(),
+                (Ok(()), Err(source)) => Err(self.fail(source)),
+            },
+        };
+        self.closed = true;
         #[cfg(feature = "live")]
         if let Some(live) = self.live.take() {
             live.stop();
         }
-        let Some(file) = self.file.take() else {
-            return Ok(());
+        finished
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foxglove::messages::FrameTransforms;
+    use std::io::Cursor;
+
+    /// Takes `room` bytes, then fails every write as a full disk does.
+    struct Filling {
+        inner: Cursor<Vec<u8>>,
+        room: usize,
+    }
+
+    impl Write for Filling {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.inner.get_ref().len() + buf.len() > self.room {
+                return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+            }
+            self.inner.write(buf)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for Filling {
+        fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+            self.inner.seek(pos)
+        }
+    }
+
+    #[test]
+    fn a_failed_write_is_reported_by_the_next_check_and_by_close() {
+        let context = Context::new();
+        let failed = Arc::default();
+        let watched = Watched {
+            file: Box::new(Filling {
+                inner: Cursor::new(Vec::new()),
+                room: 4096,
+            }),
+            failed: Arc::clone(&failed),
         };
-        file.close().map(drop).map_err(|source| self.fail(source))
+        // No compression and small chunks: the messages reach the writer at once.
+        let options = McapWriteOptions::new()
+            .compression(None)
+            .chunk_size(Some(256));
+        let file = context
+            .mcap_writer_with_options(options)
+            .create(watched)
+            .unwrap();
+        let mut sink = Sink {
+            path: Some(PathBuf::from("full.mcap")),
+            context,
+            file: Some(file),
+            failed,
+            closed: false,
+            #[cfg(feature = "live")]
+            live: None,
+            channels: Vec::new(),
+            latched: Arc::default(),
+            messages: 0,
+            buffer: Vec::new(),
+        };
+        let tf = sink.add_typed::<FrameTransforms>("/tf").unwrap();
+        let message = crate::messages::Transforms::new((0..20).map(|_| ("world", "link")));
+        sink.check().unwrap();
+        // 20 transforms are ~1.6 kB a message: the third cannot fit in 4096 bytes.
+        for k in 0..10 {
+            sink.write_typed(tf, k, &message.0, false);
+        }
+        let e = sink.check().unwrap_err();
+        assert!(
+            matches!(&e, TraceError::Io { source, .. } if source.raw_os_error() == Some(28)),
+            "{e}"
+        );
+        assert!(
+            sink.close().is_err(),
+            "the file could not be finished either"
+        );
+        assert!(sink.check().is_err(), "finished");
     }
 }

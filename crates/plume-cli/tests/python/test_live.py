@@ -9,6 +9,7 @@ server does.
 import asyncio
 import json
 import re
+import socket
 import struct
 import subprocess
 import time
@@ -123,3 +124,50 @@ def test_bad_speed_is_bad_input(plume, tmp_path):
         text=True,
     )
     assert r.returncode == 2 and "--speed" in r.stderr
+
+
+def test_a_taken_port_fails_without_touching_the_trace_file(plume, tmp_path):
+    # The port is taken: the run exits 1 before it creates (or truncates) --out.
+    out = tmp_path / "keep.mcap"
+    out.write_bytes(b"the user's file")
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        r = subprocess.run(
+            [plume, "run", SCENES / "pendulum_45.toml", "--live", "--port", str(port), "-o", out],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
+    assert r.returncode == 1 and "live view" in r.stderr, r.stderr
+    assert out.read_bytes() == b"the user's file"
+
+
+def test_a_viewer_that_stops_reading_does_not_hold_the_end_of_the_run(plume, tmp_path):
+    # A client connects, subscribes and then reads nothing more: the run still ends,
+    # finishes its trace and exits within a few seconds of its last step.
+    out = tmp_path / "idle.mcap"
+    child, port = start(plume, SCENES / "chain_64.toml", "--duration", "1", "-o", out, cwd=tmp_path)
+
+    async def idle():
+        async with asyncio.timeout(30):
+            async with websockets.connect(
+                f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], max_size=None, close_timeout=1
+            ) as ws:
+                advertise = json.loads(await ws.recv())
+                if advertise.get("op") != "advertise":  # serverInfo comes first
+                    advertise = json.loads(await ws.recv())
+                subs = [{"id": i + 1, "channelId": c["id"]} for i, c in enumerate(advertise["channels"])]
+                await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+                started = time.monotonic()
+                while child.poll() is None and time.monotonic() - started < 25:
+                    await asyncio.sleep(0.1)  # connected, reading nothing
+
+    asyncio.run(idle())
+    _, stderr = child.communicate(timeout=20)
+    assert child.returncode == 0, stderr
+    _, messages, metadata = read(out)
+    assert metadata["plume.outcome"]["status"] == "completed"
+    assert sum(1 for topic, *_ in messages if topic == "/joint_states") == 241  # 1 s at 1/240 + t = 0

@@ -243,10 +243,11 @@ def test_mimic_joints_are_in_joint_states_and_tf(plume, tmp_path):
 
 def test_a_urdf_trace_carries_the_robot_file(plume, tmp_path):
     # /robot_description holds the URDF itself (base64 in `data`, as JSON carries
-    # bytes), valid against the foxglove.RobotDescription schema the trace carries.
+    # bytes), valid against the foxglove.RobotDescription schema the trace carries (a
+    # copy of the one Foxglove proposed; no released package has it to check against).
     import base64
 
-    jsonschema = pytest.importorskip("jsonschema")
+    import jsonschema
     out = tmp_path / "arm.mcap"
     r = run(plume, "run", SCENES / "arm.urdf", "--steps", "5", "-o", out, cwd=tmp_path)
     assert r.returncode == 0, r.stderr

@@ -72,8 +72,6 @@ pub mod schemas;
 mod sink;
 
 pub use compare::{CompareTraceWriter, EngineState, Overlay};
-#[cfg(feature = "live")]
-pub use live::LIVE_HOST;
 pub use messages::WORLD_FRAME;
 pub use pace::Pace;
 pub use sink::Outputs;
@@ -99,6 +97,9 @@ pub const TOPIC_TF: &str = "/tf";
 pub const TOPIC_SCENE: &str = "/scene";
 /// Topic of the robot file (URDF scenes).
 pub const TOPIC_ROBOT_DESCRIPTION: &str = "/robot_description";
+
+/// The loopback address the live view listens on: never another interface.
+pub const LIVE_HOST: &str = "127.0.0.1";
 
 /// plume's version, as recorded in every trace.
 pub const PLUME_VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -7,13 +7,10 @@
 //! channel.
 
 use crate::sink::Latched;
-use crate::TraceError;
+use crate::{TraceError, LIVE_HOST};
 use foxglove::websocket::{ChannelView, Client, ServerListener};
 use foxglove::{Context, PartialMetadata, WebSocketServer, WebSocketServerHandle};
 use std::sync::Arc;
-
-/// The loopback address the live view listens on: never another interface.
-pub const LIVE_HOST: &str = "127.0.0.1";
 
 /// How long closing the live view waits for its connections to close.
 const STOP_WAIT: std::time::Duration = std::time::Duration::from_secs(2);

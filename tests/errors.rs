@@ -191,12 +191,9 @@ fn non_finite_step_names_link_and_step_and_keeps_state() {
     let err = world.step(0.01).unwrap_err();
     match &err {
         StepError::NonFinite {
-            step,
-            link,
-            quantity,
-            ..
+            at, link, quantity, ..
         } => {
-            assert_eq!((*step, quantity.to_string()), (1, "qdd".to_string()));
+            assert_eq!((at.step, quantity.to_string()), (1, "qdd".to_string()));
             assert!(link == "upper" || link == "lower", "{link}");
         }
         other => panic!("{other:?}"),

@@ -148,11 +148,11 @@ fn limits_stop_a_step_and_keep_the_state() {
             quantity,
             value,
             limit,
-            step,
+            at,
             ..
         }) => {
             assert_eq!(
-                (link.as_str(), quantity, value, limit, step),
+                (link.as_str(), quantity, value, limit, at.step),
                 ("rotor", "qd", -1.0, 0.5, 0)
             );
         }

@@ -178,13 +178,10 @@ fn a_failing_step_reports_what_one_thread_reports_and_restores_every_member() {
         let err = w.step(1e-3).unwrap_err();
         match &err {
             StepError::LimitExceeded {
-                link,
-                step,
-                quantity,
-                ..
+                link, at, quantity, ..
             } => {
                 assert!(link.starts_with("m100_"), "{threads} threads: {err}");
-                assert_eq!((*step, *quantity), (1, "qdd"));
+                assert_eq!((at.step, *quantity), (1, "qdd"));
             }
             other => panic!("{threads} threads: expected member 100's q̈, got {other}"),
         }

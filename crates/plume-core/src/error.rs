@@ -42,16 +42,30 @@ impl BuildError {
     }
 }
 
+/// Where in a run a step failed: the context every [`StepError`] but `InvalidDt` has.
+/// Shown as `step 3 (t = 0.05 s)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepAt {
+    /// Index of the step that failed (0 = the first step of the world).
+    pub step: u64,
+    /// Simulated time at the start of the failed step, in s.
+    pub time: f64,
+}
+
+impl std::fmt::Display for StepAt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "step {} (t = {} s)", self.step, self.time)
+    }
+}
+
 /// A step that could not be taken. The world keeps the state it had before the step.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum StepError {
     /// A quantity came out NaN or infinite.
-    #[error("step {step} (t = {time} s): link \"{link}\": {quantity} is not finite ({value})")]
+    #[error("{at}: link \"{link}\": {quantity} is not finite ({value})")]
     NonFinite {
-        /// Index of the step that failed (0 = the first step of the world).
-        step: u64,
-        /// Simulated time at the start of the failed step, in s.
-        time: f64,
+        /// Which step.
+        at: StepAt,
         /// Name of the first link whose value is not finite.
         link: String,
         /// Index of that link's articulation ([`crate::ArticulationId::index`]).
@@ -62,12 +76,10 @@ pub enum StepError {
         value: f64,
     },
     /// A quantity exceeded its configured bound ([`crate::World::set_limits`]).
-    #[error("step {step} (t = {time} s): link \"{link}\": |{quantity}| = {} exceeds the limit {limit}", value.abs())]
+    #[error("{at}: link \"{link}\": |{quantity}| = {} exceeds the limit {limit}", value.abs())]
     LimitExceeded {
-        /// Index of the step that failed.
-        step: u64,
-        /// Simulated time at the start of the failed step, in s.
-        time: f64,
+        /// Which step.
+        at: StepAt,
         /// Name of the first link over the limit.
         link: String,
         /// Index of that link's articulation ([`crate::ArticulationId::index`]).
@@ -80,30 +92,39 @@ pub enum StepError {
         limit: f64,
     },
     /// The implicit integrator's Newton iteration did not converge.
-    #[error("step {step} (t = {time} s): implicit solve did not converge in {iterations} iterations (last update {residual:e})")]
+    #[error("{at}: implicit solve did not converge in {iterations} iterations (last update {residual:e})")]
     NotConverged {
-        /// Index of the step that failed.
-        step: u64,
-        /// Simulated time at the start of the failed step, in s.
-        time: f64,
+        /// Which step.
+        at: StepAt,
         /// Iterations taken.
         iterations: usize,
         /// Size of the last Newton update.
         residual: f64,
     },
     /// The adaptive integrator's substep shrank below what it can resolve.
-    #[error("step {step} (t = {time} s): adaptive substep fell to {h:e} s")]
+    #[error("{at}: adaptive substep fell to {h:e} s")]
     StepTooSmall {
-        /// Index of the step that failed.
-        step: u64,
-        /// Simulated time at the start of the failed step, in s.
-        time: f64,
+        /// Which step.
+        at: StepAt,
         /// The substep size reached.
         h: f64,
     },
     /// The time step is not finite and positive.
     #[error("time step dt = {0}: must be finite and > 0")]
     InvalidDt(f64),
+}
+
+impl StepError {
+    /// Which step failed (`None` for [`StepError::InvalidDt`], refused before any step).
+    pub fn at(&self) -> Option<StepAt> {
+        match self {
+            StepError::NonFinite { at, .. }
+            | StepError::LimitExceeded { at, .. }
+            | StepError::NotConverged { at, .. }
+            | StepError::StepTooSmall { at, .. } => Some(*at),
+            StepError::InvalidDt(_) => None,
+        }
+    }
 }
 
 /// A state assignment that does not fit the articulation.

@@ -51,7 +51,7 @@ pub use articulation::{ArticulationSpec, LinkSpec, MimicSpec};
 pub use components::ArticulationId;
 pub use components::{Body, EffortLimit, JointLimit, JointSpring, Mimic};
 pub use derivatives::Derivatives;
-pub use error::{BuildError, StateError, StepError};
+pub use error::{BuildError, StateError, StepAt, StepError};
 pub use integrate::Integrator;
 pub use joint::{Joint, JointKind, Placement};
 pub use model::ArticulationModel;

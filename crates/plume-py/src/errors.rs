@@ -59,25 +59,14 @@ pub fn trace_error(e: TraceError) -> PyErr {
 /// a bad time step.
 pub fn step_error(py: Python<'_>, e: StepError) -> PyErr {
     let message = e.to_string();
-    let (step, time, link, quantity) = match &e {
-        StepError::InvalidDt(_) => return PyValueError::new_err(message),
-        StepError::NonFinite {
-            step,
-            time,
-            link,
-            quantity,
-            ..
-        }
-        | StepError::LimitExceeded {
-            step,
-            time,
-            link,
-            quantity,
-            ..
-        } => (*step, *time, Some(link.clone()), Some(*quantity)),
-        StepError::NotConverged { step, time, .. } | StepError::StepTooSmall { step, time, .. } => {
-            (*step, *time, None, None)
-        }
+    let Some(at) = e.at() else {
+        return PyValueError::new_err(message); // InvalidDt: no step was taken
+    };
+    let (step, time) = (at.step, at.time);
+    let (link, quantity) = match &e {
+        StepError::NonFinite { link, quantity, .. }
+        | StepError::LimitExceeded { link, quantity, .. } => (Some(link.clone()), Some(*quantity)),
+        _ => (None, None),
     };
     let err = DivergenceError::new_err(message);
     let value = err.value(py);

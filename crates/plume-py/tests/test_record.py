@@ -171,3 +171,25 @@ def test_recording_a_long_run_writes_every_step(tmp_path, double):
     times = [t for topic, _, t, _ in messages if topic == "/joint_states"]
     assert len(times) == rec.frames == 102
     assert times == sorted(times) and len(set(times)) == len(times)
+
+
+def test_joint_states_of_a_free_root_then_hinges_follow_q_and_qd(tmp_path):
+    # A free root followed by 1-dof joints: the first 7 entries are the root's
+    # configuration (position only), the next 6 its velocity coordinates (no
+    # position), then one entry per hinge with all four numbers; positions in entry
+    # order are q and velocities are q̇, to the bit.
+    from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+
+    world = plume.load(str(SCENES / "arm.urdf"), floating_base=True)
+    with world.record(tmp_path / "free.mcap"):
+        world.step(5)
+    messages, _, _ = read(tmp_path / "free.mcap")
+    last = JointStates.FromString([body for topic, _, _, body in messages if topic == "/joint_states"][-1])
+    kinds = [(j.HasField("position"), j.HasField("velocity")) for j in last.joints]
+    hinges = world.nv - 6
+    assert kinds == [(True, False)] * 7 + [(False, True)] * 6 + [(True, True)] * hinges
+    assert [j.position for j in last.joints if j.HasField("position")] == list(world.q)
+    assert [j.velocity for j in last.joints if j.HasField("velocity")] == list(world.qd)
+    # The free root's velocity entries are named as World.dof_names names them.
+    names = [j.name for j in last.joints if j.HasField("velocity")]
+    assert names[:6] == list(world.dof_names)[:6] == [f"base_link.{s}" for s in ("vx", "vy", "vz", "wx", "wy", "wz")]

@@ -20,7 +20,7 @@ use crate::chain::{
 };
 use crate::components::*;
 use crate::ecs::{Entity, Registry};
-use crate::error::{BuildError, StateError, StepError};
+use crate::error::{BuildError, StateError, StepAt, StepError};
 use crate::integrate::{IntegrateError, Integrator, Scratch};
 use crate::joint::{lie, Joint, JointKind, Placement};
 use crate::model::ArticulationModel;
@@ -1086,14 +1086,12 @@ impl World {
                     iterations,
                     residual,
                 } => StepError::NotConverged {
-                    step: steps,
-                    time,
+                    at: StepAt { step: steps, time },
                     iterations,
                     residual,
                 },
                 IntegrateError::StepTooSmall { h } => StepError::StepTooSmall {
-                    step: steps,
-                    time,
+                    at: StepAt { step: steps, time },
                     h,
                 },
             })?;

@@ -8,7 +8,7 @@
 use crate::chain::{ChainGroup, Features, EXTERNAL};
 use crate::components::*;
 use crate::ecs::{QueryState, Registry};
-use crate::error::StepError;
+use crate::error::{StepAt, StepError};
 use crate::joint::Joint;
 
 /// The cached queries of the per-step systems.
@@ -286,8 +286,7 @@ pub(super) fn check(
             if let Some(k) = ChainGroup::first_non_finite(values) {
                 let (link, articulation) = name(g, which, k);
                 return Err(StepError::NonFinite {
-                    step,
-                    time,
+                    at: StepAt { step, time },
                     link,
                     articulation,
                     quantity,
@@ -298,8 +297,7 @@ pub(super) fn check(
                 if let Some(k) = values.iter().position(|v| v.abs() > limit) {
                     let ((link, articulation), value) = (name(g, which, k), values[k]);
                     return Err(StepError::LimitExceeded {
-                        step,
-                        time,
+                        at: StepAt { step, time },
                         link,
                         articulation,
                         quantity,

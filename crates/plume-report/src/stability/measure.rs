@@ -6,7 +6,7 @@ use super::{StabilityStatus, StressScene};
 use crate::energy::EnergyMeter;
 use crate::error::ReportError;
 use plume_core::model::ModelLink;
-use plume_core::{ArticulationId, ArticulationModel, Limits, StepError, World};
+use plume_core::{ArticulationId, ArticulationModel, Limits, StepAt, StepError, World};
 use plume_rapier::{RapierId, RapierWorld};
 use std::ops::Range;
 use std::time::{Duration, Instant};
@@ -295,8 +295,7 @@ impl Sim for Rapier<'_> {
             let link = |k: usize| names.get(k).cloned().unwrap_or_default();
             if let Some(k) = values.iter().position(|v| !v.is_finite()) {
                 return Err(StepError::NonFinite {
-                    step,
-                    time,
+                    at: StepAt { step, time },
                     link: link(k),
                     articulation: 0, // the rapier world holds one
                     quantity,
@@ -306,8 +305,7 @@ impl Sim for Rapier<'_> {
             if quantity == "qd" {
                 if let Some(k) = values.iter().position(|v| v.abs() > self.max_qd) {
                     return Err(StepError::LimitExceeded {
-                        step,
-                        time,
+                        at: StepAt { step, time },
                         link: link(k),
                         articulation: 0, // the rapier world holds one
                         quantity,

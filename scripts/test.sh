@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Every test of the project, Rust and Python: the README's test command.
 # Needs the Rust toolchain, Python ≥ 3.9 with pip, and maturin; installs the rest
-# (numpy, pytest, mcap, matplotlib, Pinocchio's `pin` with `example-robot-data` for the
-# robot-file comparison, and Ray and tqdm for the sweeps and progress bars) into .venv.
+# (numpy, pytest, mcap with its protobuf decoder and Foxglove's protobuf schemas for
+# reading traces back, websockets and jsonschema for the live view and the robot file,
+# matplotlib, Pinocchio's `pin` with `example-robot-data` for the robot-file
+# comparison, and Ray and tqdm for the sweeps and progress bars) into .venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # rapier's single-precision build (the f32 feature; f64 is the default) in the same run:

@@ -184,18 +184,39 @@ impl ArticulationModel {
     /// The full model's configuration ([`Self::without_mimic`]) for `q`: each mimic
     /// joint at `multiplier·q_leader + offset`.
     pub fn full_q(&self, q: &[f64]) -> Vec<f64> {
-        self.expand(q, |l| l.q_range(), |m, x| m.multiplier * x + m.offset)
+        let mut out = Vec::with_capacity(q.len());
+        self.full_q_into(q, &mut out);
+        out
+    }
+
+    /// [`Self::full_q`] written over `out` (its capacity reused).
+    pub fn full_q_into(&self, q: &[f64], out: &mut Vec<f64>) {
+        self.expand(q, |l| l.q_range(), |m, x| m.multiplier * x + m.offset, out);
     }
 
     /// `G·v`: the full model's velocity (or acceleration) for `v`, each mimic joint's
     /// `multiplier·v_leader`.
     pub fn full_v(&self, v: &[f64]) -> Vec<f64> {
-        self.expand(v, |l| l.v_range(), |m, x| m.multiplier * x)
+        let mut out = Vec::with_capacity(v.len());
+        self.full_v_into(v, &mut out);
+        out
+    }
+
+    /// [`Self::full_v`] written over `out` (its capacity reused).
+    pub fn full_v_into(&self, v: &[f64], out: &mut Vec<f64>) {
+        self.expand(v, |l| l.v_range(), |m, x| m.multiplier * x, out);
     }
 
     /// The full model's joint forces for `tau`: a mimic joint applies none of its own.
     pub fn full_tau(&self, tau: &[f64]) -> Vec<f64> {
-        self.expand(tau, |l| l.v_range(), |_, _| 0.0)
+        let mut out = Vec::with_capacity(tau.len());
+        self.full_tau_into(tau, &mut out);
+        out
+    }
+
+    /// [`Self::full_tau`] written over `out` (its capacity reused).
+    pub fn full_tau_into(&self, tau: &[f64], out: &mut Vec<f64>) {
+        self.expand(tau, |l| l.v_range(), |_, _| 0.0, out);
     }
 
     fn expand(
@@ -203,8 +224,9 @@ impl ArticulationModel {
         x: &[f64],
         range: fn(&ModelLink) -> std::ops::Range<usize>,
         follow: fn(&ModelMimic, f64) -> f64,
-    ) -> Vec<f64> {
-        let mut out = Vec::with_capacity(x.len());
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
         for l in &self.links {
             match &l.mimic {
                 Some(m) => out.push(follow(m, x[range(&self.links[m.leader]).start])),
@@ -212,7 +234,6 @@ impl ArticulationModel {
                 None => {}
             }
         }
-        out
     }
 
     /// `Gᵀ·f`: a generalised force of the full model ([`Self::without_mimic`]) as the

@@ -255,4 +255,18 @@ impl Joint {
             JointKind::Free => (0..3).map(linear).chain((0..3).map(angular)).collect(),
         }
     }
+
+    /// `S·q̇` without building `S`: the child link's velocity relative to its parent at
+    /// joint velocities `qd` ([`JointKind::nv`] entries), in the child link frame, as
+    /// `(angular, linear)` with linear the velocity of the child frame's origin.
+    pub fn relative_velocity(&self, qd: &[f64]) -> (DVec3, DVec3) {
+        let v3 = |i: usize| DVec3::new(qd[i], qd[i + 1], qd[i + 2]);
+        match self.kind {
+            JointKind::Revolute => (self.axis * qd[0], DVec3::ZERO),
+            JointKind::Prismatic => (DVec3::ZERO, self.axis * qd[0]),
+            JointKind::Fixed => (DVec3::ZERO, DVec3::ZERO),
+            JointKind::Spherical => (v3(0), DVec3::ZERO),
+            JointKind::Free => (v3(3), v3(0)),
+        }
+    }
 }

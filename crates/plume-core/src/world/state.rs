@@ -9,6 +9,7 @@ use crate::components::{
 };
 use crate::ecs::{Entity, Registry};
 use crate::error::StateError;
+use crate::frame::{Frame, FrameSource};
 use crate::joint::{lie, JointKind, Placement};
 use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
@@ -27,8 +28,9 @@ impl World {
         first: fn(&ChainSlot) -> u32,
         one: fn(&Registry, Entity) -> f64,
         multi: fn(&MultiJointState) -> &[f64],
-    ) -> Vec<f64> {
-        let mut out = Vec::new();
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
         for e in self.moving_links(id) {
             let n = count(self.kind(e));
             if self.ecs_stale {
@@ -46,12 +48,18 @@ impl World {
                 out.push(one(&self.registry, e));
             }
         }
-        out
     }
 
     /// Joint configuration q (nq entries, joint after joint; quaternions
     /// `[qx, qy, qz, qw]`).
     pub fn q(&self, id: ArticulationId) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.q_into(id, &mut out);
+        out
+    }
+
+    /// [`World::q`] written over `out` (its capacity reused).
+    pub(crate) fn q_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
         self.read_state(
             id,
             JointKind::nq,
@@ -59,11 +67,19 @@ impl World {
             |s| s.q,
             |r, e| r.get::<JointPosition>(e).map_or(0.0, |c| c.0),
             |m| &m.q,
-        )
+            out,
+        );
     }
 
     /// Joint velocities q̇ (nv entries).
     pub fn qd(&self, id: ArticulationId) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.qd_into(id, &mut out);
+        out
+    }
+
+    /// [`World::qd`] written over `out` (its capacity reused).
+    pub(crate) fn qd_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
         self.read_state(
             id,
             JointKind::nv,
@@ -71,11 +87,19 @@ impl World {
             |s| s.v,
             |r, e| r.get::<JointVelocity>(e).map_or(0.0, |c| c.0),
             |m| &m.qd,
-        )
+            out,
+        );
     }
 
     /// Joint accelerations q̈ from the last step or [`World::forward`] (nv entries).
     pub fn qdd(&self, id: ArticulationId) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.qdd_into(id, &mut out);
+        out
+    }
+
+    /// [`World::qdd`] written over `out` (its capacity reused).
+    pub(crate) fn qdd_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
         self.read_state(
             id,
             JointKind::nv,
@@ -83,7 +107,8 @@ impl World {
             |s| s.v,
             |r, e| r.get::<JointAcceleration>(e).map_or(0.0, |c| c.0),
             |m| &m.qdd,
-        )
+            out,
+        );
     }
 
     /// Write the groups' q, q̇, q̈ back into the ECS components if they are ahead of
@@ -101,10 +126,18 @@ impl World {
     /// Commanded joint forces τ (nv entries; 0 where a joint has no force component):
     /// what was set, before an [`EffortLimit`] clamps what the joint applies.
     pub fn tau(&self, id: ArticulationId) -> Vec<f64> {
-        if let Some(tau) = self.pending_tau_of(id) {
-            return tau.to_vec();
-        }
         let mut out = Vec::new();
+        self.tau_into(id, &mut out);
+        out
+    }
+
+    /// [`World::tau`] written over `out` (its capacity reused).
+    pub(crate) fn tau_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
+        out.clear();
+        if let Some(tau) = self.pending_tau_of(id) {
+            out.extend_from_slice(tau);
+            return;
+        }
         for e in self.moving_links(id) {
             let nv = self.kind(e).nv();
             if let Some(t) = self.registry.get::<MultiJointForce>(e) {
@@ -115,7 +148,6 @@ impl World {
                 out.push(self.registry.get::<JointForce>(e).map_or(0.0, |c| c.0));
             }
         }
-        out
     }
 
     /// Check `v` against the articulation (`nq` or `nv` entries, all finite) and
@@ -249,5 +281,28 @@ impl World {
     /// World poses of every link frame of an articulation (parent-before-child).
     pub fn link_poses(&self, id: ArticulationId) -> Vec<Placement> {
         reference::forward_kinematics(&self.model(id), &self.q(id))
+    }
+}
+
+impl FrameSource for World {
+    type Id = ArticulationId;
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn gravity(&self) -> DVec3 {
+        self.gravity
+    }
+
+    fn model(&self, id: ArticulationId) -> ArticulationModel {
+        World::model(self, id)
+    }
+
+    fn read_joints(&self, id: ArticulationId, frame: &mut Frame) {
+        self.q_into(id, &mut frame.q);
+        self.qd_into(id, &mut frame.qd);
+        self.qdd_into(id, &mut frame.qdd);
+        self.tau_into(id, &mut frame.tau);
     }
 }

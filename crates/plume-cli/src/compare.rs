@@ -19,10 +19,10 @@
 //! engine that stopped early, or whose trace was cut there, makes the exit code 3.
 
 use crate::{CompareArgs, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILED, EXIT_INTERRUPTED};
-use plume_core::Placement;
-use plume_rapier::{CompareOptions, Comparison, RapierWorld, Run, Sample};
+use plume_core::Frame;
+use plume_rapier::{CompareOptions, Comparison, RapierWorld, Run};
 use plume_scene::Scene;
-use plume_trace::{CompareTraceWriter, EngineState, Overlay, TraceError};
+use plume_trace::{CompareTraceWriter, Overlay, TraceError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -115,9 +115,9 @@ enum Written {
 }
 
 /// Whether every number of a state can go into the trace (`/energy` is JSON, which has no NaN or ∞, and a non-finite pose draws nothing).
-fn finite(s: &Sample, qdd: &[f64]) -> bool {
+fn finite(s: &Frame) -> bool {
     let e = &s.energy;
-    let numbers = s.q.iter().chain(&s.qd).chain(qdd);
+    let numbers = s.q.iter().chain(&s.qd).chain(&s.qdd);
     numbers
         .chain([&e.kinetic, &e.potential])
         .all(|x| x.is_finite())
@@ -149,13 +149,11 @@ fn write_trace(
         ("rapier_substeps", c.substeps.to_string()),
     ];
     let mut trace = CompareTraceWriter::create(out, scene, &engines, &extra)?;
-    let (plume_qdd0, plume_tau) = plume_initial(scene);
-    let (rapier_qdd0, rapier_tau) = rapier_initial(scene, c);
     let runs = [
-        (&c.plume, plume_qdd0, plume_tau),
-        (&c.rapier, rapier_qdd0, rapier_tau),
+        (&c.plume, plume_initial_qdd(scene)),
+        (&c.rapier, rapier_initial_qdd(scene, c)),
     ];
-    // Sample::link_poses are in the model's link order; the trace wants the scene's.
+    // Frame::link_poses are in the model's link order; the trace wants the scene's.
     let order: Vec<usize> = scene
         .links()
         .iter()
@@ -174,22 +172,25 @@ fn write_trace(
     });
     let mut cut = [false; 2];
     let longest = c.plume.samples.len().max(c.rapier.samples.len());
-    let mut poses: Vec<Placement> = Vec::with_capacity(order.len());
+    // The state written: a recorded frame with the step's mean q̈ and the scene's link
+    // order, its vectors reused from state to state.
+    let mut state = Frame::default();
     for k in 0..longest {
         if interrupted.load(Ordering::Relaxed) {
             trace.record_outcome("interrupted", "SIGINT while writing the trace")?;
             trace.finish()?;
             return Ok(Written::Interrupted);
         }
-        for (engine, (run, qdd0, tau)) in runs.iter().enumerate() {
+        for (engine, (run, qdd0)) in runs.iter().enumerate() {
             let Some(s) = run.samples.get(k).filter(|_| !cut[engine]) else {
                 continue;
             };
-            let qdd = match k {
-                0 => qdd0.clone(),
-                _ => step_mean_qdd(run, k, c.dt),
-            };
-            if !finite(s, &qdd) {
+            state.clone_from(s);
+            match k {
+                0 => state.qdd.clone_from(qdd0),
+                _ => step_mean_qdd(run, k, c.dt, &mut state.qdd),
+            }
+            if !finite(&state) {
                 cut[engine] = true;
                 let why = match k {
                     0 => format!("{}: the initial state is not finite", run.engine),
@@ -205,17 +206,10 @@ fn write_trace(
                 });
                 continue;
             }
-            poses.clear();
-            poses.extend(order.iter().map(|&i| s.link_poses[i]));
-            let state = EngineState {
-                t: s.t,
-                q: &s.q,
-                qd: &s.qd,
-                qdd: &qdd,
-                tau,
-                energy: s.energy,
-                link_poses: &poses,
-            };
+            state.link_poses.clear();
+            state
+                .link_poses
+                .extend(order.iter().map(|&i| s.link_poses[i]));
             trace.write_state(engine, &state)?;
         }
     }
@@ -229,35 +223,33 @@ fn write_trace(
     Ok(Written::Done { ended_early })
 }
 
-/// (q̇ₖ − q̇ₖ₋₁)/h: the mean q̈ over the step that ended at sample `k ≥ 1`.
-fn step_mean_qdd(run: &Run, k: usize, h: f64) -> Vec<f64> {
+/// (q̇ₖ − q̇ₖ₋₁)/h: the mean q̈ over the step that ended at sample `k ≥ 1`, over `out`.
+fn step_mean_qdd(run: &Run, k: usize, h: f64, out: &mut Vec<f64>) {
     let (now, before) = (&run.samples[k].qd, &run.samples[k - 1].qd);
-    now.iter().zip(before).map(|(a, b)| (a - b) / h).collect()
+    out.clear();
+    out.extend(now.iter().zip(before).map(|(a, b)| (a - b) / h));
 }
 
-/// plume's q̈ at the scene's initial state, and its τ. q̈ is left empty if the forward
-/// dynamics fail there (the run itself then stopped at its first step).
-fn plume_initial(scene: &Scene) -> (Vec<f64>, Vec<f64>) {
+/// plume's q̈ at the scene's initial state; empty if the forward dynamics fail there
+/// (the run itself then stopped at its first step).
+fn plume_initial_qdd(scene: &Scene) -> Vec<f64> {
     match scene.build() {
-        Ok((mut world, id)) => {
-            let qdd = match world.forward() {
-                Ok(()) => world.qdd(id),
-                Err(_) => Vec::new(),
-            };
-            (qdd, world.tau(id))
-        }
-        Err(_) => (Vec::new(), Vec::new()),
+        Ok((mut world, id)) => match world.forward() {
+            Ok(()) => world.qdd(id),
+            Err(_) => Vec::new(),
+        },
+        Err(_) => Vec::new(),
     }
 }
 
-/// rapier's q̈ at the scene's initial state ([`RapierWorld::forward`]), and its τ.
-fn rapier_initial(scene: &Scene, c: &Comparison) -> (Vec<f64>, Vec<f64>) {
+/// rapier's q̈ at the scene's initial state ([`RapierWorld::forward`]).
+fn rapier_initial_qdd(scene: &Scene, c: &Comparison) -> Vec<f64> {
     match RapierWorld::from_spec(&scene.spec, scene.gravity, c.dt) {
         Ok((mut world, id)) => {
             world.set_substeps(c.substeps);
             world.forward();
-            (world.qdd(id), world.tau(id))
+            world.qdd(id)
         }
-        Err(_) => (Vec::new(), Vec::new()),
+        Err(_) => Vec::new(),
     }
 }

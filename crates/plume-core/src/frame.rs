@@ -6,6 +6,26 @@
 //! derives the rest — energy, momentum, link poses — by one formula for every engine,
 //! in one O(n) sweep over the links. Recording reuses the frame's vectors, so after the
 //! first frame it allocates nothing.
+//!
+//! ```
+//! use plume_core::{ArticulationSpec, Body, Joint, LinkSpec, Recorder, World};
+//! use glam::{DMat3, DVec3};
+//!
+//! let mut world = World::new(DVec3::new(0.0, -9.81, 0.0));
+//! let body = Body::new(1.0, DVec3::new(0.0, -1.0, 0.0), DMat3::from_diagonal(DVec3::splat(0.01)));
+//! let spec = ArticulationSpec::new().link(LinkSpec::new("bob", body, Joint::revolute(DVec3::Z)).q(0.5));
+//! let id = world.add_articulation(&spec).unwrap();
+//! let mut recorder = Recorder::new(&world, id);
+//! let e0 = recorder.record(&world).energy.total();
+//! for _ in 0..100 {
+//!     world.step(1e-3).unwrap();
+//!     let frame = recorder.record(&world);
+//!     assert!((frame.energy.total() - e0).abs() < 1e-2 * e0.abs()); // it swings, keeping its energy to 1 %
+//! }
+//! let frame = recorder.frame();
+//! assert_eq!((frame.q.len(), frame.link_poses.len()), (1, 1));
+//! assert!(frame.energy.kinetic > 0.0);
+//! ```
 
 use crate::joint::Placement;
 use crate::model::ArticulationModel;
@@ -22,8 +42,9 @@ pub struct Momentum {
     pub angular: DVec3,
 }
 
-/// One articulation's state at one instant, in plume's coordinates.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// One articulation's state at one instant, in plume's coordinates. `clone_from`
+/// reuses the target's vectors.
+#[derive(Debug, Default, PartialEq)]
 pub struct Frame {
     /// Simulated time, s.
     pub t: f64,
@@ -43,6 +64,25 @@ pub struct Frame {
     /// World pose of every link frame, parent-before-child (mimic joints' links
     /// included): the engine's own if it keeps them, else forward kinematics at q.
     pub link_poses: Vec<Placement>,
+}
+
+impl Clone for Frame {
+    fn clone(&self) -> Self {
+        let mut out = Frame::default();
+        out.clone_from(self);
+        out
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.t = source.t;
+        self.q.clone_from(&source.q);
+        self.qd.clone_from(&source.qd);
+        self.qdd.clone_from(&source.qdd);
+        self.tau.clone_from(&source.tau);
+        self.energy = source.energy;
+        self.momentum = source.momentum;
+        self.link_poses.clone_from(&source.link_poses);
+    }
 }
 
 /// An engine whose articulations a [`Recorder`] reads.

@@ -28,6 +28,9 @@
 //! - [`World`]: ties them together — gather state from the ECS, integrate, check,
 //!   scatter back (when the ECS is next looked at) — with the chain groups shared out
 //!   over threads ([`World::set_threads`]) when a world is large enough to pay for them.
+//! - [`frame`]: one articulation's state at one instant ([`Frame`]) as any engine's
+//!   [`FrameSource`] gives it — what traces, comparisons and reports read, recorded by a
+//!   [`Recorder`] without allocating after the first frame.
 //!
 //! Everything is f64, SI units, and in link coordinates unless a name says otherwise.
 #![warn(missing_docs)]

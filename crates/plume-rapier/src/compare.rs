@@ -6,10 +6,10 @@
 //! engine on a long scene still answers quickly), and a *recorded* pass that steps the
 //! whole duration and keeps every step's state for the table and for a trace.
 
-use crate::{RapierError, RapierId, RapierWorld};
+use crate::{RapierError, RapierWorld};
 use glam::{DQuat, DVec3};
 use plume_core::{
-    ArticulationModel, ArticulationSpec, Energy, Integrator, JointKind, Placement, World,
+    ArticulationModel, ArticulationSpec, Frame, FrameSource, Integrator, JointKind, Recorder, World,
 };
 use std::fmt;
 use std::time::{Duration, Instant};
@@ -25,8 +25,8 @@ pub struct CompareOptions {
     pub integrator: Integrator,
     /// rapier substeps per step (default 1: both integrate with the same h).
     pub substeps: usize,
-    /// Keep every step's link poses in the samples (for a trace); q, q̇ and energy are
-    /// always kept.
+    /// Keep every step's link poses in the samples (for a trace); the rest of each
+    /// frame is always kept.
     pub record_poses: bool,
 }
 
@@ -40,28 +40,14 @@ impl Default for CompareOptions {
     }
 }
 
-/// One engine's state after a step (and at t = 0).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sample {
-    /// Simulated time, s.
-    pub t: f64,
-    /// Joint configuration q (nq entries, plume's coordinates).
-    pub q: Vec<f64>,
-    /// Joint velocities q̇ (nv entries).
-    pub qd: Vec<f64>,
-    /// Energy by plume's reference formula at this q, q̇.
-    pub energy: Energy,
-    /// World pose of every link frame (empty unless [`CompareOptions::record_poses`]).
-    pub link_poses: Vec<Placement>,
-}
-
 /// One engine's run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Run {
     /// `"plume"` or `"rapier"`.
     pub engine: &'static str,
-    /// t = 0 and every step after it.
-    pub samples: Vec<Sample>,
+    /// The state at t = 0 and after every step (link poses left empty unless
+    /// [`CompareOptions::record_poses`]).
+    pub samples: Vec<Frame>,
     /// Steps in the timed pass.
     pub timed_steps: u64,
     /// Mean wall time per step of the timed pass.
@@ -151,7 +137,7 @@ pub struct Comparison {
     pub integrator: Integrator,
     /// rapier substeps per step.
     pub substeps: usize,
-    /// Link names, parent-before-child (the order of [`Sample::link_poses`]).
+    /// Link names, parent-before-child (the order of [`Frame::link_poses`]).
     pub link_names: Vec<String>,
     /// Names of the compared quantities, joint after joint: a 1-dof joint's coordinate
     /// (its link's name), a ball joint's orientation (`<link>.rotation`: the angle
@@ -162,7 +148,7 @@ pub struct Comparison {
     /// Unit of each compared quantity: "rad" (revolute joints, orientations) or "m"
     /// (prismatic joints, positions).
     pub joint_units: Vec<&'static str>,
-    /// Degrees of freedom (the length of [`Sample::qd`]).
+    /// Degrees of freedom (the length of [`Frame::qd`]).
     pub dof: usize,
     /// The energy unit m·g·L in J (see [`energy_unit`]), or `None` when the scene has
     /// none (no gravity, or every centre of mass on its joint): drift is then in J.
@@ -263,16 +249,9 @@ pub fn compare_with(
 
     let plume = {
         let (timed_steps, wall_per_step) = time_steps(steps, || pw.step(dt).is_ok());
-        let (mut w, id) = plume_world()?;
-        let mut samples = vec![plume_sample(&w, id, options)];
-        let mut stopped = None;
-        for _ in 0..steps {
-            if let Err(e) = w.step(dt) {
-                stopped = Some(e.to_string());
-                break;
-            }
-            samples.push(plume_sample(&w, id, options));
-        }
+        let (w, id) = plume_world()?;
+        let step = |w: &mut World| w.step(dt).map_err(|e| e.to_string());
+        let (samples, stopped) = record_run(w, id, steps, step, options);
         Run {
             engine: "plume",
             samples,
@@ -286,18 +265,12 @@ pub fn compare_with(
             rw.step();
             true
         });
-        let (mut w, id) = rapier_world()?;
-        let mut samples = vec![rapier_sample(&w, id, options)];
-        let mut stopped = None;
-        for _ in 0..steps {
+        let (w, id) = rapier_world()?;
+        let step = |w: &mut RapierWorld| {
             w.step();
-            let s = rapier_sample(&w, id, options);
-            if let Some(x) = s.q.iter().chain(&s.qd).find(|x| !x.is_finite()) {
-                stopped = Some(format!("t = {} s: state not finite ({x})", s.t));
-                break;
-            }
-            samples.push(s);
-        }
+            Ok(())
+        };
+        let (samples, stopped) = record_run(w, id, steps, step, options);
         Run {
             engine: "rapier",
             samples,
@@ -384,32 +357,39 @@ fn time_steps(steps: u64, mut step: impl FnMut() -> bool) -> (u64, Duration) {
     (done, wall / done.max(1) as u32)
 }
 
-fn plume_sample(w: &World, id: plume_core::ArticulationId, o: &CompareOptions) -> Sample {
-    Sample {
-        t: w.time(),
-        q: w.q(id),
-        qd: w.qd(id),
-        energy: w.energy(id),
-        link_poses: if o.record_poses {
-            w.link_poses(id)
-        } else {
-            Vec::new()
-        },
+/// Record `world`'s articulation `id` at t = 0 and after each of up to `steps` steps;
+/// stop at a failed step or at a state that is not finite (rapier's step does not check
+/// its own). Returns the frames and why it stopped early, if it did.
+fn record_run<S: FrameSource>(
+    mut world: S,
+    id: S::Id,
+    steps: u64,
+    mut step: impl FnMut(&mut S) -> Result<(), String>,
+    options: &CompareOptions,
+) -> (Vec<Frame>, Option<String>) {
+    let mut recorder = Recorder::new(&world, id);
+    let keep = |recorder: &mut Recorder<S>, world: &S| {
+        let mut frame = recorder.record(world).clone();
+        if !options.record_poses {
+            frame.link_poses = Vec::new();
+        }
+        frame
+    };
+    let mut samples = vec![keep(&mut recorder, &world)];
+    for _ in 0..steps {
+        if let Err(why) = step(&mut world) {
+            return (samples, Some(why));
+        }
+        let frame = keep(&mut recorder, &world);
+        if let Some(x) = frame.q.iter().chain(&frame.qd).find(|x| !x.is_finite()) {
+            return (
+                samples,
+                Some(format!("t = {} s: state not finite ({x})", frame.t)),
+            );
+        }
+        samples.push(frame);
     }
-}
-
-fn rapier_sample(w: &RapierWorld, id: RapierId, o: &CompareOptions) -> Sample {
-    Sample {
-        t: w.time(),
-        q: w.q(id),
-        qd: w.qd(id),
-        energy: w.energy(id),
-        link_poses: if o.record_poses {
-            w.link_poses(id)
-        } else {
-            Vec::new()
-        },
-    }
+    (samples, None)
 }
 
 /// A time in s, rounded to the ms (step sums like 720 · (1/60) land a few ulp off).

@@ -33,8 +33,7 @@ mod inertia;
 pub mod f32;
 
 pub use compare::{
-    compare, compare_with, energy_unit, CompareOptions, Comparison, DiffRow, Run, Sample,
-    TIMING_BUDGET,
+    compare, compare_with, energy_unit, CompareOptions, Comparison, DiffRow, Run, TIMING_BUDGET,
 };
 pub use error::RapierError;
 pub use f64::{LinkVelocity, RapierId, RapierWorld};

@@ -1,7 +1,7 @@
 //! The energy that a conservative scene keeps, and the unit the drift is counted in.
 
 use glam::DVec3;
-use plume_core::{reference, ArticulationModel, ArticulationSpec, JointKind};
+use plume_core::{reference, ArticulationModel, ArticulationSpec, Frame, JointKind};
 use std::fmt;
 
 /// Evaluates the conserved energy of one articulation along a run.
@@ -28,7 +28,17 @@ impl EnergyMeter {
     /// armature a (rotor kinetic energy), springs k, and the potential of a constant
     /// applied force τ. Without damping this is what the exact dynamics conserve.
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
-        let base = reference::energy(&self.model, self.gravity, q, qd).total();
+        reference::energy(&self.model, self.gravity, q, qd).total() + self.stored(q, qd)
+    }
+
+    /// The same energy from a recorded frame, whose kinetic and gravitational parts
+    /// are already summed.
+    pub fn of_frame(&self, frame: &Frame) -> f64 {
+        frame.energy.total() + self.stored(&frame.q, &frame.qd)
+    }
+
+    /// `Σⱼ (½ aⱼ q̇ⱼ² + ½ kⱼ (qⱼ − restⱼ)² − τⱼ qⱼ)`: what the joint components store.
+    fn stored(&self, q: &[f64], qd: &[f64]) -> f64 {
         // The τ the joints apply: clamped to their effort limits.
         let tau = self.model.full_tau(&self.model.applied_forces());
         // Every joint's own coordinates, mimic joints' included.
@@ -49,7 +59,7 @@ impl EnergyMeter {
                 armature + spring + force
             })
             .sum();
-        base + joints
+        joints
     }
 }
 

@@ -3,8 +3,8 @@
 //!
 //! [`TraceWriter`](crate::TraceWriter) reads a plume world as it steps; a comparison has
 //! finished runs instead — per engine, a list of states that may come from an engine
-//! plume knows nothing of — so this writer takes each state as plain numbers
-//! ([`EngineState`]) and never sees a world.
+//! other than plume — so this writer takes each state as a [`Frame`], whichever engine
+//! recorded it, and never sees a world.
 
 use crate::messages::{self, EnergyMsg, Joints, Transforms};
 use crate::sink::{ChannelIndex, Outputs, Sink};
@@ -13,7 +13,7 @@ use crate::{
     TOPIC_TF, WORLD_FRAME,
 };
 use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
-use plume_core::{Energy, Placement};
+use plume_core::{Frame, Placement};
 use plume_scene::Scene;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -27,25 +27,6 @@ pub struct Overlay<'a> {
     /// RGBA, each in [0, 1], of all its link shapes (replacing the scene's colours, so
     /// that the engines can be told apart).
     pub color: [f64; 4],
-}
-
-/// One engine's state at one instant.
-#[derive(Clone, Copy, Debug)]
-pub struct EngineState<'a> {
-    /// Simulated time, s.
-    pub t: f64,
-    /// Joint configuration q (nq entries; quaternions `[qx, qy, qz, qw]`).
-    pub q: &'a [f64],
-    /// Joint velocities (nv entries).
-    pub qd: &'a [f64],
-    /// Joint accelerations (nv entries; written as given).
-    pub qdd: &'a [f64],
-    /// Applied joint forces (nv entries).
-    pub tau: &'a [f64],
-    /// The energy at this state.
-    pub energy: Energy,
-    /// World pose of every link frame, in the order of [`Scene::links`].
-    pub link_poses: &'a [Placement],
 }
 
 /// One engine's channels and frame ids.
@@ -88,6 +69,8 @@ pub struct CompareTraceWriter {
     /// Per fixed frame: the link it is welded to (`None`: the world) and its placement
     /// there.
     fixed: Vec<(Option<usize>, Placement)>,
+    /// The fixed frames' world poses at the state being written, reused.
+    fixed_poses: Vec<Placement>,
 }
 
 impl CompareTraceWriter {
@@ -169,6 +152,7 @@ impl CompareTraceWriter {
                 .iter()
                 .map(|f| (f.parent.as_deref().and_then(link_index), f.placement))
                 .collect(),
+            fixed_poses: Vec::with_capacity(scene.fixed_frames.len()),
         })
     }
 
@@ -204,12 +188,8 @@ impl CompareTraceWriter {
     ///
     /// # Panics
     /// If there is no such engine, or `state.link_poses` does not hold one pose per
-    /// link of the scene.
-    pub fn write_state(
-        &mut self,
-        engine: usize,
-        state: &EngineState<'_>,
-    ) -> Result<bool, TraceError> {
+    /// link of the scene, in the order of [`Scene::links`].
+    pub fn write_state(&mut self, engine: usize, state: &Frame) -> Result<bool, TraceError> {
         self.sink.check()?;
         let e = &mut self.engines[engine];
         assert_eq!(state.link_poses.len(), e.links, "one pose per link");
@@ -217,6 +197,7 @@ impl CompareTraceWriter {
         if e.last_time == Some(log_time) {
             return Ok(false);
         }
+        self.fixed_poses.clear();
         let fixed_poses = self.fixed.iter().map(|&(link, p)| match link {
             None => p,
             Some(i) => {
@@ -227,9 +208,11 @@ impl CompareTraceWriter {
                 }
             }
         });
-        let fixed_poses: Vec<Placement> = fixed_poses.collect();
-        e.transforms.set(t, state.link_poses, &fixed_poses);
-        let joint_states = self.joints.set(t, state.q, state.qd, state.qdd, state.tau);
+        self.fixed_poses.extend(fixed_poses);
+        e.transforms.set(t, &state.link_poses, &self.fixed_poses);
+        let joint_states = self
+            .joints
+            .set(t, &state.q, &state.qd, &state.qdd, &state.tau);
         let sink = &mut self.sink;
         sink.write_typed(e.joint_states, log_time, joint_states, false);
         let energy = EnergyMsg::new(t, &state.energy);

@@ -71,14 +71,14 @@ mod pace;
 pub mod schemas;
 mod sink;
 
-pub use compare::{CompareTraceWriter, EngineState, Overlay};
+pub use compare::{CompareTraceWriter, Overlay};
 pub use messages::WORLD_FRAME;
 pub use pace::Pace;
 pub use sink::Outputs;
 
 use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
 use messages::{EnergyMsg, Joints, MomentumMsg, RobotDescription, Transforms};
-use plume_core::{reference, ArticulationId, ArticulationModel, Energy, Placement, World};
+use plume_core::{ArticulationId, Energy, Placement, Recorder, World};
 use plume_scene::{Scene, SceneFormat};
 use sink::{ChannelIndex, Sink};
 use std::collections::BTreeMap;
@@ -148,21 +148,26 @@ pub struct TraceWriter {
     transforms: Transforms,
     /// Per fixed frame: its placement in its parent's.
     fixed: Vec<Placement>,
-    /// The articulation written, built at its first frame: its structure never changes,
-    /// and rebuilding it at every frame costs a parent search per link.
-    model: Option<Model>,
+    /// Reads the articulation written, from its first frame on: its description is
+    /// read once (its structure never changes, and rebuilding it at every frame costs
+    /// a parent search per link).
+    recorder: Option<Recorder<World>>,
+    /// The full tree's state at the frame being written (mimic joints as joints of
+    /// their own), reused from frame to frame.
+    full: FullState,
     /// Log time of the last frame written, to skip writing the same instant twice.
     last_time: Option<u64>,
     written: u64,
 }
 
-/// The articulation a [`TraceWriter`] writes: the world's model, and the full tree with
-/// mimic joints as joints of their own.
-#[derive(Debug)]
-struct Model {
-    id: ArticulationId,
-    reduced: ArticulationModel,
-    full: ArticulationModel,
+/// q, q̇, q̈, τ of the full tree, and each link's pose in its parent's frame.
+#[derive(Debug, Default)]
+struct FullState {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+    local_poses: Vec<Placement>,
 }
 
 impl TraceWriter {
@@ -229,7 +234,8 @@ impl TraceWriter {
             joints: Joints::new(links, &scene.joint_names),
             transforms: Transforms::new(link_pairs.chain(fixed_pairs)),
             fixed: scene.fixed_frames.iter().map(|f| f.placement).collect(),
-            model: None,
+            recorder: None,
+            full: FullState::default(),
             last_time: None,
             written: 0,
         })
@@ -274,42 +280,38 @@ impl TraceWriter {
         if self.last_time == Some(log_time) {
             return Ok(None);
         }
-        let model = self.model.get_or_insert_with(|| {
-            let reduced = world.model(id);
-            let full = reduced.without_mimic();
-            Model { id, reduced, full }
-        });
-        assert_eq!(model.id, id, "a trace writes one articulation");
-        let reduced = &model.reduced;
-        let (q, qd) = (world.q(id), world.qd(id));
-        let energy = reference::energy(reduced, world.gravity(), &q, &qd);
-        let (linear, angular) = reference::momentum(reduced, &q, &qd);
+        let recorder = self
+            .recorder
+            .get_or_insert_with(|| Recorder::new(world, id));
+        assert_eq!(recorder.id(), id, "a trace writes one articulation");
+        recorder.record(world);
+        let frame = recorder.frame();
         // Every joint, mimic joints included: the full tree at its full state (the
         // reduced one itself when nothing follows another).
-        let q = reduced.full_q(&q);
-        let qd = reduced.full_v(&qd);
-        let qdd = reduced.full_v(&world.qdd(id));
-        let tau = reduced.full_tau(&world.tau(id));
+        let (model, full) = (recorder.model(), &mut self.full);
+        model.full_q_into(&frame.q, &mut full.q);
+        model.full_v_into(&frame.qd, &mut full.qd);
+        model.full_v_into(&frame.qdd, &mut full.qdd);
+        model.full_tau_into(&frame.tau, &mut full.tau);
         // Each link's frame in its parent's: the joint transform at its q.
-        let poses: Vec<Placement> = model
-            .full
-            .links
-            .iter()
-            .map(|l| {
-                let (rotation, translation) = l.joint.transform(&q[l.q_range()]).pose();
+        full.local_poses.clear();
+        full.local_poses
+            .extend(recorder.full_model().links.iter().map(|l| {
+                let (rotation, translation) = l.joint.transform(&full.q[l.q_range()]).pose();
                 Placement {
                     rotation,
                     translation,
                 }
-            })
-            .collect();
-        self.transforms.set(t, &poses, &self.fixed);
-        let states = self.joints.set(t, &q, &qd, &qdd, &tau);
+            }));
+        self.transforms.set(t, &full.local_poses, &self.fixed);
+        let states = self.joints.set(t, &full.q, &full.qd, &full.qdd, &full.tau);
         let sink = &mut self.sink;
         sink.write_typed(Topic::JointStates.channel(), log_time, states, false);
+        let energy = frame.energy;
         let energy_msg = EnergyMsg::new(t, &energy);
         sink.write_json(Topic::Energy.channel(), log_time, &energy_msg, false);
-        let momentum = MomentumMsg::new(t, linear, angular);
+        let m = frame.momentum;
+        let momentum = MomentumMsg::new(t, m.linear, m.angular);
         sink.write_json(Topic::Momentum.channel(), log_time, &momentum, false);
         sink.write_typed(Topic::Tf.channel(), log_time, &self.transforms.0, false);
         self.written += 1;

@@ -6,9 +6,9 @@
 mod support;
 
 use glam::{DQuat, DVec3};
-use plume_core::{ArticulationId, World};
+use plume_core::{ArticulationId, Recorder, World};
 use plume_scene::Scene;
-use plume_trace::{CompareTraceWriter, EngineState, Overlay, TraceWriter};
+use plume_trace::{CompareTraceWriter, Overlay, TraceWriter};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -36,18 +36,8 @@ const ENGINES: [Overlay<'static>; 2] = [
 
 /// Write the world's current state for engine `engine`.
 fn write(trace: &mut CompareTraceWriter, engine: usize, w: &World, id: ArticulationId) -> bool {
-    let (q, qd, qdd, tau) = (w.q(id), w.qd(id), w.qdd(id), w.tau(id));
-    let poses = w.link_poses(id);
-    let state = EngineState {
-        t: w.time(),
-        q: &q,
-        qd: &qd,
-        qdd: &qdd,
-        tau: &tau,
-        energy: w.energy(id),
-        link_poses: &poses,
-    };
-    trace.write_state(engine, &state).unwrap()
+    let mut recorder = Recorder::new(w, id);
+    trace.write_state(engine, recorder.record(w)).unwrap()
 }
 
 fn vec3(v: &Value) -> DVec3 {

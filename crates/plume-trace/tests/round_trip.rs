@@ -5,6 +5,7 @@
 
 mod support;
 
+use plume_core::Recorder;
 use plume_scene::Scene;
 use plume_trace::TraceWriter;
 use serde_json::Value;
@@ -110,12 +111,17 @@ fn a_trace_reads_back_with_its_topics_schemas_and_metadata() {
     assert_eq!(energy["total"].as_f64().unwrap(), e.total());
     assert_eq!(energy["kinetic"].as_f64().unwrap(), 0.0);
 
-    // The last frame's momentum is the world's, to the bit (same function, exact JSON).
+    // The last frame's momentum is a Recorder's, to the bit (the writer records with
+    // one; JSON round-trips f64 exactly), and the reference algorithm's to round-off
+    // (another summation of the same terms: 1e-12 of |L| leaves orders of room).
     let momentum = r.on("/momentum").next_back().unwrap();
-    let (linear, angular) = world.momentum(id);
+    let frame = Recorder::new(&world, id).record(&world).clone();
     let xyz = |v: &Value| [&v["x"], &v["y"], &v["z"]].map(|c| c.as_f64().unwrap());
-    assert_eq!(xyz(&momentum["linear"]), linear.to_array());
-    assert_eq!(xyz(&momentum["angular"]), angular.to_array());
+    assert_eq!(xyz(&momentum["linear"]), frame.momentum.linear.to_array());
+    assert_eq!(xyz(&momentum["angular"]), frame.momentum.angular.to_array());
+    let (linear, angular) = world.momentum(id);
+    assert!((frame.momentum.linear - linear).length() <= 1e-12 * (1.0 + linear.length()));
+    assert!((frame.momentum.angular - angular).length() <= 1e-12 * (1.0 + angular.length()));
     assert!(angular.length() > 0.0, "the pendulum has swung");
 
     let tf = &r.on("/tf").next().unwrap()["transforms"];

@@ -15,24 +15,49 @@ use crate::model::ArticulationModel;
 use crate::reference::{self, Energy};
 use glam::DVec3;
 
+/// Where one state array (q, q̇ or q̈) of a link lives: `count(kind)` values, in the
+/// groups' array `rows` from row `first`, or in a 1-dof link's component (`one`) or a
+/// multi-dof link's state (`multi`).
+pub(super) struct StateArray {
+    count: fn(JointKind) -> usize,
+    rows: fn(&ChainState) -> &[f64],
+    first: fn(&ChainSlot) -> u32,
+    one: fn(&Registry, Entity) -> f64,
+    multi: fn(&MultiJointState) -> &[f64],
+}
+
+impl StateArray {
+    const Q: Self = Self {
+        count: JointKind::nq,
+        rows: |s| &s.q,
+        first: |s| s.q,
+        one: |r, e| r.get::<JointPosition>(e).map_or(0.0, |c| c.0),
+        multi: |m| &m.q,
+    };
+    const QD: Self = Self {
+        count: JointKind::nv,
+        rows: |s| &s.qd,
+        first: |s| s.v,
+        one: |r, e| r.get::<JointVelocity>(e).map_or(0.0, |c| c.0),
+        multi: |m| &m.qd,
+    };
+    const QDD: Self = Self {
+        count: JointKind::nv,
+        rows: |s| &s.qdd,
+        first: |s| s.v,
+        one: |r, e| r.get::<JointAcceleration>(e).map_or(0.0, |c| c.0),
+        multi: |m| &m.qdd,
+    };
+}
+
 impl World {
-    /// One state array of an articulation: per moving link, `count(kind)` values
-    /// from the groups (while they are ahead of the ECS: `rows` picks the array and
-    /// `first` the link's first row) or from its components (`one` for 1-dof joints,
-    /// `multi` for multi-dof ones).
-    pub(super) fn read_state(
-        &self,
-        id: ArticulationId,
-        count: fn(JointKind) -> usize,
-        rows: fn(&ChainState) -> &[f64],
-        first: fn(&ChainSlot) -> u32,
-        one: fn(&Registry, Entity) -> f64,
-        multi: fn(&MultiJointState) -> &[f64],
-        out: &mut Vec<f64>,
-    ) {
+    /// One state array of an articulation over `out`: per moving link,
+    /// `count(kind)` values from the groups while they are ahead of the ECS, else from
+    /// its components.
+    pub(super) fn read_state(&self, id: ArticulationId, array: &StateArray, out: &mut Vec<f64>) {
         out.clear();
         for e in self.moving_links(id) {
-            let n = count(self.kind(e));
+            let n = (array.count)(self.kind(e));
             if self.ecs_stale {
                 let slot = self
                     .registry
@@ -40,12 +65,13 @@ impl World {
                     .expect("a link has a slot");
                 let g = &self.groups[slot.group as usize];
                 let lanes = g.layout.lanes;
-                let values = rows(&g.state);
-                out.extend((0..n).map(|c| values[first(slot) as usize + c * lanes]));
+                let values = (array.rows)(&g.state);
+                let first = (array.first)(slot) as usize;
+                out.extend((0..n).map(|c| values[first + c * lanes]));
             } else if let Some(m) = self.registry.get::<MultiJointState>(e) {
-                out.extend_from_slice(&multi(m)[..n]);
+                out.extend_from_slice(&(array.multi)(m)[..n]);
             } else {
-                out.push(one(&self.registry, e));
+                out.push((array.one)(&self.registry, e));
             }
         }
     }
@@ -60,15 +86,7 @@ impl World {
 
     /// [`World::q`] written over `out` (its capacity reused).
     pub(crate) fn q_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
-        self.read_state(
-            id,
-            JointKind::nq,
-            |s| &s.q,
-            |s| s.q,
-            |r, e| r.get::<JointPosition>(e).map_or(0.0, |c| c.0),
-            |m| &m.q,
-            out,
-        );
+        self.read_state(id, &StateArray::Q, out);
     }
 
     /// Joint velocities q̇ (nv entries).
@@ -80,15 +98,7 @@ impl World {
 
     /// [`World::qd`] written over `out` (its capacity reused).
     pub(crate) fn qd_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
-        self.read_state(
-            id,
-            JointKind::nv,
-            |s| &s.qd,
-            |s| s.v,
-            |r, e| r.get::<JointVelocity>(e).map_or(0.0, |c| c.0),
-            |m| &m.qd,
-            out,
-        );
+        self.read_state(id, &StateArray::QD, out);
     }
 
     /// Joint accelerations q̈ from the last step or [`World::forward`] (nv entries).
@@ -100,15 +110,7 @@ impl World {
 
     /// [`World::qdd`] written over `out` (its capacity reused).
     pub(crate) fn qdd_into(&self, id: ArticulationId, out: &mut Vec<f64>) {
-        self.read_state(
-            id,
-            JointKind::nv,
-            |s| &s.qdd,
-            |s| s.v,
-            |r, e| r.get::<JointAcceleration>(e).map_or(0.0, |c| c.0),
-            |m| &m.qdd,
-            out,
-        );
+        self.read_state(id, &StateArray::QDD, out);
     }
 
     /// Write the groups' q, q̇, q̈ back into the ECS components if they are ahead of

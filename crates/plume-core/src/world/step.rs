@@ -11,6 +11,8 @@ use crate::error::{StepAt, StepError};
 use crate::integrate::{IntegrateError, Integrator, Scratch};
 use crate::model::ArticulationModel;
 use crate::reference::{self};
+#[cfg(test)]
+use crate::simd::Simd;
 use crate::spatial::Motion;
 use glam::DVec3;
 

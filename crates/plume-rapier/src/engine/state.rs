@@ -10,7 +10,7 @@ use super::coords::{
 use super::{quat, spatial_axis, AccelFrame, Link, LinkVelocity, RapierId, RapierWorld};
 use crate::RapierError;
 use glam::{DMat3, DQuat, DVec3};
-use plume_core::{reference, Energy, JointKind, Placement};
+use plume_core::{reference, ArticulationModel, Energy, Frame, FrameSource, JointKind, Placement};
 
 impl RapierWorld {
     /// Joint configuration q in plume's coordinates (nq entries): a 1-dof joint's
@@ -18,11 +18,19 @@ impl RapierWorld {
     /// `[x, y, z, qx, qy, qz, qw]` (rapier's joint rotation and linear coordinates, which
     /// are plume's: see the mapping doc).
     pub fn q(&self, id: RapierId) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.q_into(id, &mut out);
+        out
+    }
+
+    /// [`RapierWorld::q`] written over `out` (its capacity reused).
+    fn q_into(&self, id: RapierId, out: &mut Vec<f64>) {
+        out.clear();
         let Some(a) = self.art(id) else {
-            return Vec::new();
+            return;
         };
         let mb = &self.physics.multibody_joints[a.multibody];
-        let mut out = vec![0.0; a.model.nq];
+        out.resize(a.model.nq, 0.0);
         for l in &a.links {
             let Some(i) = l.q_index else { continue };
             let joint = mb.link(l.link_id).expect("built link").joint();
@@ -46,7 +54,6 @@ impl RapierWorld {
                 JointKind::Fixed => {}
             }
         }
-        out
     }
 
     /// A multi-dof link's joint rotation and generalized velocity, as f64.
@@ -68,12 +75,20 @@ impl RapierWorld {
     /// velocity in the child frame, converted from rapier's (parent-side joint frame;
     /// see the mapping doc).
     pub fn qd(&self, id: RapierId) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.qd_into(id, &mut out);
+        out
+    }
+
+    /// [`RapierWorld::qd`] written over `out` (its capacity reused).
+    fn qd_into(&self, id: RapierId, out: &mut Vec<f64>) {
+        out.clear();
         let Some(a) = self.art(id) else {
-            return Vec::new();
+            return;
         };
         let mb = &self.physics.multibody_joints[a.multibody];
         let v = mb.generalized_velocity();
-        let mut out = vec![0.0; a.model.nv];
+        out.resize(a.model.nv, 0.0);
         for l in &a.links {
             let (Some(i), Some(at)) = (l.v_index, l.assembly) else {
                 continue;
@@ -87,7 +102,6 @@ impl RapierWorld {
                 out[i] = to_f64(v[at]);
             }
         }
-        out
     }
 
     /// Joint accelerations q̈ in plume's coordinates (nv entries): from the last
@@ -99,12 +113,20 @@ impl RapierWorld {
     /// angular part is Rᵀ·ω̇, the linear part of a free joint Rᵀ·p̈ − ω × v (plume's v
     /// is in the child frame, which turns). Zeros before the first step.
     pub fn qdd(&self, id: RapierId) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.qdd_into(id, &mut out);
+        out
+    }
+
+    /// [`RapierWorld::qdd`] written over `out` (its capacity reused).
+    fn qdd_into(&self, id: RapierId, out: &mut Vec<f64>) {
+        out.clear();
         let Some(a) = self.art(id) else {
-            return Vec::new();
+            return;
         };
         let mb = &self.physics.multibody_joints[a.multibody];
         let acc = mb.generalized_acceleration();
-        let mut out = vec![0.0; a.model.nv];
+        out.resize(a.model.nv, 0.0);
         for (k, l) in a.links.iter().enumerate() {
             let (Some(i), Some(at)) = (l.v_index, l.assembly) else {
                 continue;
@@ -125,7 +147,6 @@ impl RapierWorld {
                 out[i] = to_f64(acc[at]);
             }
         }
-        out
     }
 
     /// Applied joint forces τ (nv entries).
@@ -277,22 +298,27 @@ impl RapierWorld {
 
     /// World poses of every link frame (parent-before-child), from the rapier bodies.
     pub fn link_poses(&self, id: RapierId) -> Vec<Placement> {
+        let mut out = Vec::new();
+        self.link_poses_into(id, &mut out);
+        out
+    }
+
+    /// [`RapierWorld::link_poses`] written over `out` (its capacity reused).
+    fn link_poses_into(&self, id: RapierId, out: &mut Vec<Placement>) {
+        out.clear();
         let Some(a) = self.art(id) else {
-            return Vec::new();
+            return;
         };
-        a.links
-            .iter()
-            .map(|l| {
-                let p = self.physics.bodies[l.body].position();
-                let r = p.rotation;
-                let q = DQuat::from_xyzw(to_f64(r.x), to_f64(r.y), to_f64(r.z), to_f64(r.w));
-                let t = p.translation;
-                Placement {
-                    rotation: DMat3::from_quat(q),
-                    translation: DVec3::new(to_f64(t.x), to_f64(t.y), to_f64(t.z)),
-                }
-            })
-            .collect()
+        out.extend(a.links.iter().map(|l| {
+            let p = self.physics.bodies[l.body].position();
+            let r = p.rotation;
+            let q = DQuat::from_xyzw(to_f64(r.x), to_f64(r.y), to_f64(r.z), to_f64(r.w));
+            let t = p.translation;
+            Placement {
+                rotation: DMat3::from_quat(q),
+                translation: DVec3::new(to_f64(t.x), to_f64(t.y), to_f64(t.z)),
+            }
+        }));
     }
 
     /// Kinetic and potential energy of an articulation at rapier's q, q̇, evaluated with
@@ -309,5 +335,40 @@ impl RapierWorld {
         self.art(id).map_or((DVec3::ZERO, DVec3::ZERO), |a| {
             reference::momentum(&a.model, &self.q(id), &self.qd(id))
         })
+    }
+}
+
+/// A rapier articulation read as plume reads its own: q, q̇, q̈, τ in plume's coordinates
+/// and the link poses of rapier's bodies, with energy and momentum by plume's formula.
+impl FrameSource for RapierWorld {
+    type Id = RapierId;
+
+    fn time(&self) -> f64 {
+        RapierWorld::time(self)
+    }
+
+    fn gravity(&self) -> DVec3 {
+        self.gravity
+    }
+
+    fn model(&self, id: RapierId) -> ArticulationModel {
+        RapierWorld::model(self, id)
+            .expect("an articulation of this world")
+            .clone()
+    }
+
+    fn read_joints(&self, id: RapierId, frame: &mut Frame) {
+        self.q_into(id, &mut frame.q);
+        self.qd_into(id, &mut frame.qd);
+        self.qdd_into(id, &mut frame.qdd);
+        frame.tau.clear();
+        if let Some(a) = self.art(id) {
+            frame.tau.extend_from_slice(&a.tau);
+        }
+    }
+
+    fn read_link_poses(&self, id: RapierId, out: &mut Vec<Placement>) -> bool {
+        self.link_poses_into(id, out);
+        true
     }
 }

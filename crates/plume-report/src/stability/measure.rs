@@ -6,8 +6,10 @@ use super::{StabilityStatus, StressScene};
 use crate::energy::EnergyMeter;
 use crate::error::ReportError;
 use plume_core::model::ModelLink;
-use plume_core::{ArticulationId, ArticulationModel, Limits, StepAt, StepError, World};
-use plume_rapier::{RapierId, RapierWorld};
+use plume_core::{
+    ArticulationModel, Frame, FrameSource, Limits, Recorder, StepAt, StepError, World,
+};
+use plume_rapier::RapierWorld;
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
@@ -108,52 +110,70 @@ impl<'a> Plan<'a> {
                 // Build the chain buffers before the clock starts. A failure here
                 // (q̈ not finite at the initial state) shows again at the first step.
                 let _ = world.forward();
-                Ok(self.drive(engine, dt, &mut Plume { world, id }))
+                // plume's step checks its own state.
+                let step = |w: &mut World| w.step(dt);
+                Ok(self.drive(engine, dt, world, id, step, |_, _| Ok(())))
             }
             Engine::Rapier => {
                 let (world, id) = RapierWorld::from_spec(&self.scene.spec, self.scene.gravity, dt)?;
-                let mut sim = Rapier {
-                    world,
-                    id,
-                    names: &self.coordinate_links,
-                    max_qd: limits.max_qd,
+                let step = |w: &mut RapierWorld| {
+                    w.step();
+                    Ok(())
                 };
-                Ok(self.drive(engine, dt, &mut sim))
+                let names = &self.coordinate_links;
+                let check = |frame: &Frame, at| plume_checks(frame, at, names, limits.max_qd);
+                Ok(self.drive(engine, dt, world, id, step, check))
             }
         }
     }
 
-    /// Step `sim` to the horizon (or a failure, or the budget), watching every step.
-    fn drive(&self, engine: Engine, dt: f64, sim: &mut impl Sim) -> StabilityRow {
+    /// Step `world` to the horizon (or a failure, or the budget), recording and
+    /// `check`ing its state after every step; only `step` is timed.
+    fn drive<S: FrameSource>(
+        &self,
+        engine: Engine,
+        dt: f64,
+        mut world: S,
+        id: S::Id,
+        mut step: impl FnMut(&mut S) -> Result<(), StepError>,
+        check: impl Fn(&Frame, StepAt) -> Result<(), StepError>,
+    ) -> StabilityRow {
         let steps = self.steps(dt);
         let budget = self.options.budget_s;
-        let (q0, qd0) = sim.state();
-        let mut watch = EnergyWatch::new(self.meter.energy(&q0, &qd0), self.dissipative);
+        let mut recorder = Recorder::new(&world, id);
+        let f0 = recorder.record(&world);
+        let mut watch = EnergyWatch::new(self.meter.of_frame(f0), self.dissipative);
         let mut max_qd = 0.0f64;
         let mut stepping = Duration::ZERO;
         let mut status = None;
         let mut done = 0;
         let start = Instant::now();
         while done < steps {
-            let time = sim.time();
+            let at = StepAt {
+                step: done,
+                time: world.time(),
+            };
             let t = Instant::now();
-            let result = sim.step(dt);
+            let result = step(&mut world);
             stepping += t.elapsed();
-            if let Err(error) = result {
-                status = Some(StabilityStatus::Diverged { time, error });
+            let frame = recorder.record(&world);
+            if let Err(error) = result.and_then(|()| check(frame, at)) {
+                status = Some(StabilityStatus::Diverged {
+                    time: at.time,
+                    error,
+                });
                 break;
             }
             done += 1;
-            let (q, qd) = sim.state();
-            watch.observe(self.meter.energy(&q, &qd));
-            max_qd = qd.iter().fold(max_qd, |m, v| m.max(v.abs()));
+            watch.observe(self.meter.of_frame(frame));
+            max_qd = frame.qd.iter().fold(max_qd, |m, v| m.max(v.abs()));
             let spent = start.elapsed().as_secs_f64();
             let projected = spent / done as f64 * steps as f64;
             if done < steps && spent > PROJECT_AFTER * budget && projected > budget {
                 status = Some(StabilityStatus::Skipped {
                     seconds_per_step: stepping.as_secs_f64() / done as f64,
                     estimated_s: projected,
-                    time: sim.time(),
+                    time: frame.t,
                 });
                 break;
             }
@@ -216,35 +236,6 @@ impl EnergyWatch {
     }
 }
 
-/// What [`Plan::drive`] needs of an engine.
-trait Sim {
-    /// Simulated time, s.
-    fn time(&self) -> f64;
-    /// Take one step of `dt` (rapier: its own h, which is `dt`).
-    fn step(&mut self, dt: f64) -> Result<(), StepError>;
-    /// `(q, q̇)` in plume's dof order.
-    fn state(&self) -> (Vec<f64>, Vec<f64>);
-}
-
-struct Plume {
-    world: World,
-    id: ArticulationId,
-}
-
-impl Sim for Plume {
-    fn time(&self) -> f64 {
-        self.world.time()
-    }
-
-    fn step(&mut self, dt: f64) -> Result<(), StepError> {
-        self.world.step(dt)
-    }
-
-    fn state(&self) -> (Vec<f64>, Vec<f64>) {
-        (self.world.q(self.id), self.world.qd(self.id))
-    }
-}
-
 /// The link that owns each coordinate of q (`q`) and of q̇, q̈ (`v`).
 struct CoordinateLinks {
     q: Vec<String>,
@@ -267,60 +258,40 @@ impl CoordinateLinks {
     }
 }
 
-/// rapier, with plume's per-step checks (finite q̈, q̇, q; |q̇| bound) applied to its
-/// state after each step, reported as the [`StepError`] plume would return.
-struct Rapier<'a> {
-    world: RapierWorld,
-    id: RapierId,
-    names: &'a CoordinateLinks,
+/// plume's per-step checks (finite q̈, q̇, q; |q̇| bound) on a state of an engine that
+/// makes none of its own (rapier), reported as the [`StepError`] plume would return.
+fn plume_checks(
+    frame: &Frame,
+    at: StepAt,
+    names: &CoordinateLinks,
     max_qd: f64,
-}
-
-impl Sim for Rapier<'_> {
-    fn time(&self) -> f64 {
-        self.world.time()
-    }
-
-    fn step(&mut self, _dt: f64) -> Result<(), StepError> {
-        let (step, time) = (self.world.steps(), self.world.time());
-        self.world.step();
-        let w = &self.world;
-        let (qdd, qd, q) = (w.qdd(self.id), w.qd(self.id), w.q(self.id));
-        for (quantity, values) in [("qdd", &qdd), ("qd", &qd), ("q", &q)] {
-            let names = if quantity == "q" {
-                &self.names.q
-            } else {
-                &self.names.v
-            };
-            let link = |k: usize| names.get(k).cloned().unwrap_or_default();
-            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-                return Err(StepError::NonFinite {
-                    at: StepAt { step, time },
+) -> Result<(), StepError> {
+    for (quantity, values) in [("qdd", &frame.qdd), ("qd", &frame.qd), ("q", &frame.q)] {
+        let names = if quantity == "q" { &names.q } else { &names.v };
+        let link = |k: usize| names.get(k).cloned().unwrap_or_default();
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(StepError::NonFinite {
+                at,
+                link: link(k),
+                articulation: 0, // the rapier world holds one
+                quantity,
+                value: values[k],
+            });
+        }
+        if quantity == "qd" {
+            if let Some(k) = values.iter().position(|v| v.abs() > max_qd) {
+                return Err(StepError::LimitExceeded {
+                    at,
                     link: link(k),
                     articulation: 0, // the rapier world holds one
                     quantity,
                     value: values[k],
+                    limit: max_qd,
                 });
             }
-            if quantity == "qd" {
-                if let Some(k) = values.iter().position(|v| v.abs() > self.max_qd) {
-                    return Err(StepError::LimitExceeded {
-                        at: StepAt { step, time },
-                        link: link(k),
-                        articulation: 0, // the rapier world holds one
-                        quantity,
-                        value: values[k],
-                        limit: self.max_qd,
-                    });
-                }
-            }
         }
-        Ok(())
     }
-
-    fn state(&self) -> (Vec<f64>, Vec<f64>) {
-        (self.world.q(self.id), self.world.qd(self.id))
-    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -249,15 +249,16 @@ impl Sink {
     fn send(&mut self, channel: ChannelIndex, log_time: u64, latch: bool) {
         let raw = &self.channels[channel.0];
         let meta = PartialMetadata::with_log_time(log_time);
-        if latch {
-            // Kept and logged under one lock: a viewer subscribing meanwhile gets it
-            // once, either way (the resend takes the same lock).
+        // A latched message is kept and logged under the lock the resend to a new
+        // subscriber takes, so a viewer subscribing meanwhile gets it at least once
+        // (twice if its subscription lands while the lock is held).
+        let held = latch.then(|| {
             let mut latched = self.latched.lock().unwrap_or_else(|e| e.into_inner());
             latched.push((raw.clone(), self.buffer.clone(), log_time));
-            raw.log_with_meta(&self.buffer, meta);
-        } else {
-            raw.log_with_meta(&self.buffer, meta);
-        }
+            latched
+        });
+        raw.log_with_meta(&self.buffer, meta);
+        drop(held);
         self.messages += 1;
     }
 

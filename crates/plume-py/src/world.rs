@@ -10,7 +10,8 @@ use crate::record::{Recording, Trace};
 use crate::scene;
 use crate::stepping;
 use numpy::{PyArray1, PyArray2, PyArray3};
-use plume_core::{reference, ArticulationId, Limits, World as Sim};
+use plume_core::ecs::Entity;
+use plume_core::{reference, ArticulationId, JointLimit, JointSpring, Limits, World as Sim};
 use plume_scene::Scene;
 use plume_trace::{Outputs, Pace, TraceWriter};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -50,6 +51,13 @@ pub struct World {
 }
 
 impl World {
+    /// The link named `link_name`, or ValueError naming it.
+    fn link(&self, link_name: &str) -> PyResult<Entity> {
+        self.sim
+            .link_by_name(self.id, link_name)
+            .ok_or_else(|| PyValueError::new_err(format!("link_name: no link \"{link_name}\"")))
+    }
+
     /// A world holding `scene`'s articulation at its initial state.
     pub fn new(scene: Scene) -> PyResult<Self> {
         let (sim, ids) = scene::build(&scene, 1)?;
@@ -390,15 +398,65 @@ impl World {
             .transpose()?
             .unwrap_or_default();
         let point = point.map(|p| v3(p, "point")).transpose()?;
-        let link = self.sim.link_by_name(self.id, link_name).ok_or_else(|| {
-            pyo3::exceptions::PyValueError::new_err(format!("link_name: no link \"{link_name}\""))
-        })?;
+        let link = self.link(link_name)?;
         guarded(|| self.sim.set_external_force(link, force, torque, point))?.map_err(state_error)
     }
 
     /// Remove every external force.
     fn clear_external_forces(&mut self) -> PyResult<()> {
         guarded(|| self.sim.clear_external_forces())
+    }
+
+    /// Set the viscous damping (≥ 0; N·m·s/rad or N·s/m) of the joint of link
+    /// `link_name`, or remove it with None. Until `reset()`, which returns to the scene's.
+    fn set_damping(&mut self, link_name: &str, damping: Option<f64>) -> PyResult<()> {
+        let link = self.link(link_name)?;
+        guarded(|| self.sim.set_damping(link, damping))?.map_err(state_error)
+    }
+
+    /// Set a spring (stiffness ≥ 0, N·m/rad or N/m, pulling towards `rest`) on the joint
+    /// of link `link_name` (1-dof joints), or remove it with `stiffness=None`.
+    #[pyo3(signature = (link_name, stiffness, rest = 0.0))]
+    fn set_spring(&mut self, link_name: &str, stiffness: Option<f64>, rest: f64) -> PyResult<()> {
+        let link = self.link(link_name)?;
+        let spring = stiffness.map(|stiffness| JointSpring { stiffness, rest });
+        guarded(|| self.sim.set_spring(link, spring))?.map_err(state_error)
+    }
+
+    /// Limit the joint of link `link_name` (1-dof joints) to `limit = (lower, upper)`
+    /// (rad or m; `-inf`/`inf` for an open end), a one-sided spring-damper stop past
+    /// either end (`stiffness`, `damping`: the default stop if None), or remove the
+    /// limit with `limit=None`.
+    #[pyo3(signature = (link_name, limit, stiffness = None, damping = None))]
+    fn set_limit(
+        &mut self,
+        link_name: &str,
+        limit: Option<(f64, f64)>,
+        stiffness: Option<f64>,
+        damping: Option<f64>,
+    ) -> PyResult<()> {
+        let link = self.link(link_name)?;
+        let limit = limit.map(|(lower, upper)| JointLimit {
+            lower,
+            upper,
+            stiffness,
+            damping,
+        });
+        guarded(|| self.sim.set_limit(link, limit))?.map_err(state_error)
+    }
+
+    /// Clamp the force the joint of link `link_name` applies to ±`effort` (> 0; N·m or
+    /// N; 1-dof joints), or remove the clamp with None.
+    fn set_effort_limit(&mut self, link_name: &str, effort: Option<f64>) -> PyResult<()> {
+        let link = self.link(link_name)?;
+        guarded(|| self.sim.set_effort_limit(link, effort))?.map_err(state_error)
+    }
+
+    /// Set the armature (≥ 0; kg·m² or kg: a rotor inertia added to the joint's own) of
+    /// the joint of link `link_name`, or remove it with None.
+    fn set_armature(&mut self, link_name: &str, armature: Option<f64>) -> PyResult<()> {
+        let link = self.link(link_name)?;
+        guarded(|| self.sim.set_armature(link, armature))?.map_err(state_error)
     }
 
     /// Simulated time in s.

@@ -193,6 +193,23 @@ class World:
         """Hold a world-frame force and torque on a link; the force acts at point (link frame, default: its com)."""
     def clear_external_forces(self) -> None:
         """Remove every external force."""
+    def set_damping(self, link_name: str, damping: float | None) -> None:
+        """Set (>= 0) or remove (None) the viscous damping of a link's joint, until reset()."""
+    def set_spring(self, link_name: str, stiffness: float | None, rest: float = 0.0) -> None:
+        """Set (stiffness >= 0, towards rest) or remove (None) a 1-dof joint's spring."""
+    def set_limit(
+        self,
+        link_name: str,
+        limit: tuple[float, float] | None,
+        stiffness: float | None = None,
+        damping: float | None = None,
+    ) -> None:
+        """Limit a 1-dof joint to (lower, upper) with a spring-damper stop (default stop
+        if stiffness/damping are None), or remove the limit (None)."""
+    def set_effort_limit(self, link_name: str, effort: float | None) -> None:
+        """Clamp a 1-dof joint's applied force to ±effort (> 0), or remove the clamp (None)."""
+    def set_armature(self, link_name: str, armature: float | None) -> None:
+        """Set (>= 0) or remove (None) a joint's armature (rotor inertia)."""
     def record(self, path: _Path) -> Recording:
         """Record to an MCAP trace at path (the file `plume run` writes); a context manager."""
     def serve(

@@ -187,6 +187,9 @@ fn write_trace(
             };
             state.clone_from(s);
             match k {
+                // Without the engine's initial q̈ (its forward dynamics failed there),
+                // the frame's own (zeros before any step) keeps the message whole.
+                0 if qdd0.is_empty() => {}
                 0 => state.qdd.clone_from(qdd0),
                 _ => step_mean_qdd(run, k, c.dt, &mut state.qdd),
             }

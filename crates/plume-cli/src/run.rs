@@ -65,7 +65,7 @@ pub fn run(args: &RunArgs) -> u8 {
         live_port: args.live.then_some(args.port),
     };
     let mut rec = match TraceWriter::open(&outputs, &scene) {
-        Ok(trace) => Recorder {
+        Ok(trace) => TraceStats {
             trace,
             stats: Stats::default(),
         },
@@ -203,12 +203,12 @@ struct Stats {
 }
 
 /// The trace, and what the summary needs from the frames written to it.
-struct Recorder {
+struct TraceStats {
     trace: TraceWriter,
     stats: Stats,
 }
 
-impl Recorder {
+impl TraceStats {
     /// Write the world's current state (once per instant) and note its energy.
     fn frame(&mut self, world: &World, id: ArticulationId) -> Result<(), TraceError> {
         if let Some(e) = self.trace.write_frame(world, id)? {
@@ -256,7 +256,7 @@ fn simulate(
     run: &Run<'_>,
     world: &mut World,
     id: ArticulationId,
-    rec: &mut Recorder,
+    rec: &mut TraceStats,
     interrupted: &AtomicBool,
 ) -> Result<Ending, TraceError> {
     let (args, scene, steps) = (run.args, run.scene, run.steps);

@@ -250,8 +250,9 @@ impl World {
         ))
     }
 
-    /// Return to the scene's initial state at time 0, keeping `dt`, the integrator and
-    /// the limits. Not allowed while a recording is open (its time would run backwards).
+    /// Return to the scene's initial state at time 0 and to its joints (what the
+    /// `set_damping`-style setters changed goes back to the scene's), keeping `dt`, the
+    /// integrator and `max_qd`/`max_qdd`. Not allowed while a recording is open (its time would run backwards).
     fn reset(&mut self) -> PyResult<()> {
         if let Some(t) = &self.trace {
             return Err(PyRuntimeError::new_err(format!(
@@ -408,7 +409,7 @@ impl World {
     }
 
     /// Set the viscous damping (≥ 0; N·m·s/rad or N·s/m) of the joint of link
-    /// `link_name`, or remove it with None. Until `reset()`, which returns to the scene's.
+    /// `link_name` (1-dof joints), or remove it with None. Until `reset()`, which returns to the scene's.
     fn set_damping(&mut self, link_name: &str, damping: Option<f64>) -> PyResult<()> {
         let link = self.link(link_name)?;
         guarded(|| self.sim.set_damping(link, damping))?.map_err(state_error)
@@ -453,7 +454,7 @@ impl World {
     }
 
     /// Set the armature (≥ 0; kg·m² or kg: a rotor inertia added to the joint's own) of
-    /// the joint of link `link_name`, or remove it with None.
+    /// the joint of link `link_name` (1-dof joints), or remove it with None.
     fn set_armature(&mut self, link_name: &str, armature: Option<f64>) -> PyResult<()> {
         let link = self.link(link_name)?;
         guarded(|| self.sim.set_armature(link, armature))?.map_err(state_error)

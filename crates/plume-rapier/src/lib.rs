@@ -17,8 +17,9 @@
 //! - [`RapierWorld`]: plume articulations as rapier multibodies, f64 (the default,
 //!   [`crate::f64`]) or f32 (`crate::f32`, behind the `f32` feature).
 //! - [`compare()`]: run a scene in both and get a [`Comparison`] whose `Display` is
-//!   the table `plume compare` prints, and whose samples hold both trajectories (q,
-//!   q̇, energy and link poses per step) for a trace. [`compare_with`] takes plume's
+//!   the table `plume compare` prints, and whose samples hold both trajectories (a
+//!   [`plume_core::Frame`] per step: q, q̇, q̈, τ, energy, momentum and link poses) for
+//!   a trace. [`compare_with`] takes plume's
 //!   integrator and rapier's substeps.
 //!
 //! This crate depends on the core crate, never the other way round.

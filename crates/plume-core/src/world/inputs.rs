@@ -83,8 +83,13 @@ impl World {
         if self.registry.has::<JointPosition>(link) {
             Ok(())
         } else {
+            let name = self.name_of(link);
+            let link = match name.as_str() {
+                "" => format!("{link:?}"),
+                _ => format!("link \"{name}\""),
+            };
             Err(StateError::NotFound(format!(
-                "{link:?} is not a link with a moving 1-dof joint"
+                "{link} is not a link with a moving 1-dof joint"
             )))
         }
     }

@@ -89,7 +89,8 @@ class World:
         """(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at the current state, analytically, each (nv, nv) with
         row i for q̈ᵢ; ∂/∂q in the tangent space for ball and free joints."""
     def reset(self) -> None:
-        """Return to the scene's initial state at t = 0 (keeps dt, integrator, limits)."""
+        """Return to the scene's initial state at t = 0 and its joints (damping, springs,
+        joint limits as the scene has them); keeps dt, integrator, max_qd and max_qdd."""
     @property
     def q(self) -> _F64:
         """Joint positions (rad or m), shape (dof,)."""
@@ -194,7 +195,7 @@ class World:
     def clear_external_forces(self) -> None:
         """Remove every external force."""
     def set_damping(self, link_name: str, damping: float | None) -> None:
-        """Set (>= 0) or remove (None) the viscous damping of a link's joint, until reset()."""
+        """Set (>= 0) or remove (None) a 1-dof joint's viscous damping, until reset()."""
     def set_spring(self, link_name: str, stiffness: float | None, rest: float = 0.0) -> None:
         """Set (stiffness >= 0, towards rest) or remove (None) a 1-dof joint's spring."""
     def set_limit(
@@ -204,12 +205,13 @@ class World:
         stiffness: float | None = None,
         damping: float | None = None,
     ) -> None:
-        """Limit a 1-dof joint to (lower, upper) with a spring-damper stop (default stop
-        if stiffness/damping are None), or remove the limit (None)."""
+        """Limit a 1-dof joint to (lower, upper) (-inf/inf for an open end) with a
+        spring-damper stop (the default stop if stiffness/damping are None), or remove
+        the limit (None)."""
     def set_effort_limit(self, link_name: str, effort: float | None) -> None:
         """Clamp a 1-dof joint's applied force to ±effort (> 0), or remove the clamp (None)."""
     def set_armature(self, link_name: str, armature: float | None) -> None:
-        """Set (>= 0) or remove (None) a joint's armature (rotor inertia)."""
+        """Set (>= 0) or remove (None) a 1-dof joint's armature (rotor inertia)."""
     def record(self, path: _Path) -> Recording:
         """Record to an MCAP trace at path (the file `plume run` writes); a context manager."""
     def serve(

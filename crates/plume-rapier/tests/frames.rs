@@ -1,0 +1,114 @@
+//! A rapier world read through plume's [`Recorder`]: the frame holds what the
+//! `RapierWorld` getters return (the same readers, so to the bit), its energy and
+//! momentum agree with plume's reference formulas at rapier's state, and recording a
+//! frame after the first allocates nothing (counted by a per-thread counting allocator).
+
+mod common;
+
+use common::{chain, floating_fixtures, thesis_pendulum};
+use glam::DVec3;
+use plume_core::{reference, ArticulationSpec, Recorder};
+use plume_rapier::RapierWorld;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+thread_local! {
+    /// Allocations made by this thread.
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The system allocator, counting each thread's allocations.
+struct Counting;
+
+// SAFETY: every call is forwarded to `System` unchanged; the count is a side effect.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: the caller upholds `alloc`'s contract, which `System` shares.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` or `realloc` above with this `layout`.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: as for `dealloc`, and the caller upholds `realloc`'s contract.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn scenes() -> Vec<(String, ArticulationSpec, DVec3)> {
+    let g = DVec3::new(0.0, -9.81, 0.0);
+    let mut out = vec![
+        ("double pendulum".to_owned(), thesis_pendulum(2, 2.356), g),
+        ("chain".to_owned(), chain(8), g),
+    ];
+    // Free and ball joints, with forces on them.
+    for (name, f) in floating_fixtures().into_iter().take(3) {
+        out.push((name, f.spec(), f.gravity()));
+    }
+    out
+}
+
+#[test]
+fn a_rapier_frame_holds_rapiers_state_and_plumes_energy_at_it() {
+    for (name, spec, gravity) in scenes() {
+        let (mut world, id) = RapierWorld::from_spec(&spec, gravity, 1.0 / 240.0).unwrap();
+        for _ in 0..10 {
+            world.step();
+        }
+        let mut recorder = Recorder::new(&world, id);
+        let frame = recorder.record(&world).clone();
+        assert_eq!(frame.t, world.time(), "{name}");
+        assert_eq!(frame.q, world.q(id), "{name}");
+        assert_eq!(frame.qd, world.qd(id), "{name}");
+        assert_eq!(frame.qdd, world.qdd(id), "{name}");
+        assert_eq!(frame.tau, world.tau(id), "{name}");
+        assert_eq!(
+            frame.link_poses,
+            world.link_poses(id),
+            "{name}: rapier's own poses"
+        );
+        assert!(frame.qd.iter().any(|&v| v != 0.0), "{name}: moving");
+        // plume's formula at rapier's state, summed another way (see tests/frames.rs at
+        // the workspace root): round-off, 1e-12 of the magnitude with room to spare.
+        let model = world.model(id).unwrap();
+        let e = reference::energy(model, gravity, &frame.q, &frame.qd);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+        assert!(close(frame.energy.kinetic, e.kinetic), "{name}");
+        assert!(close(frame.energy.potential, e.potential), "{name}");
+        let (linear, angular) = reference::momentum(model, &frame.q, &frame.qd);
+        for (a, b) in [
+            (frame.momentum.linear, linear),
+            (frame.momentum.angular, angular),
+        ] {
+            for k in 0..3 {
+                assert!(close(a[k], b[k]), "{name}: momentum {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn recording_a_rapier_frame_after_the_first_allocates_nothing() {
+    for (name, spec, gravity) in scenes() {
+        let (mut world, id) = RapierWorld::from_spec(&spec, gravity, 1.0 / 240.0).unwrap();
+        let mut recorder = Recorder::new(&world, id);
+        recorder.record(&world);
+        for _ in 0..3 {
+            world.step();
+            let before = allocations();
+            recorder.record(&world);
+            let made = allocations() - before;
+            assert_eq!(made, 0, "{name}: recording allocated {made} times");
+        }
+    }
+}

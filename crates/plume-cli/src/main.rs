@@ -78,9 +78,9 @@ enum Command {
 
 #[derive(Subcommand)]
 enum ReportKind {
-    /// Error against run time for every integrator over a sweep of dt (1/15 … 1/3840),
-    /// plus energy drift: accuracy.csv, accuracy.svg/png, energy.svg/png and a
-    /// markdown table on stdout.
+    /// Error against run time for every integrator and rapier3d-f64 (1 and 4 substeps)
+    /// over a sweep of dt (1/15 … 1/3840), plus energy drift: accuracy.csv,
+    /// accuracy.svg/png, energy.svg/png and a markdown table on stdout.
     Accuracy(ReportArgs),
     /// Every stress scene × every integrator × dt ∈ {1/15, 1/60, 1/240} (and
     /// rapier-f64 at the same h): stable / drifting / diverged, energy drift, max |q̇|,
@@ -113,6 +113,9 @@ pub struct ReportArgs {
     /// Simulated seconds over which energy drift is measured [default: 60].
     #[arg(long, value_name = "S")]
     pub long_horizon: Option<f64>,
+    /// Leave rapier3d-f64 (1 and 4 substeps per step) out of the sweep.
+    #[arg(long)]
+    pub no_rapier: bool,
     /// Directory to write the CSV and charts into.
     #[arg(long, short, default_value = "report")]
     pub out: PathBuf,

@@ -1,6 +1,6 @@
 //! `plume report accuracy`: the work-precision report of [`plume_report`] for a scene —
-//! every integrator over a sweep of time steps — written as CSV, charts and a markdown
-//! table. `plume report stability`: every stress scene under every integrator and
+//! every integrator and rapier3d-f64 over a sweep of time steps — written as CSV,
+//! charts and a markdown table. `plume report stability`: every stress scene under every integrator and
 //! rapier. The sweeps live in the report crate; this only reads the scenes and says
 //! where things went.
 
@@ -21,6 +21,11 @@ pub fn accuracy(args: &ReportArgs) -> u8 {
         title: scene.file.clone(),
         horizon: args.horizon.unwrap_or(defaults.horizon),
         long_horizon: args.long_horizon.unwrap_or(defaults.long_horizon),
+        rapier_substeps: if args.no_rapier {
+            Vec::new()
+        } else {
+            defaults.rapier_substeps.clone()
+        },
         progress: if args.quiet {
             Progress::Hidden
         } else {

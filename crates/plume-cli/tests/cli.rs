@@ -590,9 +590,16 @@ fn report_accuracy_writes_csv_charts_and_a_table() {
             "{name} missing:\n{table}"
         );
     }
+    for name in ["rapier-f64", "rapier-f64-x4"] {
+        assert!(
+            table.contains(&format!("| {name} |")),
+            "{name} missing:\n{table}"
+        );
+    }
     let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
-    // A header plus one row per integrator and dt (nine of them).
-    let rows = plume_core::Integrator::ALL.len() * 9;
+    // A header plus one row per engine (the integrators and rapier with 1 and 4
+    // substeps) and dt (nine of them).
+    let rows = (plume_core::Integrator::ALL.len() + 2) * 9;
     assert_eq!(csv.lines().count(), 1 + rows, "{csv}");
     for chart in ["accuracy.svg", "accuracy.png", "energy.svg", "energy.png"] {
         let bytes = std::fs::read(out.join(chart)).unwrap();

@@ -22,3 +22,29 @@ pub fn dt_label(dt: f64) -> String {
         format!("{dt}")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dt_labels() {
+        assert_eq!(dt_label(1.0 / 60.0), "1/60");
+        assert_eq!(dt_label(1.0 / 3840.0), "1/3840");
+        assert_eq!(dt_label(0.0167), "0.0167");
+        assert_eq!(dt_label(2.0), "2");
+    }
+
+    #[test]
+    fn integrator_labels_show_a_non_default_tolerance() {
+        assert_eq!(integrator_label(Integrator::Rk4), "rk4");
+        assert_eq!(
+            integrator_label(Integrator::DormandPrince { tol: 1e-8 }),
+            "dopri5"
+        );
+        assert_eq!(
+            integrator_label(Integrator::DormandPrince { tol: 1e-6 }),
+            "dopri5(tol=1e-6)"
+        );
+    }
+}

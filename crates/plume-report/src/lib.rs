@@ -33,6 +33,7 @@
 mod accuracy;
 mod draw;
 mod energy;
+mod engine;
 mod error;
 mod labels;
 mod progress;
@@ -43,10 +44,11 @@ pub use accuracy::{
     REFERENCE_REFINEMENT, REFERENCE_TOLERANCE, UNRESOLVED_FACTOR,
 };
 pub use energy::{EnergyBasis, EnergyUnit};
+pub use engine::Engine;
 pub use error::ReportError;
 pub use labels::{dt_label, integrator_label};
 pub use progress::{Progress, ProgressUpdate};
 pub use stability::{
-    load_stress_scenes, stability, stability_dts, EnergyScale, Engine, SceneSummary,
-    StabilityOptions, StabilityReport, StabilityRow, StabilityStatus, StressScene,
+    load_stress_scenes, stability, stability_dts, EnergyScale, SceneSummary, StabilityOptions,
+    StabilityReport, StabilityRow, StabilityStatus, StressScene,
 };

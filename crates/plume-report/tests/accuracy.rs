@@ -4,8 +4,8 @@
 use glam::{DMat3, DVec3};
 use plume_core::{ArticulationSpec, Body, Integrator, Joint, LinkSpec};
 use plume_report::{
-    accuracy, AccuracyOptions, AccuracyReport, EnergyBasis, Progress, ProgressUpdate, ReportError,
-    Status,
+    accuracy, AccuracyOptions, AccuracyReport, EnergyBasis, Engine, Progress, ProgressUpdate,
+    ReportError, Status,
 };
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, SQRT_2};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -29,8 +29,8 @@ fn double_pendulum(q1: f64) -> ArticulationSpec {
 
 const DTS: [f64; 3] = [1.0 / 60.0, 1.0 / 120.0, 1.0 / 240.0];
 
-/// Every integrator at three dts over 2 s, with the progress updates it sent. Shared
-/// by the tests below (computed once).
+/// Every engine (plume's integrators, rapier with 1 and 4 substeps) at three dts over
+/// 2 s, with the progress updates it sent. Shared by the tests below (computed once).
 fn small_sweep() -> &'static (AccuracyReport, Vec<ProgressUpdate>) {
     static SWEEP: OnceLock<(AccuracyReport, Vec<ProgressUpdate>)> = OnceLock::new();
     SWEEP.get_or_init(|| {
@@ -51,10 +51,16 @@ fn small_sweep() -> &'static (AccuracyReport, Vec<ProgressUpdate>) {
     })
 }
 
-fn error(report: &AccuracyReport, integrator: Integrator, dt: f64) -> f64 {
-    let row = report.row(integrator, dt).unwrap();
-    assert_eq!(row.status, Status::Ok, "{} at {dt}", integrator.name());
+fn error(report: &AccuracyReport, engine: impl Into<Engine>, dt: f64) -> f64 {
+    let engine = engine.into();
+    let row = report.row(engine, dt).unwrap();
+    assert_eq!(row.status, Status::Ok, "{} at {dt}", engine.label());
     row.error.unwrap()
+}
+
+/// The engines of the default options, in report order.
+fn engines() -> Vec<Engine> {
+    AccuracyOptions::default().engines()
 }
 
 #[test]
@@ -91,6 +97,66 @@ fn errors_shrink_with_dt_at_each_integrators_order() {
     let e: Vec<f64> = DTS.iter().map(|&dt| error(report, dopri, dt)).collect();
     assert!(e.windows(2).all(|p| p[1] < p[0]), "dopri5 errors {e:?}");
     assert!(e[0] < 1e-6, "dopri5 errors {e:?}");
+}
+
+#[test]
+fn rapier_converges_to_plumes_reference() {
+    // rapier3d-f64 is an independent engine: its multibody state converging to plume's
+    // RK4 reference as dt → 0 checks both. Its scheme is first order: halving dt must
+    // halve the error (measured ratios 2.000 at both halvings, errors 1.7e-2, 8.5e-3,
+    // 4.3e-3 rad at 2 s); [1.8, 2.2] admits a slightly different but still first-order
+    // scheme and refuses zeroth or second order.
+    let (report, _) = small_sweep();
+    let x1: Vec<f64> = DTS
+        .iter()
+        .map(|&dt| error(report, Engine::RAPIER, dt))
+        .collect();
+    for pair in x1.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!((1.8..2.2).contains(&ratio), "rapier errors {x1:?}");
+    }
+    // Four substeps of h/4 are four steps of h/4: rapier-f64-x4 at 1/60 ends where
+    // rapier-f64 at 1/240 does (measured: the same bits). 1e-12 relative leaves room
+    // for a summation order that differs between the two paths.
+    let x4 = error(report, Engine::Rapier { substeps: 4 }, DTS[0]);
+    assert!(
+        (x4 - x1[2]).abs() <= 1e-12 * x1[2],
+        "x4 {x4:e}, x1 at 1/240 {:e}",
+        x1[2]
+    );
+}
+
+#[test]
+fn a_scene_rapier_cannot_build_is_reported_unsupported() {
+    // A point-mass bob: plume simulates it (its joint's articulated inertia m·r² is
+    // positive), rapier reads the zero moments as infinite and refuses it.
+    let bob = Body::new(1.0, DVec3::new(0.0, -1.0, 0.0), DMat3::ZERO);
+    let spec =
+        ArticulationSpec::new().link(LinkSpec::new("bob", bob, Joint::revolute(DVec3::Z)).q(0.5));
+    let options = AccuracyOptions {
+        horizon: 0.5,
+        long_horizon: 0.5,
+        dts: vec![1.0 / 60.0],
+        integrators: vec![Integrator::Rk4],
+        rapier_substeps: vec![1],
+        repeats: 1,
+        ..AccuracyOptions::default()
+    };
+    let report = accuracy(&spec, GRAVITY, &options).unwrap();
+    assert_eq!(report.rows[0].status, Status::Ok);
+    let rapier = &report.rows[1];
+    assert_eq!(rapier.engine, Engine::RAPIER);
+    match &rapier.status {
+        Status::Unsupported { reason } => assert!(reason.contains("\"bob\""), "{reason}"),
+        other => panic!("expected unsupported, got {other:?}"),
+    }
+    assert_eq!((rapier.error, rapier.wall_per_sim_s), (None, None));
+    assert!(report.csv().contains("rapier-f64,"), "{}", report.csv());
+    assert!(
+        report.markdown().contains("| unsupported |"),
+        "{}",
+        report.markdown()
+    );
 }
 
 #[test]
@@ -135,17 +201,18 @@ fn csv_has_the_expected_columns_and_rows() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "integrator,dt,dt_label,error,wall_per_sim_s,energy_drift,energy_end,energy_unit_j,status,detail"
+        "engine,dt,dt_label,error,wall_per_sim_s,energy_drift,energy_end,energy_unit_j,status,detail"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), Integrator::ALL.len() * DTS.len());
-    for (row, (integrator, dt)) in rows.iter().zip(
-        Integrator::ALL
+    let engines = engines();
+    assert_eq!(rows.len(), engines.len() * DTS.len());
+    for (row, (engine, dt)) in rows.iter().zip(
+        engines
             .iter()
-            .flat_map(|i| DTS.iter().map(move |dt| (i, dt))),
+            .flat_map(|e| DTS.iter().map(move |dt| (e, dt))),
     ) {
         assert_eq!(row.len(), 10, "{row:?}");
-        assert_eq!(row[0], integrator.name());
+        assert_eq!(row[0], engine.label());
         assert_eq!(row[1].parse::<f64>().unwrap(), *dt);
         assert_eq!(row[2], format!("1/{}", (1.0 / dt).round()));
         for value in &row[3..8] {
@@ -174,10 +241,9 @@ fn charts_are_written_as_svg_and_png() {
             svg.contains("double pendulum 45°"),
             "{name}.svg has no title"
         );
-        assert!(
-            svg.contains("implicit-midpoint"),
-            "{name}.svg has no legend"
-        );
+        for series in ["implicit-midpoint", "rapier-f64", "rapier-f64-x4"] {
+            assert!(svg.contains(series), "{name}.svg has no legend {series}");
+        }
     }
 }
 
@@ -186,9 +252,10 @@ fn markdown_has_one_table_line_per_row() {
     let (report, _) = small_sweep();
     let md = report.markdown();
     let table: Vec<&str> = md.lines().filter(|l| l.starts_with("| ")).collect();
-    assert_eq!(table.len(), 1 + Integrator::ALL.len() * DTS.len(), "{md}");
+    assert_eq!(table.len(), 1 + engines().len() * DTS.len(), "{md}");
     assert!(table[0].contains("error at 2 s"), "{md}");
     assert!(md.contains("| rk4 | 1/120 |"), "{md}");
+    assert!(md.contains("| rapier-f64-x4 | 1/120 |"), "{md}");
     assert!(md.contains("reference check: converged"), "{md}");
 }
 
@@ -207,6 +274,7 @@ fn semi_implicit_euler_at_60_hz_gains_2_3_mgl_over_60_s_from_45_degrees() {
         long_horizon: 60.0,
         dts: vec![1.0 / 60.0],
         integrators: vec![Integrator::SemiImplicitEuler],
+        rapier_substeps: vec![],
         repeats: 1,
         ..AccuracyOptions::default()
     };
@@ -241,6 +309,7 @@ fn divergence_is_recorded_as_a_status() {
         long_horizon: 30.0,
         dts: vec![1.0 / 15.0],
         integrators: vec![Integrator::ExplicitEuler],
+        rapier_substeps: vec![],
         repeats: 1,
         ..AccuracyOptions::default()
     };
@@ -303,6 +372,7 @@ fn conserved_energy_counts_springs_armature_and_constant_forces() {
         long_horizon: 2.0,
         dts: vec![1.0 / 960.0],
         integrators: vec![Integrator::Rk4],
+        rapier_substeps: vec![],
         repeats: 1,
         ..AccuracyOptions::default()
     };
@@ -330,6 +400,11 @@ fn invalid_options_are_errors() {
         },
         AccuracyOptions {
             integrators: vec![],
+            rapier_substeps: vec![],
+            ..AccuracyOptions::default()
+        },
+        AccuracyOptions {
+            rapier_substeps: vec![4, 0],
             ..AccuracyOptions::default()
         },
     ];

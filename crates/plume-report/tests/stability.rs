@@ -503,7 +503,7 @@ fn rapier_damps_the_stiff_spring_like_plume_and_survives_heavy_damping() {
     }
     // It too loses the elbow's spring energy: 0.349 E_s of spring, seen 0.351 lost in
     // 2 s (the rest is the slow swing's own error), as plume does.
-    let r = report.row("stiff_spring", Engine::Rapier, DT).unwrap();
+    let r = report.row("stiff_spring", Engine::RAPIER, DT).unwrap();
     let s = EnergyScale::of(&scenes[0].spec, GRAVITY).unwrap();
     let loss = r.energy_loss.unwrap();
     assert!((loss - s.spring / s.joules).abs() < 0.01, "{r:?}");

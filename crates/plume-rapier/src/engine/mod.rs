@@ -261,6 +261,27 @@ impl RapierWorld {
         to_f64(self.physics.integration_parameters.dt)
     }
 
+    /// Make every following step `h` long (s): for a last, shorter step that ends a
+    /// run exactly at its horizon. An `h` that is not finite and > 0 (also in f32) is
+    /// an error and changes nothing.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use plume_rapier::RapierWorld;
+    ///
+    /// let mut world = RapierWorld::new(DVec3::ZERO, 1.0 / 60.0).unwrap();
+    /// world.step();
+    /// world.set_h(0.5 / 60.0).unwrap();
+    /// world.step();
+    /// assert!((world.time() - 1.5 / 60.0).abs() < 1e-15);
+    /// assert!(world.set_h(0.0).is_err());
+    /// ```
+    pub fn set_h(&mut self, h: f64) -> Result<(), RapierError> {
+        check_time("h", h)?;
+        self.physics.integration_parameters.dt = h as Real;
+        Ok(())
+    }
+
     /// Substeps per step (rapier's `num_solver_iterations`); each integrates `h / n`.
     pub fn substeps(&self) -> usize {
         self.physics.integration_parameters.num_solver_iterations

@@ -1,6 +1,7 @@
 //! The two charts of a report, each as SVG and PNG: the work-precision chart (error
-//! against wall time, log-log, one line per integrator, points labelled by dt) and the
-//! energy-drift chart (max |E − E₀| against the step rate, log-log).
+//! against wall time, log-log, one line per engine, points labelled by dt) and the
+//! energy-drift chart (max |E − E₀| against the step rate, log-log). rapier's rows
+//! are series of their own (`rapier-f64`, `rapier-f64-x4`).
 //!
 //! Both backends lay text out with the DejaVu Sans shipped in `assets/`; the bitmap
 //! backend also rasterises it (ab_glyph), so no system font is needed. The SVG names
@@ -9,7 +10,8 @@
 use super::report::{AccuracyReport, Row, Status};
 use crate::draw::{chart_error, register_font, write_rgb_png, DrawResult, FAMILY};
 use crate::error::ReportError;
-use crate::labels::{dt_label, integrator_label};
+use crate::labels::dt_label;
+use crate::Engine;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -91,14 +93,14 @@ impl AccuracyReport {
         Ok(())
     }
 
-    /// Rows grouped by integrator (in report order), each with its label and colour.
+    /// Rows grouped by engine (in report order), each with its label and colour.
     fn series(&self) -> Vec<(String, RGBColor, Vec<&Row>)> {
         let mut out: Vec<(String, RGBColor, Vec<&Row>)> = Vec::new();
         for row in &self.rows {
-            let label = integrator_label(row.integrator);
+            let label = row.engine.label();
             match out.iter_mut().find(|(l, ..)| *l == label) {
                 Some(entry) => entry.2.push(row),
-                None => out.push((label, color_of(row.integrator), vec![row])),
+                None => out.push((label, color_of(row.engine), vec![row])),
             }
         }
         for (.., rows) in &mut out {
@@ -316,7 +318,7 @@ fn segments(rows: &[&Row], point: impl Fn(&Row) -> Option<(f64, f64)>) -> Vec<Ve
     out
 }
 
-/// A legend entry for an integrator, even if it has nothing to draw.
+/// A legend entry for an engine, even if it has nothing to draw.
 fn legend_entry<DB: DrawingBackend, X: Ranged, Y: Ranged>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
     name: &str,
@@ -332,12 +334,21 @@ where
     Ok(())
 }
 
-fn color_of(integrator: plume_core::Integrator) -> RGBColor {
-    let i = plume_core::Integrator::ALL
-        .iter()
-        .position(|i| i.name() == integrator.name())
-        .unwrap_or(COLORS.len() - 1);
-    COLORS[i]
+/// rapier's series: tab10's grey for one substep, its cyan for more.
+const RAPIER_COLORS: [RGBColor; 2] = [RGBColor(127, 127, 127), RGBColor(23, 190, 207)];
+
+fn color_of(engine: Engine) -> RGBColor {
+    match engine {
+        Engine::Plume(integrator) => {
+            let i = plume_core::Integrator::ALL
+                .iter()
+                .position(|i| i.name() == integrator.name())
+                .unwrap_or(COLORS.len() - 1);
+            COLORS[i]
+        }
+        Engine::Rapier { substeps: 1 } => RAPIER_COLORS[0],
+        Engine::Rapier { .. } => RAPIER_COLORS[1],
+    }
 }
 
 /// Log-axis ranges around `points` (and `extra_y`), padded by `x_pad` and `y_pad`

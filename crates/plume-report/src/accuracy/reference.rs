@@ -2,9 +2,14 @@
 //! halving that step once more.
 
 use super::run::{max_abs_diff, Run, Schedule};
+use crate::error::ReportError;
 use crate::progress::Tracker;
+use crate::Engine;
 use glam::DVec3;
-use plume_core::{ArticulationSpec, BuildError, Integrator};
+use plume_core::{ArticulationSpec, Integrator};
+
+/// The reference is plume's RK4.
+const RK4: Engine = Engine::Plume(Integrator::Rk4);
 
 /// The two reference runs must agree to this (max-norm over q and q̇) at the horizon.
 /// RK4 at 1/8 of the finest step has 8⁴ ≈ 4000 times less truncation error than RK4
@@ -51,7 +56,7 @@ pub(crate) fn reference(
     dt_min: f64,
     budget_s: f64,
     tracker: &mut Tracker,
-) -> Result<(ReferenceCheck, Option<Vec<f64>>), BuildError> {
+) -> Result<(ReferenceCheck, Option<Vec<f64>>), ReportError> {
     let planned = planned_steps(horizon, dt_min);
     let mut dt = dt_min / REFERENCE_REFINEMENT;
     let per_step = calibrate(spec, gravity, dt)?;
@@ -73,7 +78,7 @@ pub(crate) fn reference(
     let mut counted = 0;
     for (h, label) in [(dt, "reference"), (dt / 2.0, "reference check")] {
         let schedule = Schedule::new(horizon, h);
-        let mut run = Run::new(spec, gravity, Integrator::Rk4)?;
+        let mut run = Run::new(spec, gravity, RK4, h)?;
         let mut since = 0;
         let result = run.advance(&schedule, |_, _| {
             since += 1;
@@ -110,6 +115,6 @@ pub(crate) fn planned_steps(horizon: f64, dt_min: f64) -> u64 {
 }
 
 /// Wall time of one RK4 step at `dt`, from a short run.
-fn calibrate(spec: &ArticulationSpec, gravity: DVec3, dt: f64) -> Result<f64, BuildError> {
-    Ok(Run::new(spec, gravity, Integrator::Rk4)?.seconds_per_step(dt))
+fn calibrate(spec: &ArticulationSpec, gravity: DVec3, dt: f64) -> Result<f64, ReportError> {
+    Ok(Run::new(spec, gravity, RK4, dt)?.seconds_per_step(dt))
 }

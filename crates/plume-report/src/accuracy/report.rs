@@ -3,12 +3,12 @@
 use super::reference::ReferenceCheck;
 use crate::energy::EnergyUnit;
 use crate::error::ReportError;
-use crate::labels::{dt_label, integrator_label};
-use plume_core::Integrator;
+use crate::labels::dt_label;
+use crate::Engine;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// How one (integrator, dt) combination ended.
+/// How one (engine, dt) combination ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
     /// Every run finished and the error is resolved by the reference.
@@ -31,16 +31,23 @@ pub enum Status {
     /// no reference state): the error is an upper bound at best. Wall time and energy
     /// drift do not depend on the reference and stay valid.
     ReferenceNotConverged,
+    /// Not run: rapier cannot build the scene (plume-rapier says why).
+    Unsupported {
+        /// plume-rapier's error.
+        reason: String,
+    },
 }
 
 impl Status {
-    /// A one-word name: `ok`, `diverged`, `skipped` or `reference-not-converged`.
+    /// A one-word name: `ok`, `diverged`, `skipped`, `reference-not-converged` or
+    /// `unsupported`.
     pub fn name(&self) -> &'static str {
         match self {
             Status::Ok => "ok",
             Status::Diverged { .. } => "diverged",
             Status::Skipped { .. } => "skipped",
             Status::ReferenceNotConverged => "reference-not-converged",
+            Status::Unsupported { .. } => "unsupported",
         }
     }
 
@@ -51,15 +58,16 @@ impl Status {
             Status::Diverged { time, reason } => format!("at t = {time:.3} s: {reason}"),
             Status::Skipped { estimated_s } => format!("estimated {estimated_s:.1} s"),
             Status::ReferenceNotConverged => "error below the reference's accuracy".into(),
+            Status::Unsupported { reason } => reason.clone(),
         }
     }
 }
 
-/// One (integrator, dt) combination.
+/// One (engine, dt) combination.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
-    /// The integrator.
-    pub integrator: Integrator,
+    /// What stepped the scene: a plume integrator or rapier.
+    pub engine: Engine,
     /// The time step, s.
     pub dt: f64,
     /// `max(|q − q_ref|, |q̇ − q̇_ref|)` over every dof at the horizon (rad and rad/s
@@ -98,7 +106,8 @@ pub struct AccuracyReport {
     pub dissipative: bool,
     /// The reference trajectory's convergence check.
     pub reference: ReferenceCheck,
-    /// One row per (integrator, dt), integrators outer, in the options' order.
+    /// One row per (engine, dt), engines outer, in the options' order
+    /// ([`crate::AccuracyOptions::engines`]).
     pub rows: Vec<Row>,
 }
 
@@ -121,20 +130,19 @@ fn csv_value(v: Option<f64>) -> String {
 }
 
 impl AccuracyReport {
-    /// The row of `integrator` at `dt` (exact match of both).
-    pub fn row(&self, integrator: Integrator, dt: f64) -> Option<&Row> {
-        self.rows
-            .iter()
-            .find(|r| r.integrator == integrator && r.dt == dt)
+    /// The row of `engine` at `dt` (exact match of both).
+    pub fn row(&self, engine: Engine, dt: f64) -> Option<&Row> {
+        self.rows.iter().find(|r| r.engine == engine && r.dt == dt)
     }
 
-    /// The CSV text: a header line, then one line per row. Columns: `integrator` ([`integrator_label`]), `dt`
+    /// The CSV text: a header line, then one line per row. Columns: `engine`
+    /// ([`Engine::label`]: `rk4`, `rapier-f64`, `rapier-f64-x4`, …), `dt`
     /// (s), `dt_label`, `error`, `wall_per_sim_s`, `energy_drift`, `energy_end` (both in
     /// energy units), `energy_unit_j` (the unit in J, the same on every line),
     /// `status`, `detail`. A missing value is an empty field.
     pub fn csv(&self) -> String {
         let mut out = String::from(
-            "integrator,dt,dt_label,error,wall_per_sim_s,energy_drift,energy_end,energy_unit_j,status,detail\n",
+            "engine,dt,dt_label,error,wall_per_sim_s,energy_drift,energy_end,energy_unit_j,status,detail\n",
         );
         for r in &self.rows {
             // The detail is free text (a step error): quote it, doubling inner quotes.
@@ -142,7 +150,7 @@ impl AccuracyReport {
             let _ = writeln!(
                 out,
                 "{},{:e},{},{},{},{},{},{:e},{},\"{detail}\"",
-                integrator_label(r.integrator),
+                r.engine.label(),
                 r.dt,
                 dt_label(r.dt),
                 csv_value(r.error),
@@ -198,6 +206,17 @@ impl AccuracyReport {
             "- wall time: per simulated second, over {} s; per sixteenth of the run the fastest of the repeats counts",
             self.horizon
         );
+        if self
+            .rows
+            .iter()
+            .any(|r| matches!(r.engine, Engine::Rapier { .. }))
+        {
+            let _ = writeln!(
+                s,
+                "- rapier-f64: a rapier3d-f64 multibody stepped at the same dt (`-xN`: N \
+                 substeps per step), measured against the same reference"
+            );
+        }
         let _ = writeln!(
             s,
             "- energy: over {} s, in {} (E0 = {:.4} J){}\n",
@@ -212,7 +231,7 @@ impl AccuracyReport {
         );
         let _ = writeln!(
             s,
-            "| integrator | dt | error at {h} s | wall s per sim s | max \\|E−E0\\| [{unit}] | E({l} s)−E0 [{unit}] | status |",
+            "| engine | dt | error at {h} s | wall s per sim s | max \\|E−E0\\| [{unit}] | E({l} s)−E0 [{unit}] | status |",
             h = self.horizon,
             l = self.long_horizon,
         );
@@ -226,7 +245,7 @@ impl AccuracyReport {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {} | {status} |",
-                integrator_label(row.integrator),
+                row.engine.label(),
                 dt_label(row.dt),
                 sci(row.error),
                 sci(row.wall_per_sim_s),
@@ -235,31 +254,5 @@ impl AccuracyReport {
             );
         }
         s
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn dt_labels() {
-        assert_eq!(dt_label(1.0 / 60.0), "1/60");
-        assert_eq!(dt_label(1.0 / 3840.0), "1/3840");
-        assert_eq!(dt_label(0.0167), "0.0167");
-        assert_eq!(dt_label(2.0), "2");
-    }
-
-    #[test]
-    fn integrator_labels_show_a_non_default_tolerance() {
-        assert_eq!(integrator_label(Integrator::Rk4), "rk4");
-        assert_eq!(
-            integrator_label(Integrator::DormandPrince { tol: 1e-8 }),
-            "dopri5"
-        );
-        assert_eq!(
-            integrator_label(Integrator::DormandPrince { tol: 1e-6 }),
-            "dopri5(tol=1e-6)"
-        );
     }
 }

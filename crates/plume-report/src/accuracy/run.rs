@@ -1,7 +1,11 @@
-//! One simulation run: a fresh world holding the scene, stepped to a given time.
+//! One simulation run: a fresh world of one engine (plume or rapier) holding the
+//! scene, stepped to a given time.
 
+use crate::error::ReportError;
+use crate::Engine;
 use glam::DVec3;
-use plume_core::{ArticulationId, ArticulationSpec, BuildError, Integrator, World};
+use plume_core::{ArticulationId, ArticulationModel, ArticulationSpec, Frame, FrameSource, World};
+use plume_rapier::{RapierId, RapierWorld};
 use std::time::Instant;
 
 /// How `duration` is covered with steps of `dt`: `full` steps of `dt`, then one
@@ -45,47 +49,99 @@ pub(crate) struct Diverged {
     pub reason: String,
 }
 
-/// A world holding one articulation, ready to step.
+/// The world a run steps.
+enum Sim {
+    Plume { world: World, id: ArticulationId },
+    Rapier { world: RapierWorld, id: RapierId },
+}
+
+/// One articulation in a fresh world of one engine, ready to step, and the frame its
+/// state is read into.
 pub(crate) struct Run {
-    pub world: World,
-    pub id: ArticulationId,
+    sim: Sim,
+    frame: Frame,
 }
 
 impl Run {
+    /// The scene in `engine`, to be stepped at `dt` (rapier fixes its step when the
+    /// world is made; plume takes it per step).
     pub fn new(
         spec: &ArticulationSpec,
         gravity: DVec3,
-        integrator: Integrator,
-    ) -> Result<Self, BuildError> {
-        let mut world = World::new(gravity);
-        let id = world.add_articulation(spec)?;
-        world.set_integrator(integrator);
-        // Build the chain buffers now, so that a timed run does not include it.
-        // A failure here (q̈ not finite at the initial state) shows again at the
-        // first step, where it is recorded.
-        let _ = world.forward();
-        Ok(Self { world, id })
+        engine: Engine,
+        dt: f64,
+    ) -> Result<Self, ReportError> {
+        let sim = match engine {
+            Engine::Plume(integrator) => {
+                let mut world = World::new(gravity);
+                let id = world.add_articulation(spec)?;
+                world.set_integrator(integrator);
+                // Build the chain buffers now, so that a timed run does not include
+                // it. A failure here (q̈ not finite at the initial state) shows again
+                // at the first step, where it is recorded.
+                let _ = world.forward();
+                Sim::Plume { world, id }
+            }
+            Engine::Rapier { substeps } => {
+                let (mut world, id) = RapierWorld::from_spec(spec, gravity, dt)?;
+                world.set_substeps(substeps);
+                Sim::Rapier { world, id }
+            }
+        };
+        let mut run = Self {
+            sim,
+            frame: Frame::default(),
+        };
+        // Builders check the initial state: nothing non-finite to find here.
+        let _ = run.read();
+        Ok(run)
     }
 
-    /// Take the steps of `schedule`, calling `after_step` after each.
+    /// The model of the articulation, as the engine describes it.
+    pub fn model(&self) -> ArticulationModel {
+        match &self.sim {
+            Sim::Plume { world, id } => world.model(*id).clone(),
+            Sim::Rapier { world, id } => FrameSource::model(world, *id),
+        }
+    }
+
+    /// Read the state into the frame, and check it: plume checks its own state in
+    /// every step, rapier does not, so its q and q̇ are checked here.
+    fn read(&mut self) -> Result<(), Diverged> {
+        match &self.sim {
+            Sim::Plume { world, id } => world.read_joints(*id, &mut self.frame),
+            Sim::Rapier { world, id } => {
+                world.read_joints(*id, &mut self.frame);
+                let f = &self.frame;
+                if !f.q.iter().chain(&f.qd).all(|x| x.is_finite()) {
+                    return Err(Diverged {
+                        time: world.time(),
+                        reason: "rapier's q or q̇ is not finite".into(),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Take the steps of `schedule`, calling `after_step` with (q, q̇) after each.
     pub fn advance(
         &mut self,
         schedule: &Schedule,
-        mut after_step: impl FnMut(&World, ArticulationId),
+        mut after_step: impl FnMut(&[f64], &[f64]),
     ) -> Result<(), Diverged> {
-        for _ in 0..schedule.full {
-            self.step(schedule.dt)?;
-            after_step(&self.world, self.id);
-        }
-        if let Some(h) = schedule.last {
+        let steps = std::iter::repeat_n(schedule.dt, schedule.full as usize);
+        for h in steps.chain(schedule.last) {
             self.step(h)?;
-            after_step(&self.world, self.id);
+            self.read()?;
+            after_step(&self.frame.q, &self.frame.qd);
         }
         Ok(())
     }
 
     /// Take the steps of `schedule` in `chunks` consecutive stretches of (nearly) equal
-    /// step counts and return the wall time of each, s.
+    /// step counts and return the wall time of each, s. rapier's state is checked at
+    /// the end of each stretch, outside the clock (a non-finite state stays so).
     pub fn advance_timed(
         &mut self,
         schedule: &Schedule,
@@ -106,6 +162,7 @@ impl Run {
                 }
             }
             times.push(start.elapsed().as_secs_f64());
+            self.read()?;
         }
         Ok(times)
     }
@@ -120,27 +177,48 @@ impl Run {
         for _ in 0..BATCHES {
             let start = Instant::now();
             for _ in 0..STEPS {
-                if self.world.step(dt).is_err() {
+                if self.step(dt).is_err() {
                     return if best.is_finite() { best } else { 0.0 };
                 }
             }
             best = best.min(start.elapsed().as_secs_f64() / f64::from(STEPS));
+            if self.read().is_err() {
+                return best;
+            }
         }
         best
     }
 
     fn step(&mut self, dt: f64) -> Result<(), Diverged> {
-        self.world.step(dt).map_err(|e| Diverged {
-            time: self.world.time(),
-            reason: e.to_string(),
-        })
+        match &mut self.sim {
+            Sim::Plume { world, .. } => world.step(dt).map_err(|e| Diverged {
+                time: world.time(),
+                reason: e.to_string(),
+            }),
+            Sim::Rapier { world, .. } => {
+                if world.h() != dt {
+                    world.set_h(dt).map_err(|e| Diverged {
+                        time: world.time(),
+                        reason: e.to_string(),
+                    })?;
+                }
+                world.step();
+                Ok(())
+            }
+        }
     }
 
-    /// The state `(q, q̇)` as one vector, q first.
+    /// The state `(q, q̇)` as one vector, q first (as last read: after a step of
+    /// [`Run::advance`] or a stretch of [`Run::advance_timed`]).
     pub fn state(&self) -> Vec<f64> {
-        let mut x = self.world.q(self.id);
-        x.extend(self.world.qd(self.id));
+        let mut x = self.frame.q.clone();
+        x.extend_from_slice(&self.frame.qd);
         x
+    }
+
+    /// (q, q̇) as last read.
+    pub fn q_qd(&self) -> (&[f64], &[f64]) {
+        (&self.frame.q, &self.frame.qd)
     }
 }
 

@@ -6,8 +6,9 @@ use super::report::{AccuracyReport, Row, Status};
 use super::run::{max_abs_diff, Run, Schedule};
 use crate::energy::{EnergyMeter, EnergyUnit};
 use crate::error::ReportError;
-use crate::labels::{dt_label, integrator_label};
+use crate::labels::dt_label;
 use crate::progress::Tracker;
+use crate::Engine;
 use glam::DVec3;
 use plume_core::{ArticulationSpec, Integrator};
 use std::time::Instant;
@@ -24,13 +25,15 @@ pub const UNRESOLVED_FACTOR: f64 = 10.0;
 /// nothing next to a run of ≥ 150 steps.
 const TIMING_CHUNKS: u64 = 16;
 
-/// Measure every integrator of `options` at every dt on the articulation `spec` under
-/// `gravity`: the state error at the horizon against an RK4 reference, the wall time
-/// per simulated second (best of `options.repeats`), and the energy drift over the
-/// long horizon. This is what `plume report accuracy` runs.
+/// Measure every engine of `options` (plume's integrators, then rapier3d-f64 at each
+/// of `options.rapier_substeps`) at every dt on the articulation `spec` under
+/// `gravity`: the state error at the horizon against plume's converged RK4 reference,
+/// the wall time per simulated second (best of `options.repeats`), and the energy
+/// drift over the long horizon. This is what `plume report accuracy` runs.
 ///
 /// Step failures (divergence) are recorded in each row's [`Status`], not returned as
-/// errors; an error means the spec or the options are invalid.
+/// errors, and so is a scene rapier cannot build ([`Status::Unsupported`]); an error
+/// means the spec or the options are invalid.
 ///
 /// ```
 /// use glam::{DMat3, DVec3};
@@ -44,6 +47,7 @@ const TIMING_CHUNKS: u64 = 16;
 ///     long_horizon: 1.0,
 ///     dts: vec![1.0 / 60.0, 1.0 / 120.0],
 ///     integrators: vec![Integrator::Rk4],
+///     rapier_substeps: vec![],
 ///     ..AccuracyOptions::default()
 /// };
 /// let report = accuracy(&spec, DVec3::new(0.0, -9.81, 0.0), &options).unwrap();
@@ -57,30 +61,36 @@ pub fn accuracy(
     options: &AccuracyOptions,
 ) -> Result<AccuracyReport, ReportError> {
     check_options(options)?;
-    let start = Run::new(spec, gravity, Integrator::Rk4)?;
-    let meter = EnergyMeter::new(start.world.model(start.id), gravity);
-    let (q0, qd0) = (start.world.q(start.id), start.world.qd(start.id));
-    let e0 = meter.energy(&q0, &qd0);
+    let start = Run::new(
+        spec,
+        gravity,
+        Engine::Plume(Integrator::Rk4),
+        dt_min(options),
+    )?;
+    let meter = EnergyMeter::new(start.model(), gravity);
+    let (q0, qd0) = start.q_qd();
+    let e0 = meter.energy(q0, qd0);
     // Wall time of one energy evaluation: the fastest of 5 batches of 32, as for the
     // steps (see `Run::seconds_per_step`).
     let per_energy = (0..5)
         .map(|_| {
             let t = Instant::now();
             for _ in 0..32 {
-                std::hint::black_box(meter.energy(&q0, &qd0));
+                std::hint::black_box(meter.energy(q0, qd0));
             }
             t.elapsed().as_secs_f64() / 32.0
         })
         .fold(f64::INFINITY, f64::min);
     let unit = EnergyUnit::for_scene(spec, gravity, e0);
-    let dt_min = options.dts.iter().copied().fold(f64::INFINITY, f64::min);
+    let dt_min = dt_min(options);
+    let engines = options.engines();
     let repeats = options.repeats.max(1) as u64;
     let work = |dt: f64| {
         repeats * Schedule::new(options.horizon, dt).steps()
             + Schedule::new(options.long_horizon, dt).steps()
     };
     let total = reference::planned_steps(options.horizon, dt_min)
-        + options.integrators.len() as u64 * options.dts.iter().map(|&dt| work(dt)).sum::<u64>();
+        + engines.len() as u64 * options.dts.iter().map(|&dt| work(dt)).sum::<u64>();
     let mut tracker = Tracker::new(&options.progress, total);
 
     let (check, x_ref) = reference::reference(
@@ -101,10 +111,10 @@ pub fn accuracy(
         per_energy,
         x_ref: x_ref.as_deref(),
     };
-    let mut rows = Vec::with_capacity(options.integrators.len() * options.dts.len());
-    for &integrator in &options.integrators {
+    let mut rows = Vec::with_capacity(engines.len() * options.dts.len());
+    for &engine in &engines {
         for &dt in &options.dts {
-            rows.push(sweep.measure(integrator, dt, &mut tracker)?);
+            rows.push(sweep.measure(engine, dt, &mut tracker)?);
         }
     }
     tracker.finish();
@@ -124,6 +134,10 @@ pub fn accuracy(
     })
 }
 
+fn dt_min(options: &AccuracyOptions) -> f64 {
+    options.dts.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
 fn check_options(o: &AccuracyOptions) -> Result<(), ReportError> {
     let bad = |what: String| Err(ReportError::Options(what));
     for (name, t) in [("horizon", o.horizon), ("long horizon", o.long_horizon)] {
@@ -137,8 +151,11 @@ fn check_options(o: &AccuracyOptions) -> Result<(), ReportError> {
     if let Some(dt) = o.dts.iter().find(|dt| !(dt.is_finite() && **dt > 0.0)) {
         return bad(format!("time step {dt} must be finite and > 0"));
     }
-    if o.integrators.is_empty() {
-        return bad("no integrator to sweep".into());
+    if o.integrators.is_empty() && o.rapier_substeps.is_empty() {
+        return bad("no engine to sweep".into());
+    }
+    if o.rapier_substeps.contains(&0) {
+        return bad("rapier substeps must be ≥ 1 (got 0)".into());
     }
     if o.budget_s.is_nan() || o.budget_s <= 0.0 {
         return bad(format!("budget must be > 0 s (got {})", o.budget_s));
@@ -160,26 +177,21 @@ struct Sweep<'a> {
 }
 
 impl Sweep<'_> {
-    fn run(&self, integrator: Integrator) -> Result<Run, ReportError> {
-        Ok(Run::new(self.spec, self.gravity, integrator)?)
+    fn run(&self, engine: Engine, dt: f64) -> Result<Run, ReportError> {
+        Run::new(self.spec, self.gravity, engine, dt)
     }
 
     /// One row: timed runs over the horizon (the first also gives the error), then one
     /// untimed run over the long horizon for the energy.
-    fn measure(
-        &self,
-        integrator: Integrator,
-        dt: f64,
-        tracker: &mut Tracker,
-    ) -> Result<Row, ReportError> {
+    fn measure(&self, engine: Engine, dt: f64, tracker: &mut Tracker) -> Result<Row, ReportError> {
         let o = self.options;
-        let label = integrator_label(integrator);
+        let label = engine.label();
         let stage = |what: &str| format!("{label} dt = {}: {what}", dt_label(dt));
         let short = Schedule::new(o.horizon, dt);
         let long = Schedule::new(o.long_horizon, dt);
         let repeats = o.repeats.max(1);
         let mut row = Row {
-            integrator,
+            engine,
             dt,
             error: None,
             wall_per_sim_s: None,
@@ -189,7 +201,19 @@ impl Sweep<'_> {
         };
         let work = repeats as u64 * short.steps() + long.steps();
 
-        let per_step = self.calibrate(integrator, dt)?;
+        // A scene rapier cannot build (a mimic joint, say) is reported, not an error
+        // of the whole sweep; plume's builder checked the spec already.
+        let per_step = match self.calibrate(engine, dt) {
+            Ok(s) => s,
+            Err(ReportError::Rapier(e)) => {
+                row.status = Status::Unsupported {
+                    reason: e.to_string(),
+                };
+                tracker.advance(work, &stage("unsupported"));
+                return Ok(row);
+            }
+            Err(e) => return Err(e),
+        };
         let estimated_s = per_step * work as f64 + self.per_energy * long.steps() as f64;
         if estimated_s > o.budget_s {
             row.status = Status::Skipped { estimated_s };
@@ -202,7 +226,7 @@ impl Sweep<'_> {
         let mut best: Vec<f64> = Vec::new();
         let mut counted = 0;
         for i in 0..repeats {
-            let mut run = self.run(integrator)?;
+            let mut run = self.run(engine, dt)?;
             let result = run.advance_timed(&short, TIMING_CHUNKS);
             tracker.advance(short.steps(), &stage("timing"));
             counted += short.steps();
@@ -228,10 +252,10 @@ impl Sweep<'_> {
         }
         row.wall_per_sim_s = Some(best.iter().sum::<f64>() / o.horizon);
 
-        let mut run = self.run(integrator)?;
+        let mut run = self.run(engine, dt)?;
         let (mut max, mut last, mut since) = (0.0f64, self.e0, 0u64);
-        let result = run.advance(&long, |world, id| {
-            last = self.meter.energy(&world.q(id), &world.qd(id));
+        let result = run.advance(&long, |q, qd| {
+            last = self.meter.energy(q, qd);
             max = max.max((last - self.e0).abs());
             since += 1;
             if since == 1 << 12 {
@@ -259,8 +283,8 @@ impl Sweep<'_> {
     }
 
     /// Wall time of one step, from a short run ([`Run::seconds_per_step`]).
-    fn calibrate(&self, integrator: Integrator, dt: f64) -> Result<f64, ReportError> {
-        Ok(self.run(integrator)?.seconds_per_step(dt))
+    fn calibrate(&self, engine: Engine, dt: f64) -> Result<f64, ReportError> {
+        Ok(self.run(engine, dt)?.seconds_per_step(dt))
     }
 }
 

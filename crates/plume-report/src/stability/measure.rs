@@ -1,10 +1,11 @@
 //! One stability run: a fresh world (plume or rapier) stepped over the horizon, its
 //! state checked and its energy recorded after every step, within a wall-time budget.
 
-use super::{EnergyScale, Engine, SceneSummary, StabilityOptions, StabilityRow};
+use super::{EnergyScale, SceneSummary, StabilityOptions, StabilityRow};
 use super::{StabilityStatus, StressScene};
 use crate::energy::EnergyMeter;
 use crate::error::ReportError;
+use crate::Engine;
 use plume_core::model::ModelLink;
 use plume_core::{
     ArticulationModel, Frame, FrameSource, Limits, Recorder, StepAt, StepError, World,
@@ -114,8 +115,10 @@ impl<'a> Plan<'a> {
                 let step = |w: &mut World| w.step(dt);
                 Ok(self.drive(engine, dt, world, id, step, |_, _| Ok(())))
             }
-            Engine::Rapier => {
-                let (world, id) = RapierWorld::from_spec(&self.scene.spec, self.scene.gravity, dt)?;
+            Engine::Rapier { substeps } => {
+                let (mut world, id) =
+                    RapierWorld::from_spec(&self.scene.spec, self.scene.gravity, dt)?;
+                world.set_substeps(substeps);
                 let step = |w: &mut RapierWorld| {
                     w.step();
                     Ok(())

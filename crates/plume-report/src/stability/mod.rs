@@ -16,6 +16,8 @@
 //! scene × engine × dt, budgeted) → [`StabilityReport`] → `table` (CSV, markdown) and
 //! `grid` (an SVG/PNG grid of statuses). Nothing mutates a scene.
 
+use crate::Engine;
+
 mod grid;
 mod measure;
 mod options;
@@ -26,7 +28,7 @@ mod scene;
 mod table;
 
 pub(crate) use options::sorted_dts;
-pub use options::{stability_dts, Engine, StabilityOptions};
+pub use options::{stability_dts, StabilityOptions};
 pub(crate) use report::short;
 pub use report::{SceneSummary, StabilityReport, StabilityRow, StabilityStatus};
 pub use run::stability;

@@ -1,29 +1,8 @@
 //! What the stability report runs: engines, time steps, budgets ([`StabilityOptions`]).
 
 use super::*;
-use crate::labels::integrator_label;
 use crate::progress::Progress;
 use plume_core::Integrator;
-
-/// What steps a scene: one of plume's integrators, or rapier.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Engine {
-    /// plume with this integrator (implicit joint springs and dampers on, the default).
-    Plume(Integrator),
-    /// rapier3d-f64 through [`plume_rapier::RapierWorld`]: a multibody, one substep of
-    /// h per step.
-    Rapier,
-}
-
-impl Engine {
-    /// The integrator's label ([`integrator_label`]) or `rapier-f64`.
-    pub fn label(&self) -> String {
-        match self {
-            Engine::Plume(i) => integrator_label(*i),
-            Engine::Rapier => "rapier-f64".into(),
-        }
-    }
-}
 
 /// The default time steps of the stability report: 1/15, 1/60 and 1/240 s.
 pub fn stability_dts() -> Vec<f64> {
@@ -40,7 +19,7 @@ pub struct StabilityOptions {
     pub include_scene_dt: bool,
     /// plume's integrators, in report order.
     pub integrators: Vec<Integrator>,
-    /// Also run rapier3d-f64 at every dt.
+    /// Also run rapier3d-f64 at every dt, one substep per step ([`Engine::RAPIER`]).
     pub rapier: bool,
     /// Upper bound on every scene's horizon, s (`f64::INFINITY`: the scenes' own).
     pub max_horizon: f64,
@@ -87,7 +66,7 @@ impl StabilityOptions {
     pub fn engines(&self) -> Vec<Engine> {
         let mut out: Vec<Engine> = self.integrators.iter().map(|&i| Engine::Plume(i)).collect();
         if self.rapier {
-            out.push(Engine::Rapier);
+            out.push(Engine::RAPIER);
         }
         out
     }

@@ -74,28 +74,84 @@ fn lu_factor_fma(m: &mut [f64], pivots: &mut [usize], n: usize) {
     lu_factor_with::<Fused>(m, pivots, n)
 }
 
-/// Right-looking: after choosing row `k`'s pivot, each row below takes its multiple
-/// of row `k` along its contiguous tail.
+/// Columns per panel of the blocked factorisation. The panel's rows of `U` (32 rows
+/// of up to 1000 columns: 256 KB) stay in L2 while every row below takes its update.
+const PANEL: usize = 32;
+
+/// Blocked right-looking LU (LAPACK's `getrf` order): factor a panel of [`PANEL`]
+/// columns with partial pivoting, updating only inside it; then the panel's rows to
+/// the right (`U₁₂ = L₁₁⁻¹·A₁₂`) and every row below (`A₂₂ −= L₂₁·U₁₂`, four panel rows
+/// per pass over a row). Each entry receives the same multiply-adds in the same order
+/// as in the unblocked algorithm, so the factors are the same to the bit; only the
+/// order in which entries are visited changes, which keeps the row being updated in
+/// L1 across a whole panel instead of streaming the matrix once per column.
 #[inline(always)]
 fn lu_factor_with<M: MulAdd>(m: &mut [f64], pivots: &mut [usize], n: usize) {
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&a, &b| m[a * n + k].abs().total_cmp(&m[b * n + k].abs()))
-            .unwrap_or(k);
-        pivots[k] = p;
-        if p != k {
-            for c in 0..n {
-                m.swap(k * n + c, p * n + c);
+    for k0 in (0..n).step_by(PANEL) {
+        let k1 = (k0 + PANEL).min(n);
+        for k in k0..k1 {
+            let p = (k..n)
+                .max_by(|&a, &b| m[a * n + k].abs().total_cmp(&m[b * n + k].abs()))
+                .unwrap_or(k);
+            pivots[k] = p;
+            if p != k {
+                for c in 0..n {
+                    m.swap(k * n + c, p * n + c);
+                }
+            }
+            let d = m[k * n + k];
+            let (top, bottom) = m.split_at_mut((k + 1) * n);
+            let pivot_row = &top[k * n + k + 1..k * n + k1];
+            for row in bottom.chunks_exact_mut(n) {
+                let f = row[k] / d;
+                row[k] = f;
+                axpy::<M>(&mut row[k + 1..k1], -f, pivot_row);
             }
         }
-        let d = m[k * n + k];
-        let (top, bottom) = m.split_at_mut((k + 1) * n);
-        let pivot_row = &top[k * n + k + 1..(k + 1) * n];
-        for row in bottom.chunks_exact_mut(n) {
-            let f = row[k] / d;
-            row[k] = f;
-            axpy::<M>(&mut row[k + 1..], -f, pivot_row);
+        if k1 == n {
+            break;
         }
+        // U₁₂: each panel row takes the rows above it in the panel.
+        for k in k0 + 1..k1 {
+            let (above, rest) = m.split_at_mut(k * n);
+            let row = &mut rest[..n];
+            update_row::<M>(row, above, n, k0, k, k1);
+        }
+        // A₂₂ −= L₂₁·U₁₂.
+        let (top, bottom) = m.split_at_mut(k1 * n);
+        for row in bottom.chunks_exact_mut(n) {
+            update_row::<M>(row, top, n, k0, k1, k1);
+        }
+    }
+}
+
+/// `row[from..] −= Σ_{j ∈ k0..k} row[j]·rows[j][from..]`, in increasing `j`, four `j`
+/// per pass over the row.
+#[inline(always)]
+fn update_row<M: MulAdd>(
+    row: &mut [f64],
+    rows: &[f64],
+    n: usize,
+    k0: usize,
+    k: usize,
+    from: usize,
+) {
+    let (l, y) = row.split_at_mut(from);
+    let x = |j: usize| &rows[j * n + from..(j + 1) * n];
+    let mut j = k0;
+    while j + 4 <= k {
+        let (a0, a1, a2, a3) = (-l[j], -l[j + 1], -l[j + 2], -l[j + 3]);
+        let xs = x(j).iter().zip(x(j + 1)).zip(x(j + 2)).zip(x(j + 3));
+        for (y, (((&x0, &x1), &x2), &x3)) in y.iter_mut().zip(xs) {
+            let t = M::mul_add(a0, x0, *y);
+            let t = M::mul_add(a1, x1, t);
+            let t = M::mul_add(a2, x2, t);
+            *y = M::mul_add(a3, x3, t);
+        }
+        j += 4;
+    }
+    for j in j..k {
+        axpy::<M>(y, -l[j], x(j));
     }
 }
 
@@ -284,6 +340,73 @@ mod tests {
     fn a_matrix_that_is_not_positive_definite_names_its_pivot() {
         let m = [1.0, 2.0, 2.0, 1.0]; // eigenvalues 3, −1
         assert_eq!(spd_inverse(&m, 2, false).unwrap_err().0, 1);
+    }
+
+    /// The unblocked right-looking LU, row by row below each pivot.
+    fn lu_unblocked<M: MulAdd>(m: &mut [f64], pivots: &mut [usize], n: usize) {
+        for k in 0..n {
+            let p = (k..n)
+                .max_by(|&a, &b| m[a * n + k].abs().total_cmp(&m[b * n + k].abs()))
+                .unwrap_or(k);
+            pivots[k] = p;
+            for c in 0..n {
+                m.swap(k * n + c, p * n + c);
+            }
+            let d = m[k * n + k];
+            let (top, bottom) = m.split_at_mut((k + 1) * n);
+            let pivot_row = &top[k * n + k + 1..(k + 1) * n];
+            for row in bottom.chunks_exact_mut(n) {
+                let f = row[k] / d;
+                row[k] = f;
+                axpy::<M>(&mut row[k + 1..], -f, pivot_row);
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn lu_unblocked_fma(m: &mut [f64], pivots: &mut [usize], n: usize) {
+        lu_unblocked::<Fused>(m, pivots, n)
+    }
+
+    #[test]
+    fn blocked_lu_gives_the_unblocked_factors_to_the_bit() {
+        // Sizes below, at and across panel edges (one panel, a partial last panel,
+        // several): the same multiply-adds in the same order give the same bits.
+        let mut seed = 4242u64;
+        let mut rand = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let fused = crate::simd::Simd::detected() >= crate::simd::Simd::Scalar;
+        if !fused {
+            println!("skipped: the AVX2 + FMA build (this CPU lacks them); baseline only");
+        }
+        for n in [1, 5, PANEL, PANEL + 1, 2 * PANEL + 7, 150] {
+            let a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+            for path in [false, true].into_iter().filter(|&p| !p || fused) {
+                let (mut want, mut want_p) = (a.clone(), vec![0; n]);
+                if path {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `fused` is set only where the CPU has AVX2 and FMA.
+                    unsafe {
+                        lu_unblocked_fma(&mut want, &mut want_p, n)
+                    };
+                } else {
+                    lu_unblocked::<Separate>(&mut want, &mut want_p, n);
+                }
+                let (mut got, mut got_p) = (a.clone(), vec![0; n]);
+                lu_factor(&mut got, &mut got_p, n, path);
+                assert_eq!(got_p, want_p, "n = {n}, fused {path}: pivots");
+                let same = got
+                    .iter()
+                    .zip(&want)
+                    .all(|(g, w)| g.to_bits() == w.to_bits());
+                assert!(same, "n = {n}, fused {path}: factors differ");
+            }
+        }
     }
 
     #[test]

@@ -194,6 +194,9 @@ pub(crate) struct Scratch {
     jac: Vec<f64>,
     mass: Vec<f64>,
     pivots: Vec<usize>,
+    /// What `jac` was formed for — (h's bits, the scheme's Butcher matrix, unknowns)
+    /// — while it may start the next step's iteration; `None` once it may not.
+    jac_for: Option<(u64, usize, usize)>,
     /// One member's right-hand side and solution over the stages' unknowns (implicit
     /// schemes).
     rhs: Vec<f64>,
@@ -215,6 +218,7 @@ impl Scratch {
     /// Go back to the last [`Self::save`], after a failed world step.
     pub fn restore(&mut self) {
         self.h = self.h_saved;
+        self.jac_for = None;
     }
 
     fn fit(&mut self, q_rows: usize, v_rows: usize, integrator: Integrator) {

@@ -150,8 +150,8 @@ fn update_row<M: MulAdd>(
         }
         j += 4;
     }
-    for j in j..k {
-        axpy::<M>(y, -l[j], x(j));
+    for (j, &lj) in l.iter().enumerate().take(k).skip(j) {
+        axpy::<M>(y, -lj, x(j));
     }
 }
 
@@ -299,17 +299,21 @@ fn neg_product_into<M: MulAdd>(a: &[f64], b: &[f64], n: usize, out: &mut [f64]) 
 mod tests {
     use super::*;
 
-    #[test]
-    fn inverse_times_matrix_is_identity() {
-        // A random SPD matrix: B·Bᵀ + n·1.
-        let n = 7;
-        let mut seed = 12345u64;
-        let mut rand = || {
+    /// Uniform numbers in [−½, ½) from a 64-bit LCG seeded with `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    #[test]
+    fn inverse_times_matrix_is_identity() {
+        // A random SPD matrix: B·Bᵀ + n·1.
+        let n = 7;
+        let mut rand = uniform(12345);
         let b: Vec<f64> = (0..n * n).map(|_| rand()).collect();
         let mut m = vec![0.0; n * n];
         for r in 0..n {
@@ -373,13 +377,7 @@ mod tests {
     fn blocked_lu_gives_the_unblocked_factors_to_the_bit() {
         // Sizes below, at and across panel edges (one panel, a partial last panel,
         // several): the same multiply-adds in the same order give the same bits.
-        let mut seed = 4242u64;
-        let mut rand = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = uniform(4242);
         let fused = crate::simd::Simd::detected() >= crate::simd::Simd::Scalar;
         if !fused {
             println!("skipped: the AVX2 + FMA build (this CPU lacks them); baseline only");
@@ -414,13 +412,7 @@ mod tests {
         // A random non-symmetric 9×9 matrix with a zero in the first pivot position,
         // so the factorisation must swap rows; x known, b = A·x.
         let n = 9;
-        let mut seed = 777u64;
-        let mut rand = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = uniform(777);
         let mut a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
         a[0] = 0.0;
         let x: Vec<f64> = (0..n).map(|i| i as f64 - 3.5).collect();

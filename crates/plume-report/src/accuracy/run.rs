@@ -49,7 +49,9 @@ pub(crate) struct Diverged {
     pub reason: String,
 }
 
-/// The world a run steps.
+/// The world a run steps. Both are kilobytes, and a sweep holds one run at a time:
+/// boxing either would only add an indirection to every timed step.
+#[allow(clippy::large_enum_variant)]
 enum Sim {
     Plume { world: World, id: ArticulationId },
     Rapier { world: RapierWorld, id: RapierId },

@@ -1,8 +1,8 @@
 //! # plume-report
 //!
-//! How accurate, how fast and how energy-faithful is each of plume's integrators on a
-//! given scene? [`accuracy`] answers with a work-precision sweep: for every integrator
-//! and time step it measures
+//! How accurate, how fast and how energy-faithful is each of plume's integrators (and
+//! rapier3d-f64, plume's reference engine) on a given scene? [`accuracy`] answers with
+//! a work-precision sweep: for every [`Engine`] and time step it measures
 //! - the **state error** at a horizon (10 s by default) against a reference trajectory
 //!   (RK4 at 1/8 of the finest swept step, checked against half that step:
 //!   [`ReferenceCheck`]);

@@ -55,9 +55,10 @@ impl Default for AccuracyOptions {
             integrators: Integrator::ALL.to_vec(),
             rapier_substeps: vec![1, 4],
             repeats: 3,
-            // The slowest default combination on the double pendulum (dopri5 at
-            // 1/3840 s) takes ~2.5 s on a 2 GHz Zen 1 core: 10 s leaves room for a
-            // slower machine and stops a 64-link implicit run taking minutes.
+            // The slowest default combination on the double pendulum (rapier-f64-x4 at
+            // 1/3840 s, ~3 s on this project's AMD EPYC; dopri5 there ~2.5 s on a 2 GHz
+            // Zen 1 core): 10 s leaves room for a slower machine and stops a 64-link
+            // implicit run taking minutes.
             budget_s: 10.0,
             progress: Progress::Hidden,
         }

@@ -42,7 +42,9 @@ impl Schedule {
     }
 }
 
-/// A step failed: the world stopped at `time` (the start of the failed step).
+/// A step failed: the world stopped at `time` — for plume, the start of the failed
+/// step; for rapier, whose state is checked after steps, the time at that check (the
+/// end of the step, or of the timed stretch, where q or q̇ was first seen not finite).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Diverged {
     pub time: f64,

@@ -1,4 +1,4 @@
-//! The sweep: every (integrator, dt) combination measured against the reference.
+//! The sweep: every (engine, dt) combination measured against the reference.
 
 use super::options::AccuracyOptions;
 use super::reference::{self, ReferenceCheck};

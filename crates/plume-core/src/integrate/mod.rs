@@ -47,10 +47,9 @@ pub enum Integrator {
     /// energy error stays bounded (no secular drift). Solved by Newton's method on the
     /// midpoint velocity with the analytical Jacobian ([`crate::derivatives`]; below
     /// 10 degrees of freedom by forward differences, which cost less there): one
-    /// O(dof³) dense LU per articulation, kept from the last step when dt is the same
-    /// and formed anew at the iterate whenever an iteration fails to halve the update,
-    /// needs a shorter step or gives no finite one; one evaluation per iteration;
-    /// iterates until the update is below 1e-12·(1 + |q̇|), at most 50 times.
+    /// O(dof³) dense LU per articulation where the iteration starts (and again if it
+    /// stalls), one evaluation per iteration; iterates until the update is below
+    /// 1e-12·(1 + |q̇|), at most 50 times.
     ImplicitMidpoint,
     /// Backward (implicit) Euler: `q̇₁ = q̇₀ + h·q̈(q₁, q̇₁)`, `q₁ = q₀ ⊕ h·q̇₁`. First
     /// order, L-stable: modes far faster than `1/dt` are damped out instead of blowing
@@ -62,8 +61,8 @@ pub enum Integrator {
     /// A-stable; on the Lagrangian form plume integrates, its energy error stays
     /// bounded like implicit midpoint's (no secular drift), with an `O(dt⁴)` instead of
     /// `O(dt²)` bound. Solved by Newton's method on the two stage velocities with the
-    /// analytical Jacobian: one dense LU of twice the articulation's dof, kept and
-    /// renewed as implicit midpoint's is, two evaluations per iteration, to the
+    /// analytical Jacobian: one dense LU of twice the articulation's dof where the
+    /// iteration starts (and again if it stalls), two evaluations per iteration, to the
     /// tolerance of implicit midpoint.
     Gauss4,
 }
@@ -195,9 +194,6 @@ pub(crate) struct Scratch {
     jac: Vec<f64>,
     mass: Vec<f64>,
     pivots: Vec<usize>,
-    /// What `jac` was formed for — (h's bits, the scheme's Butcher matrix, unknowns)
-    /// — while it may start the next step's iteration; `None` once it may not.
-    jac_for: Option<(u64, usize, usize)>,
     /// One member's right-hand side and solution over the stages' unknowns (implicit
     /// schemes).
     rhs: Vec<f64>,
@@ -219,7 +215,6 @@ impl Scratch {
     /// Go back to the last [`Self::save`], after a failed world step.
     pub fn restore(&mut self) {
         self.h = self.h_saved;
-        self.jac_for = None;
     }
 
     fn fit(&mut self, q_rows: usize, v_rows: usize, integrator: Integrator) {

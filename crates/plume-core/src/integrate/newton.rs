@@ -20,11 +20,10 @@
 //! articulation, O((s·nv)³), and no `M⁻¹`. For one stage, `a = [θ]`: `N = M + θh·B +
 //! (θh)²·K` (θ = ½ midpoint, 1 Euler). Below [`ANALYTIC_FROM`] unknowns the one-stage
 //! schemes form `∂R/∂V` by forward differences instead (`n + 1` evaluations cost less
-//! than the sweeps there). A step's iteration starts from the matrices the last step
-//! converged with when h, the scheme and the unknowns are the same (else it forms them
-//! where it starts, at the last stage's point), and forms them again at the current
-//! iterate whenever an iteration fails to halve the update or needs a shorter step;
-//! each step is shortened by backtracking until it lowers the residual. For spherical and free joints `∂Qᵢ/∂V`
+//! than the sweeps there). The matrices are formed where the iteration starts (at the
+//! last stage's point) and again at the current iterate whenever an iteration fails
+//! to halve the update or needs a shorter step; each step is shortened by
+//! backtracking until it lowers the residual. For spherical and free joints `∂Qᵢ/∂V`
 //! takes the right Jacobian of the exponential map as the identity (exact at zero
 //! offset): that changes the steps the iteration takes, not the root it converges to.
 //! With mimic joints the unknowns are the independent coordinates: `M`, `B` and `K`
@@ -184,14 +183,7 @@ fn solve(
     }
     let gravity = -DVec3::from(a_base.lin);
     let (mut residual, mut last) = (f64::INFINITY, f64::INFINITY);
-    // The matrices of the last step start this one if they were formed for the same
-    // h, scheme and unknowns (simplified Newton across steps): forming them costs
-    // O(n³), an iteration O(n²). The iteration re-forms them at the iterate as soon
-    // as they stop halving the update, so a stale start costs iterations, never the
-    // root.
-    let key = (h.to_bits(), t.a.as_ptr() as usize, n);
-    let mut refresh = s.jac_for != Some(key);
-    s.jac_for = None;
+    let mut refresh = true;
     s.rhs.resize(sn, 0.0);
     s.sol.resize(sn, 0.0);
     let (mut b, mut y) = (std::mem::take(&mut s.rhs), std::mem::take(&mut s.sol));
@@ -199,7 +191,6 @@ fn solve(
     eval_stages(g, s, a_base, h, t);
     let mut norm = residual_norm(g, s, h, t);
     for _ in 0..MAX_ITERATIONS {
-        let fresh = refresh;
         if refresh && (st > 1 || analytic(n)) {
             form(g, s, gravity, h, t);
         } else if refresh {
@@ -245,18 +236,11 @@ fn solve(
         }
         residual = max_step;
         if !max_step.is_finite() {
-            if fresh {
-                break;
-            }
-            // Matrices kept from the last step that no longer factor here: form them
-            // at this iterate (still V, nothing was added) and try again.
-            refresh = true;
-            continue;
+            break;
         }
         if max_step <= TOL * (1.0 + max_u) {
             add_scaled(&mut s.stage_v, &s.delta, 1.0);
             (s.rhs, s.sol) = (b, y);
-            s.jac_for = Some(key);
             return Ok(());
         }
         // Backtracking: take the largest λ = 1, ½, ¼, … whose step lowers max|R| by
@@ -278,9 +262,7 @@ fn solve(
             }
             lambda *= 0.5;
         }
-        // A step that had to be shortened, or one that did not halve the last one
-        // taken with the same matrices, asks for matrices at the new iterate.
-        refresh = lambda < 1.0 || (!fresh && max_step > 0.5 * last);
+        refresh = lambda < 1.0 || max_step > 0.5 * last;
         last = lambda * max_step;
     }
     (s.rhs, s.sol) = (b, y);

@@ -12,6 +12,8 @@ mod explicit_euler;
 mod gauss4;
 mod implicit_euler;
 mod implicit_midpoint;
+#[cfg(test)]
+mod kept_tests;
 mod newton;
 mod rk4;
 mod semi_implicit_euler;
@@ -194,6 +196,18 @@ pub(crate) struct Scratch {
     jac: Vec<f64>,
     mass: Vec<f64>,
     pivots: Vec<usize>,
+    /// What the matrices were formed for (h's bits, the scheme's Butcher matrix, the
+    /// unknowns) while they may start the next step's iteration: set when a step
+    /// converges with them, cleared by [`Self::forget`].
+    kept: Option<(u64, &'static [f64], usize)>,
+    /// `kept` as the world step in progress found it, and, once that step formed new
+    /// matrices over kept ones, those kept ones: a failed step puts both back, so what
+    /// a world does after a failed step never depends on that step.
+    kept_saved: Option<(u64, &'static [f64], usize)>,
+    backup: (Vec<f64>, Vec<f64>, Vec<usize>),
+    backed_up: bool,
+    /// How many times the Newton matrices were formed (tests).
+    pub forms: u64,
     /// One member's right-hand side and solution over the stages' unknowns (implicit
     /// schemes).
     rhs: Vec<f64>,
@@ -210,11 +224,37 @@ impl Scratch {
     /// Remember what carries over between world steps (the adaptive step size).
     pub fn save(&mut self) {
         self.h_saved = self.h;
+        self.kept_saved = self.kept;
+        self.backed_up = false;
     }
 
     /// Go back to the last [`Self::save`], after a failed world step.
     pub fn restore(&mut self) {
         self.h = self.h_saved;
+        self.kept = self.kept_saved;
+        if std::mem::take(&mut self.backed_up) {
+            std::mem::swap(&mut self.jac, &mut self.backup.0);
+            std::mem::swap(&mut self.mass, &mut self.backup.1);
+            std::mem::swap(&mut self.pivots, &mut self.backup.2);
+        }
+    }
+
+    /// Let no kept Newton matrices start the next step: after a write to the state or
+    /// the model from outside (anything but τ), a step is the one a world just built
+    /// in that state takes.
+    pub fn forget(&mut self) {
+        self.kept = None;
+    }
+
+    /// Before the step in progress forms matrices over the kept ones, copy those
+    /// (once per world step, into buffers kept for it) for [`Self::restore`].
+    fn back_up_kept(&mut self) {
+        if self.kept_saved.is_some() && !self.backed_up {
+            self.backup.0.clone_from(&self.jac);
+            self.backup.1.clone_from(&self.mass);
+            self.backup.2.clone_from(&self.pivots);
+            self.backed_up = true;
+        }
     }
 
     fn fit(&mut self, q_rows: usize, v_rows: usize, integrator: Integrator) {

@@ -20,10 +20,15 @@
 //! articulation, O((s·nv)³), and no `M⁻¹`. For one stage, `a = [θ]`: `N = M + θh·B +
 //! (θh)²·K` (θ = ½ midpoint, 1 Euler). Below [`ANALYTIC_FROM`] unknowns the one-stage
 //! schemes form `∂R/∂V` by forward differences instead (`n + 1` evaluations cost less
-//! than the sweeps there). The matrices are formed where the iteration starts (at the
-//! last stage's point) and again at the current iterate whenever an iteration fails
-//! to halve the update or needs a shorter step; each step is shortened by
-//! backtracking until it lowers the residual. For spherical and free joints `∂Qᵢ/∂V`
+//! than the sweeps there). A step's iteration starts from the matrices the world's
+//! last step converged with when h, the scheme and the unknowns are the same and
+//! nothing but τ was written since (simplified Newton across steps: forming them
+//! costs O(n³), an iteration O(n²)); else it forms them where it starts, at the last
+//! stage's point. It forms them again at the current iterate whenever an iteration
+//! fails to halve the update or needs a shorter step; each step is shortened by
+//! backtracking until it lowers the residual. A failed world step puts the kept
+//! matrices back ([`Scratch::restore`]), so a world goes on after it as if it had
+//! never been tried. For spherical and free joints `∂Qᵢ/∂V`
 //! takes the right Jacobian of the exponential map as the identity (exact at zero
 //! offset): that changes the steps the iteration takes, not the root it converges to.
 //! With mimic joints the unknowns are the independent coordinates: `M`, `B` and `K`
@@ -166,6 +171,15 @@ fn solve(
     }
     let n = s.unknowns.len();
     let sn = st * n;
+    // Kept matrices start this step if they were formed for the same h, scheme and
+    // unknowns. A stale start costs iterations, never the root: the iteration forms
+    // them anew at the iterate as soon as they stop halving the update.
+    let key = (h.to_bits(), t.a, n);
+    let mut refresh = s.kept != Some(key);
+    if refresh {
+        s.back_up_kept(); // before the resize below can cut them
+    }
+    s.kept = None;
     s.jac.resize(lanes * sn * sn, 0.0);
     s.mass.resize(lanes * n * n, 0.0);
     s.pivots.resize(lanes * sn, 0);
@@ -183,14 +197,18 @@ fn solve(
     }
     let gravity = -DVec3::from(a_base.lin);
     let (mut residual, mut last) = (f64::INFINITY, f64::INFINITY);
-    let mut refresh = true;
     s.rhs.resize(sn, 0.0);
     s.sol.resize(sn, 0.0);
     let (mut b, mut y) = (std::mem::take(&mut s.rhs), std::mem::take(&mut s.sol));
     // Δ per stage and velocity row goes into `s.delta`, V before the step into `s.saved`.
     eval_stages(g, s, a_base, h, t);
     let mut norm = residual_norm(g, s, h, t);
-    for _ in 0..MAX_ITERATIONS {
+    for iteration in 0..MAX_ITERATIONS {
+        let fresh = refresh;
+        if refresh {
+            s.back_up_kept();
+            s.forms += 1;
+        }
         if refresh && (st > 1 || analytic(n)) {
             form(g, s, gravity, h, t);
         } else if refresh {
@@ -236,11 +254,20 @@ fn solve(
         }
         residual = max_step;
         if !max_step.is_finite() {
-            break;
+            if fresh {
+                break;
+            }
+            // Kept matrices that give no finite step here: form them at this iterate
+            // (still V: nothing was added) and try again.
+            refresh = true;
+            continue;
         }
-        if max_step <= TOL * (1.0 + max_u) {
+        // A first update from kept matrices is not trusted to say the root is reached:
+        // the matrices were formed at another state.
+        if max_step <= TOL * (1.0 + max_u) && (fresh || iteration > 0) {
             add_scaled(&mut s.stage_v, &s.delta, 1.0);
             (s.rhs, s.sol) = (b, y);
+            s.kept = Some(key);
             return Ok(());
         }
         // Backtracking: take the largest λ = 1, ½, ¼, … whose step lowers max|R| by
@@ -262,7 +289,9 @@ fn solve(
             }
             lambda *= 0.5;
         }
-        refresh = lambda < 1.0 || max_step > 0.5 * last;
+        // A step that had to be shortened, or one that did not halve the last one
+        // taken with the same matrices, asks for matrices at the new iterate.
+        refresh = lambda < 1.0 || (!fresh && max_step > 0.5 * last);
         last = lambda * max_step;
     }
     (s.rhs, s.sol) = (b, y);

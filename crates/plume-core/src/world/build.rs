@@ -160,9 +160,19 @@ impl World {
         }
     }
 
-    /// Every component write goes through here or [`World::set_optional`], so the
-    /// world knows when the groups' copy of the state is stale.
+    /// Every component write goes through here, [`World::insert_tau`] or
+    /// [`World::set_optional`], so the world knows when the groups' copy of the state
+    /// is stale. A write of the state or the model also lets no kept Newton matrices
+    /// start the next step.
     pub(super) fn insert<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
+        self.forget_newton();
+        self.insert_tau(e, value);
+    }
+
+    /// [`World::insert`] for the commanded joint forces: an input, which does not change
+    /// the matrices an implicit step may start from (they are `τ`-free), so a control
+    /// loop that sets τ every step keeps them.
+    pub(super) fn insert_tau<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
         self.sync();
         self.ecs_written = true;
         self.registry

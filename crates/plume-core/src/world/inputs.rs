@@ -103,6 +103,7 @@ impl World {
             Some(v) => self.insert(link, v),
             None => {
                 self.sync();
+                self.forget_newton();
                 self.ecs_written = true;
                 self.registry.remove::<T>(link).expect("checked alive");
             }

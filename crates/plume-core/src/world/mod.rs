@@ -150,6 +150,7 @@ impl World {
     /// Change gravity (takes effect at the next step).
     pub fn set_gravity(&mut self, gravity: DVec3) {
         self.gravity = gravity;
+        self.forget_newton();
     }
 
     /// The integrator in use.
@@ -160,6 +161,15 @@ impl World {
     /// Choose the integrator.
     pub fn set_integrator(&mut self, integrator: Integrator) {
         self.integrator = integrator;
+        self.forget_newton();
+    }
+
+    /// Let no Newton matrices kept from the last step start the next one: after a
+    /// write of the state or the model, an implicit step is the one a world just built
+    /// in that state takes (the kept matrices would change it within the Newton
+    /// tolerance).
+    fn forget_newton(&mut self) {
+        self.scratch.iter_mut().for_each(Scratch::forget);
     }
 
     /// Whether semi-implicit Euler takes joint springs and dampers implicitly.

@@ -228,6 +228,7 @@ impl World {
             for g in &mut self.groups {
                 g.project_mimic(); // a follower's q and q̇ are its leader's to set
             }
+            self.forget_newton();
             self.ecs_stale = true;
         }
         Ok(())

@@ -250,9 +250,9 @@ impl World {
             if self.kind(e).is_multi() {
                 let mut t = [0.0; 6];
                 t[..r.len()].copy_from_slice(&tau[r]);
-                self.insert(e, MultiJointForce(t));
+                self.insert_tau(e, MultiJointForce(t));
             } else {
-                self.insert(e, JointForce(tau[r.start]));
+                self.insert_tau(e, JointForce(tau[r.start]));
             }
         }
         Ok(())

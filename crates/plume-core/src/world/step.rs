@@ -58,6 +58,13 @@ impl World {
         }
     }
 
+    /// How many times the implicit schemes formed their Newton matrices since the last
+    /// rebuild (tests only).
+    #[cfg(test)]
+    pub(crate) fn newton_forms(&self) -> u64 {
+        self.scratch.iter().map(|s| s.forms).sum()
+    }
+
     /// How many members have gone through the passes eight and four at a time: the
     /// blocks of their groups' eight- and four-lane segments whose scratch holds
     /// computed values (tests only).
@@ -102,7 +109,15 @@ impl World {
     /// Advance every articulation by `dt` seconds with the world's integrator.
     ///
     /// On error (a non-finite q̈, q̇ or q) nothing is written back: the world keeps the
-    /// state it had before the step.
+    /// state it had before the step, and goes on as if the step had not been tried.
+    ///
+    /// The implicit schemes start a step's Newton iteration from the matrices their
+    /// last step converged with (same dt, scheme and degrees of freedom), which saves
+    /// forming them anew (O(n³)) on most steps. The result then depends on that history
+    /// within the Newton tolerance (updates below 1e-12·(1 + |q̇|)), never more; a
+    /// write of the state or the model (anything but τ: q, q̇, gravity, the integrator,
+    /// damping, springs, limits, external forces) drops the kept matrices, so a world
+    /// set to a state steps exactly as one just built in it.
     pub fn step(&mut self, dt: f64) -> Result<(), StepError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::InvalidDt(dt));

@@ -169,9 +169,10 @@ impl World {
         self.insert_tau(e, value);
     }
 
-    /// [`World::insert`] for the commanded joint forces: an input, which does not change
-    /// the matrices an implicit step may start from (they are `τ`-free), so a control
-    /// loop that sets τ every step keeps them.
+    /// [`World::insert`] for the commanded joint forces. The matrices an implicit step
+    /// may start from were formed at a q̈ that held the old τ, but they stay a start
+    /// the iteration corrects (it forms them anew once they stop halving the update),
+    /// so a control loop that sets τ every step keeps them.
     pub(super) fn insert_tau<T: crate::ecs::Component>(&mut self, e: Entity, value: T) {
         self.sync();
         self.ecs_written = true;

@@ -113,11 +113,13 @@ impl World {
     ///
     /// The implicit schemes start a step's Newton iteration from the matrices their
     /// last step converged with (same dt, scheme and degrees of freedom), which saves
-    /// forming them anew (O(n³)) on most steps. The result then depends on that history
-    /// within the Newton tolerance (updates below 1e-12·(1 + |q̇|)), never more; a
-    /// write of the state or the model (anything but τ: q, q̇, gravity, the integrator,
-    /// damping, springs, limits, external forces) drops the kept matrices, so a world
-    /// set to a state steps exactly as one just built in it.
+    /// forming them anew (O(n³)) on most steps. Either start iterates to the same
+    /// Newton tolerance (updates below 1e-12·(1 + |q̇|)), so the result depends on that
+    /// history at the level of that tolerance. A write of the state or the model
+    /// (anything but τ: q, q̇, gravity, the integrator, joint damping, springs,
+    /// armature, joint and effort limits, external forces; not [`World::set_limits`],
+    /// whose bounds only check results) drops the kept matrices, so a world set to a
+    /// state steps exactly as one just built in it.
     pub fn step(&mut self, dt: f64) -> Result<(), StepError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::InvalidDt(dt));

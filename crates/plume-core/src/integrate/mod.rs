@@ -49,9 +49,11 @@ pub enum Integrator {
     /// energy error stays bounded (no secular drift). Solved by Newton's method on the
     /// midpoint velocity with the analytical Jacobian ([`crate::derivatives`]; below
     /// 10 degrees of freedom by forward differences, which cost less there): one
-    /// O(dof³) dense LU per articulation where the iteration starts (and again if it
-    /// stalls), one evaluation per iteration; iterates until the update is below
-    /// 1e-12·(1 + |q̇|), at most 50 times.
+    /// O(dof³) dense LU per articulation, kept from the world's last step when dt is
+    /// the same and nothing but τ was written since (see [`crate::World::step`]), and
+    /// formed anew at the iterate whenever an iteration fails to halve the update,
+    /// needs a shorter step or gives no finite one; one evaluation per iteration;
+    /// iterates until the update is below 1e-12·(1 + |q̇|), at most 50 times.
     ImplicitMidpoint,
     /// Backward (implicit) Euler: `q̇₁ = q̇₀ + h·q̈(q₁, q̇₁)`, `q₁ = q₀ ⊕ h·q̇₁`. First
     /// order, L-stable: modes far faster than `1/dt` are damped out instead of blowing
@@ -63,8 +65,8 @@ pub enum Integrator {
     /// A-stable; on the Lagrangian form plume integrates, its energy error stays
     /// bounded like implicit midpoint's (no secular drift), with an `O(dt⁴)` instead of
     /// `O(dt²)` bound. Solved by Newton's method on the two stage velocities with the
-    /// analytical Jacobian: one dense LU of twice the articulation's dof where the
-    /// iteration starts (and again if it stalls), two evaluations per iteration, to the
+    /// analytical Jacobian: one dense LU of twice the articulation's dof, kept and
+    /// renewed as implicit midpoint's is, two evaluations per iteration, to the
     /// tolerance of implicit midpoint.
     Gauss4,
 }

@@ -25,7 +25,9 @@
 //! nothing but τ was written since (simplified Newton across steps: forming them
 //! costs O(n³), an iteration O(n²)); else it forms them where it starts, at the last
 //! stage's point. It forms them again at the current iterate whenever an iteration
-//! fails to halve the update or needs a shorter step; each step is shortened by
+//! fails to halve the update or needs a shorter step, and takes an update from kept
+//! matrices as converged only when it is at most half the one before (the first
+//! never: they were formed at another state); each step is shortened by
 //! backtracking until it lowers the residual. A failed world step puts the kept
 //! matrices back ([`Scratch::restore`]), so a world goes on after it as if it had
 //! never been tried. For spherical and free joints `∂Qᵢ/∂V`
@@ -262,9 +264,13 @@ fn solve(
             refresh = true;
             continue;
         }
-        // A first update from kept matrices is not trusted to say the root is reached:
-        // the matrices were formed at another state.
-        if max_step <= TOL * (1.0 + max_u) && (fresh || iteration > 0) {
+        // An update from kept matrices says the root is reached only where they are
+        // seen to contract: not on the first (the matrices were formed at another
+        // state), and only when it is at most half the last one. A chord iteration
+        // whose steps shrink by ρ ≤ ½ is within one step of its root; one that barely
+        // contracts can take small steps far from it.
+        let contracting = fresh || (iteration > 0 && max_step <= 0.5 * last);
+        if max_step <= TOL * (1.0 + max_u) && contracting {
             add_scaled(&mut s.stage_v, &s.delta, 1.0);
             (s.rhs, s.sol) = (b, y);
             s.kept = Some(key);

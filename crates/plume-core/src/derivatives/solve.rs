@@ -311,30 +311,41 @@ mod tests {
 
     #[test]
     fn inverse_times_matrix_is_identity() {
-        // A random SPD matrix: B·Bᵀ + n·1.
-        let n = 7;
-        let mut rand = uniform(12345);
-        let b: Vec<f64> = (0..n * n).map(|_| rand()).collect();
-        let mut m = vec![0.0; n * n];
-        for r in 0..n {
-            for c in 0..n {
-                m[r * n + c] = (0..n).map(|k| b[r * n + k] * b[c * n + k]).sum::<f64>()
-                    + if r == c { n as f64 } else { 0.0 };
-            }
-        }
         let fused = crate::simd::Simd::detected() >= crate::simd::Simd::Scalar;
         if !fused {
             println!("skipped: the AVX2 + FMA build (this CPU lacks them); baseline only");
         }
-        for path in [false, true].into_iter().filter(|&p| !p || fused) {
-            let inv = spd_inverse(&m, n, path).unwrap();
-            let (prod, _) = neg_products(&inv, &m, &m, n, path);
+        // Sizes inside one block of the product, at its edges and across them (4 × 8).
+        for n in [1, 3, 4, 7, 8, 9, 13, 32, 37] {
+            // A random SPD matrix: B·Bᵀ + n·1.
+            let mut rand = uniform(12345 + n as u64);
+            let b: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+            let mut m = vec![0.0; n * n];
             for r in 0..n {
                 for c in 0..n {
-                    let want = if r == c { -1.0 } else { 0.0 };
-                    // cond(M) ≤ ~3 here: a few ulps of rounding per entry.
-                    let err = (prod[r * n + c] - want).abs();
-                    assert!(err < 1e-14, "fused {path}: ({r}, {c}) off by {err:e}");
+                    m[r * n + c] = (0..n).map(|k| b[r * n + k] * b[c * n + k]).sum::<f64>()
+                        + if r == c { n as f64 } else { 0.0 };
+                }
+            }
+            for path in [false, true].into_iter().filter(|&p| !p || fused) {
+                let inv = spd_inverse(&m, n, path).unwrap();
+                let (prod, _) = neg_products(&inv, &m, &m, n, path);
+                for r in 0..n {
+                    for c in 0..n {
+                        let (x, y) = (inv[r * n + c], inv[c * n + r]);
+                        assert_eq!(x.to_bits(), y.to_bits(), "n {n}: ({r}, {c}) {x:e} {y:e}");
+                        let want = if r == c { -1.0 } else { 0.0 };
+                        // Cholesky is backward stable: |M⁻¹·M − 1| ≲ c·n·cond(M)·ε. The
+                        // eigenvalues of B·Bᵀ + n·1 lie in [n, n + n²/4] for entries
+                        // within ±½, so cond(M) ≤ 1 + n/4; c = 4 covers the inverse and
+                        // the product (at most 4.2e-14, at n = 37).
+                        let bound = 4.0 * n as f64 * (1.0 + n as f64 / 4.0) * f64::EPSILON;
+                        let err = (prod[r * n + c] - want).abs();
+                        assert!(
+                            err < bound,
+                            "n {n}, fused {path}: ({r}, {c}) off by {err:e}"
+                        );
+                    }
                 }
             }
         }

@@ -33,9 +33,13 @@
 //!
 //! Four sweeps: outward kinematics, inward composites (`M`, `h`), outward
 //! accelerations at q̈, inward derivatives. Each pair of related joints is visited
-//! from the lower one walking up its ancestors: O(n·depth). Multi-dof joints are
-//! their columns side by side, the child frame's (`q ⊕ δ` moves the child frame by
-//! `exp(δ)`), so tangent-space derivatives come out with no special case.
+//! from the lower one walking up its ancestors: O(n·depth). The ancestors' columns
+//! come in runs of consecutive coordinates (a chain's are one run), and the columns'
+//! vectors are also kept component by component ([`Soa`]), so the dot products of
+//! one lower joint with a whole run are one loop along the run, which vectorises.
+//! Multi-dof joints are their columns side by side, the child frame's (`q ⊕ δ` moves
+//! the child frame by `exp(δ)`), so tangent-space derivatives come out with no
+//! special case.
 
 use crate::model::ArticulationModel;
 use crate::reference::dense::{Mat6, Vec6};
@@ -76,11 +80,94 @@ struct Column {
     df_dqd: Vec6,
 }
 
+/// Column vectors component by component: component `k` of field `f`'s vector of
+/// column `c` at `(f·6 + k)·nv + c`.
+struct Soa {
+    data: Vec<f64>,
+    nv: usize,
+}
+
+/// The fields of [`Soa`].
+const S: usize = 0;
+const DV_DQ: usize = 1;
+const DA_DQD: usize = 2;
+const DA_DQ: usize = 3;
+
+impl Soa {
+    fn new(nv: usize) -> Self {
+        Soa {
+            data: vec![0.0; 4 * 6 * nv],
+            nv,
+        }
+    }
+
+    fn set(&mut self, field: usize, c: usize, x: &Vec6) {
+        for (k, &x) in x.iter().enumerate() {
+            self.data[(field * 6 + k) * self.nv + c] = x;
+        }
+    }
+
+    /// `out[t] += x·v(lo + t)` for every `t`, `v(c)` field `field`'s vector of column
+    /// `c`: the dot products of `x` with a run of consecutive columns from `lo`.
+    #[inline]
+    fn add_dots(&self, out: &mut [f64], x: &Vec6, field: usize, lo: usize) {
+        let len = out.len();
+        let comp = |k: usize| {
+            let at = (field * 6 + k) * self.nv + lo;
+            &self.data[at..at + len]
+        };
+        let (c0, c1, c2, c3, c4, c5) = (comp(0), comp(1), comp(2), comp(3), comp(4), comp(5));
+        for t in 0..len {
+            out[t] += x[0] * c0[t]
+                + x[1] * c1[t]
+                + x[2] * c2[t]
+                + x[3] * c3[t]
+                + x[4] * c4[t]
+                + x[5] * c5[t];
+        }
+    }
+}
+
+/// The columns of each link's ancestors as runs of consecutive coordinates, nearest
+/// first, all links' in one list: link `i`'s are `runs[at[i]..at[i + 1]]`.
+struct AncestorRuns {
+    runs: Vec<Range<usize>>,
+    at: Vec<usize>,
+}
+
+impl AncestorRuns {
+    fn new(model: &ArticulationModel) -> Self {
+        let (mut runs, mut at): (Vec<Range<usize>>, _) = (Vec::new(), vec![0]);
+        for l in &model.links {
+            let first = runs.len();
+            let mut up = l.parent;
+            while let Some(j) = up {
+                let cols = model.links[j].v_range();
+                let this_link = runs.len() > first;
+                match runs.last_mut() {
+                    Some(run) if this_link && cols.end == run.start => run.start = cols.start,
+                    _ if !cols.is_empty() => runs.push(cols),
+                    _ => {}
+                }
+                up = model.links[j].parent;
+            }
+            at.push(runs.len());
+        }
+        AncestorRuns { runs, at }
+    }
+
+    fn of(&self, i: usize) -> &[Range<usize>] {
+        &self.runs[self.at[i]..self.at[i + 1]]
+    }
+}
+
 /// The tree at `(q, q̇)`: kinematics, `M` and `h` (row-major), ready for
 /// [`Sweeps::derivatives`] once q̈ is known.
 pub(super) struct Sweeps {
     links: Vec<Link>,
     cols: Vec<Column>,
+    soa: Soa,
+    ancestors: AncestorRuns,
     nv: usize,
     /// The fictitious base acceleration `[0; −g]`.
     a0: Vec6,
@@ -103,6 +190,7 @@ impl Sweeps {
         let n = model.nv;
         let mut links: Vec<Link> = Vec::with_capacity(model.links.len());
         let mut cols = vec![Column::default(); n];
+        let mut soa = Soa::new(n);
         let mut poses: Vec<(DMat3, DVec3)> = Vec::with_capacity(model.links.len());
         let a0 = vec6(DVec3::ZERO, -gravity);
         // Outward: poses, columns, velocities, inertias and bias forces.
@@ -134,9 +222,17 @@ impl Sweeps {
             }
             let v = add(&v_p, &v_j);
             let c = cross_motion(&v, &v_j);
-            for col in &mut cols[range.clone()] {
+            for (c, col) in cols
+                .iter_mut()
+                .enumerate()
+                .take(range.end)
+                .skip(range.start)
+            {
                 col.dv_dq = cross_motion(&v_p, &col.s);
                 col.da_dqd = add(&cross_motion(&v, &col.s), &col.dv_dq);
+                soa.set(S, c, &col.s);
+                soa.set(DV_DQ, c, &col.dv_dq);
+                soa.set(DA_DQD, c, &col.da_dqd);
             }
             let b = &l.body;
             let inertia = crate::reference::dense::rigid_inertia(
@@ -170,6 +266,7 @@ impl Sweeps {
         // Inward at q̈ = 0: composites, h, and M (CRBA in world coordinates).
         let mut mass = vec![0.0; n * n];
         let mut bias = vec![0.0; n];
+        let ancestors = AncestorRuns::new(model);
         for i in (0..links.len()).rev() {
             let link = &mut links[i];
             link.f = add(&link.f, &add(&mul_vec(&link.inertia, &link.a), &link.bias));
@@ -183,16 +280,15 @@ impl Sweeps {
                     mass[r * n + c] = dot(&cols[r].s, &cols[c].ic_s);
                 }
             }
-            let mut up = links[i].parent;
-            while let Some(j) = up {
-                for r in links[j].cols.clone() {
-                    for c in own.clone() {
-                        let m = dot(&cols[r].s, &cols[c].ic_s);
-                        mass[r * n + c] = m;
-                        mass[c * n + r] = m;
+            // M_rc = s_rᵀ·Ic·s_c for the ancestors' columns r: along row c, mirrored.
+            for run in ancestors.of(i) {
+                for c in own.clone() {
+                    let row = &mut mass[c * n + run.start..c * n + run.end];
+                    soa.add_dots(row, &cols[c].ic_s, S, run.start);
+                    for r in run.clone() {
+                        mass[r * n + c] = mass[c * n + r];
                     }
                 }
-                up = links[j].parent;
             }
             if let Some(p) = links[i].parent {
                 let (lo, hi) = links.split_at_mut(i);
@@ -213,6 +309,8 @@ impl Sweeps {
         Sweeps {
             links,
             cols,
+            soa,
+            ancestors,
             nv: n,
             a0,
             mass,
@@ -225,7 +323,7 @@ impl Sweeps {
     pub fn derivatives(mut self, qdd: &[f64]) -> IdDerivatives {
         let n = self.nv;
         let a0 = self.a0;
-        let (links, cols) = (&mut self.links, &mut self.cols);
+        let (links, cols, soa) = (&mut self.links, &mut self.cols, &mut self.soa);
         // Outward: accelerations at q̈, da_dq, and each link's own force.
         for i in 0..links.len() {
             let (v_p, a_p) = links[i]
@@ -237,6 +335,7 @@ impl Sweeps {
                 let col = &mut cols[c];
                 a = axpy(a, &col.s, qdd[c]);
                 col.da_dq = add(&cross_motion(&a_p, &col.s), &cross_motion(&v_p, &col.dv_dq));
+                soa.set(DA_DQ, c, &col.da_dq);
             }
             link.a = a;
             link.f = add(&mul_vec(&link.inertia, &a), &link.bias);
@@ -246,6 +345,7 @@ impl Sweeps {
             dqd: vec![0.0; n * n],
         };
         // Inward: each subtree's force is complete when its root is reached.
+        let mut upper = vec![0.0; n];
         for i in (0..links.len()).rev() {
             let link = &links[i];
             let own = link.cols.clone();
@@ -279,26 +379,34 @@ impl Sweeps {
                 *row = (m, cols[m].ic_s, mul_t_vec(&link.dic, s), dec);
             }
             let rows = &rows[..own.len()];
-            let mut up = link.parent;
-            while let Some(j) = up {
-                for a in links[j].cols.clone() {
-                    let anc = &cols[a];
-                    for (m, ic_s, dic_s, dec_s) in rows {
-                        // τ_m (below) by q_a, q̇_a (above): m's subtree.
-                        let mut dq = dot(ic_s, &anc.da_dq) + dot(dic_s, &anc.dv_dq);
-                        if let Some(dec_s) = dec_s {
-                            dq += dot(dec_s, &anc.s);
-                        }
-                        out.dq[m * n + a] = dq;
-                        out.dqd[m * n + a] = dot(ic_s, &anc.da_dqd) + dot(dic_s, &anc.s);
+            for run in self.ancestors.of(i) {
+                let (lo, hi) = (run.start, run.end);
+                for (m, ic_s, dic_s, dec_s) in rows {
+                    // τ_m (below) by q_a, q̇_a (above): m's subtree.
+                    let row = &mut out.dq[m * n + lo..m * n + hi];
+                    soa.add_dots(row, ic_s, DA_DQ, lo);
+                    soa.add_dots(row, dic_s, DV_DQ, lo);
+                    if let Some(dec_s) = dec_s {
+                        soa.add_dots(row, dec_s, S, lo);
                     }
-                    for c in own.clone() {
-                        // τ_a (above) by q_c, q̇_c (below): c's subtree.
-                        out.dq[a * n + c] = dot(&anc.s, &cols[c].df_dq);
-                        out.dqd[a * n + c] = dot(&anc.s, &cols[c].df_dqd);
+                    let row = &mut out.dqd[m * n + lo..m * n + hi];
+                    soa.add_dots(row, ic_s, DA_DQD, lo);
+                    soa.add_dots(row, dic_s, S, lo);
+                }
+                for c in own.clone() {
+                    // τ_a (above) by q_c, q̇_c (below): c's subtree, down column c.
+                    for (df, into) in [
+                        (&cols[c].df_dq, &mut out.dq),
+                        (&cols[c].df_dqd, &mut out.dqd),
+                    ] {
+                        let col = &mut upper[..hi - lo];
+                        col.fill(0.0);
+                        soa.add_dots(col, df, S, lo);
+                        for (a, &x) in run.clone().zip(col.iter()) {
+                            into[a * n + c] = x;
+                        }
                     }
                 }
-                up = links[j].parent;
             }
             if let Some(p) = link.parent {
                 let f = link.f;

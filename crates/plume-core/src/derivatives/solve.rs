@@ -338,7 +338,7 @@ mod tests {
                         // Cholesky is backward stable: |M⁻¹·M − 1| ≲ c·n·cond(M)·ε. The
                         // eigenvalues of B·Bᵀ + n·1 lie in [n, n + n²/4] for entries
                         // within ±½, so cond(M) ≤ 1 + n/4; c = 4 covers the inverse and
-                        // the product (at most 4.2e-14, at n = 37).
+                        // the product (the bound is 3.4e-13 at n = 37).
                         let bound = 4.0 * n as f64 * (1.0 + n as f64 / 4.0) * f64::EPSILON;
                         let err = (prod[r * n + c] - want).abs();
                         assert!(

@@ -222,17 +222,12 @@ impl Sweeps {
             }
             let v = add(&v_p, &v_j);
             let c = cross_motion(&v, &v_j);
-            for (c, col) in cols
-                .iter_mut()
-                .enumerate()
-                .take(range.end)
-                .skip(range.start)
-            {
+            for (col, k) in cols[range.clone()].iter_mut().zip(range.clone()) {
                 col.dv_dq = cross_motion(&v_p, &col.s);
                 col.da_dqd = add(&cross_motion(&v, &col.s), &col.dv_dq);
-                soa.set(S, c, &col.s);
-                soa.set(DV_DQ, c, &col.dv_dq);
-                soa.set(DA_DQD, c, &col.da_dqd);
+                soa.set(S, k, &col.s);
+                soa.set(DV_DQ, k, &col.dv_dq);
+                soa.set(DA_DQD, k, &col.da_dqd);
             }
             let b = &l.body;
             let inertia = crate::reference::dense::rigid_inertia(

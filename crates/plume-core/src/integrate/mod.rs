@@ -53,7 +53,9 @@ pub enum Integrator {
     /// the same and nothing but τ was written since (see [`crate::World::step`]), and
     /// formed anew at the iterate whenever an iteration fails to halve the update,
     /// needs a shorter step or gives no finite one; one evaluation per iteration;
-    /// iterates until the update is below 1e-12·(1 + |q̇|), at most 50 times.
+    /// iterates until the update is below 1e-12·(1 + |q̇|) (one from matrices not
+    /// formed in that iteration must also be at most half the update before it), at
+    /// most 50 times.
     ImplicitMidpoint,
     /// Backward (implicit) Euler: `q̇₁ = q̇₀ + h·q̈(q₁, q̇₁)`, `q₁ = q₀ ⊕ h·q̇₁`. First
     /// order, L-stable: modes far faster than `1/dt` are damped out instead of blowing

@@ -25,9 +25,11 @@
 //! nothing but τ was written since (simplified Newton across steps: forming them
 //! costs O(n³), an iteration O(n²)); else it forms them where it starts, at the last
 //! stage's point. It forms them again at the current iterate whenever an iteration
-//! fails to halve the update or needs a shorter step, and takes an update from kept
-//! matrices as converged only when it is at most half the one before (the first
-//! never: they were formed at another state); each step is shortened by
+//! fails to halve the update or needs a shorter step, and takes an update from
+//! matrices not formed in that iteration (kept from the last step, or formed earlier
+//! in this one) as converged only when it is at most half the one before (the first
+//! update from kept matrices never: they were formed at another state); each step is
+//! shortened by
 //! backtracking until it lowers the residual. A failed world step puts the kept
 //! matrices back ([`Scratch::restore`]), so a world goes on after it as if it had
 //! never been tried. For spherical and free joints `∂Qᵢ/∂V`
@@ -264,9 +266,10 @@ fn solve(
             refresh = true;
             continue;
         }
-        // An update from kept matrices says the root is reached only where they are
-        // seen to contract: not on the first (the matrices were formed at another
-        // state), and only when it is at most half the last one. A chord iteration
+        // An update from matrices not formed in this iteration says the root is
+        // reached only where they are seen to contract: not on the step's first (kept
+        // matrices were formed at another state), and only when it is at most half
+        // the last one. A chord iteration
         // whose steps shrink by ρ ≤ ½ is within one step of its root; one that barely
         // contracts can take small steps far from it.
         let contracting = fresh || (iteration > 0 && max_step <= 0.5 * last);

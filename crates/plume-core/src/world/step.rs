@@ -114,10 +114,10 @@ impl World {
     /// The implicit schemes start a step's Newton iteration from the matrices their
     /// last step converged with (same dt, scheme and degrees of freedom), which saves
     /// forming them anew (O(n³)) on most steps. Either start iterates to the same
-    /// Newton tolerance (updates below 1e-12·(1 + |q̇|); one from kept matrices counts
-    /// only when it is at most half the update before it, so they are seen to
-    /// contract), and the result depends on that history at the level of that
-    /// tolerance. A write of the state or the model
+    /// Newton tolerance (updates below 1e-12·(1 + |q̇|); one from matrices not formed
+    /// in that iteration counts only when it is at most half the update before it, so
+    /// they are seen to contract), and the result depends on that history at the
+    /// level of that tolerance. A write of the state or the model
     /// (anything but τ: q, q̇, gravity, the integrator, joint damping, springs,
     /// armature, joint and effort limits, external forces; not [`World::set_limits`],
     /// whose bounds only check results) drops the kept matrices, so a world set to a

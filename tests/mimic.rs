@@ -41,16 +41,54 @@ fn add_mimics(rng: &mut Rng, spec: &mut ArticulationSpec) -> usize {
             continue;
         }
         let leader = spec.links[same[rng.below(same.len())]].name.clone();
-        let l = &mut spec.links[i];
-        l.q.clear();
-        l.qd.clear();
-        l.tau = None;
-        l.mimic = Some(MimicSpec {
-            joint: leader,
-            multiplier: rng.uniform(-2.0, 2.0),
-            offset: rng.uniform(-0.5, 0.5),
-        });
+        make_follower(rng, &mut spec.links[i], leader);
         count += 1;
+    }
+    count
+}
+
+/// Make `link` follow `leader` with a random multiplier and offset, dropping the
+/// state and force a follower does not take.
+fn make_follower(rng: &mut Rng, link: &mut LinkSpec, leader: String) {
+    link.q.clear();
+    link.qd.clear();
+    link.tau = None;
+    link.mimic = Some(MimicSpec {
+        joint: leader,
+        multiplier: rng.uniform(-2.0, 2.0),
+        offset: rng.uniform(-0.5, 0.5),
+    });
+}
+
+/// Make one of each of some pairs of siblings (1-dof children of one parent, the world
+/// included, of the same kind) follow the other, each joint in one pair at most: every
+/// coupling is then a pair of siblings, which the passes solve inside passes 2 and 3
+/// (`aba::pairs`) instead of the mimic pass. Returns how many.
+fn add_sibling_mimics(rng: &mut Rng, spec: &mut ArticulationSpec) -> usize {
+    let one_dof = |k: JointKind| matches!(k, JointKind::Revolute | JointKind::Prismatic);
+    let mut count = 0;
+    let mut taken = vec![false; spec.links.len()];
+    for a in 0..spec.links.len() {
+        for b in a + 1..spec.links.len() {
+            let (la, lb) = (&spec.links[a], &spec.links[b]);
+            let pair = la.parent == lb.parent
+                && one_dof(la.joint.kind)
+                && la.joint.kind == lb.joint.kind
+                && !taken[a]
+                && !taken[b];
+            if !pair || rng.uniform(0.0, 1.0) < 0.3 {
+                continue;
+            }
+            (taken[a], taken[b]) = (true, true);
+            let (leader, follower) = if rng.uniform(0.0, 1.0) < 0.5 {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let leader = spec.links[leader].name.clone();
+            make_follower(rng, &mut spec.links[follower], leader);
+            count += 1;
+        }
     }
     count
 }
@@ -81,6 +119,16 @@ fn random_world(
     extras: Extras,
     multi: bool,
 ) -> (World, ArticulationId, Vec<f64>, usize) {
+    random_world_with(seed, extras, multi, add_mimics)
+}
+
+/// [`random_world`] with its followers made by `mimics`.
+fn random_world_with(
+    seed: u64,
+    extras: Extras,
+    multi: bool,
+    mimics: fn(&mut Rng, &mut ArticulationSpec) -> usize,
+) -> (World, ArticulationId, Vec<f64>, usize) {
     let mut rng = Rng::new(seed);
     let n = 3 + (seed as usize % 10);
     let mut spec = random_tree(&mut rng, n, extras);
@@ -90,7 +138,7 @@ fn random_world(
             make_multi(&mut rng, &mut spec.links[i], false);
         }
     }
-    let couplings = add_mimics(&mut rng, &mut spec);
+    let couplings = mimics(&mut rng, &mut spec);
     let mut world = World::new(random_gravity(&mut rng));
     let id = world.add_articulation(&spec).unwrap();
     world.forward().unwrap();
@@ -121,11 +169,12 @@ fn extras() -> [Extras; 2] {
 
 /// `Gᵀ·M·G·q̈ + Gᵀ·h = τ + Gᵀ·passive` with the passes' q̈: the reduced dynamics,
 /// every term from the dense reference algorithms of the full tree.
-fn check_identity(multi: bool) {
+/// Returns how many couplings were drawn.
+fn check_identity(multi: bool, mimics: fn(&mut Rng, &mut ArticulationSpec) -> usize) -> usize {
     let mut total = 0;
     for extras in extras() {
         for seed in 0..40 {
-            let (world, id, qdd, couplings) = random_world(seed, extras, multi);
+            let (world, id, qdd, couplings) = random_world_with(seed, extras, multi, mimics);
             total += couplings;
             let model = world.model(id);
             let (q, qd, tau) = (world.q(id), world.qd(id), world.tau(id));
@@ -149,19 +198,33 @@ fn check_identity(multi: bool) {
             );
         }
     }
-    // About a quarter of the 1-dof joints become followers: ~85 of 80 trees' ~340 with a
-    // free root and a ball joint, ~130 without.
+    total
+}
+
+// About a quarter of the 1-dof joints become followers: ~85 of 80 trees' ~340 with a
+// free root and a ball joint, ~130 without.
+#[test]
+fn reduced_dynamics_hold_for_trees_of_one_dof_joints() {
+    let total = check_identity(false, add_mimics);
     assert!(total > 60, "only {total} couplings were drawn");
 }
 
 #[test]
-fn reduced_dynamics_hold_for_trees_of_one_dof_joints() {
-    check_identity(false);
+fn reduced_dynamics_hold_below_free_and_ball_joints() {
+    let total = check_identity(true, add_mimics);
+    assert!(total > 60, "only {total} couplings were drawn");
 }
 
+/// Pairs of sibling joints, solved inside passes 2 and 3, against the same dense
+/// reduced dynamics.
 #[test]
-fn reduced_dynamics_hold_below_free_and_ball_joints() {
-    check_identity(true);
+fn reduced_dynamics_hold_for_pairs_of_siblings() {
+    // Fewer than the followers above: a tree of 3–12 links has few pairs of siblings
+    // of one kind (27 pairs in the 80 trees without multi-dof joints).
+    for multi in [false, true] {
+        let total = check_identity(multi, add_sibling_mimics);
+        assert!(total > 20, "only {total} pairs were drawn");
+    }
 }
 
 /// Two pendulums side by side, the second following the first with multiplier `k`:
@@ -220,6 +283,11 @@ fn a_mimic_pair_of_pendulums_moves_as_its_analytic_one_dof_system() {
 /// what its member gets alone.
 #[test]
 fn mimic_groups_in_lanes_match_each_member_alone_bit_for_bit() {
+    lanes_match_alone(add_mimics);
+    lanes_match_alone(add_sibling_mimics);
+}
+
+fn lanes_match_alone(mimics: fn(&mut Rng, &mut ArticulationSpec) -> usize) {
     let mut rng = Rng::new(7);
     let mut base = random_tree(
         &mut rng,
@@ -230,7 +298,7 @@ fn mimic_groups_in_lanes_match_each_member_alone_bit_for_bit() {
         },
     );
     make_multi(&mut rng, &mut base.links[0], true);
-    assert!(add_mimics(&mut rng, &mut base) >= 2);
+    assert!(mimics(&mut rng, &mut base) >= 2);
     let members: Vec<ArticulationSpec> = (0..13)
         .map(|_| {
             let mut s = base.clone();

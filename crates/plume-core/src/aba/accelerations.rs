@@ -1,7 +1,7 @@
 //! Pass 3 (outward): link accelerations and joint accelerations q̈.
 
 use super::isa::Isa;
-use super::Block;
+use super::{pairs, Block};
 use crate::chain::{LaneScratch, LinkKind, MultiScratch};
 use crate::joint::z_aligned::{add_s, apply_x_up, ia_s, with_kind};
 use crate::spatial::{Lane, Motion};
@@ -18,15 +18,27 @@ pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool, const DAMP: bool, const BI
     qdd: &mut [f64],
 ) {
     let layout = blk.layout;
-    let (scratch, factors) = (&mut scratch.links[..], &scratch.multi[..]);
     let a_base = Motion::<L>::splat(a_base);
-    scratch[0].a = a_base;
+    scratch.links[0].a = a_base;
     // The previous link's acceleration, kept in registers: in a chain it is the
     // parent's, and reading it back from the scratch row just written would wait on
     // the store.
     let mut a_prev = a_base;
-    for i in 0..layout.n {
-        a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, DAMP, BIAS>(blk, i, a_prev, scratch, factors, qdd));
+    // The links up to each pair member, then its q̈ and a set to the pair's
+    // (`super::pairs`; no pairs: one run over every link). The mimic pass's sweeps
+    // (`!BIAS`) belong to groups without pairs.
+    let fixes = if BIAS { &layout.pair_fixes[..] } else { &[] };
+    let mut start = 0;
+    for j in 0..=fixes.len() {
+        let end = fixes.get(j).map_or(layout.n, |f| f.link(&layout.pairs) + 1);
+        let (links, factors) = (&mut scratch.links[..], &scratch.multi[..]);
+        for i in start..end {
+            a_prev = with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, DAMP, BIAS>(blk, i, a_prev, links, factors, qdd));
+        }
+        if let Some(&fix) = fixes.get(j) {
+            a_prev = pairs::outward(blk, fix, scratch, qdd);
+        }
+        start = end;
     }
 }
 

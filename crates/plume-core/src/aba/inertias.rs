@@ -1,7 +1,7 @@
 //! Pass 2 (inward): articulated inertias and bias forces, accumulated into parents.
 
 use super::isa::Isa;
-use super::Block;
+use super::{pairs, Block};
 use crate::chain::{ChainState, JointInputs, LaneScratch, LinkKind, LinkScratch, MultiScratch};
 use crate::joint::multi;
 use crate::joint::z_aligned::{ia_s, project_to_parent, s_t, with_kind};
@@ -31,14 +31,24 @@ pub(crate) fn run<
     scratch: &mut LaneScratch<L>,
 ) {
     let layout = blk.layout;
-    let (scratch, factors) = (&mut scratch.links[..], &mut scratch.multi[..]);
     // Without armature or implicit joint terms D = Sᵀ·Iᴬ·S exactly, and a revolute
     // link's projected inertia has a zero row and column to exploit.
     let exact_d = !ARM && !DAMP && !SPRING;
-    for i in (0..layout.n).rev() {
-        with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, TAU, DAMP, SPRING, ARM>(
-            blk, i, inputs, state, h, exact_d, scratch, factors,
-        ));
+    // The links down to each pair's closing member, then the pair's correction
+    // (`super::pairs`; no pairs: one run over every link).
+    let mut end = layout.n;
+    for j in 0..=layout.pairs.len() {
+        let start = layout.pairs.get(j).map_or(0, |p| p.close);
+        let (links, factors) = (&mut scratch.links[..], &mut scratch.multi[..]);
+        for i in (start..end).rev() {
+            with_kind!(layout.kind[i], K, MULTI => link::<M, L, K, TAU, DAMP, SPRING, ARM>(
+                blk, i, inputs, state, h, exact_d, links, factors,
+            ));
+        }
+        if j < layout.pairs.len() {
+            pairs::close_inward::<M, L>(blk, j, scratch);
+        }
+        end = start;
     }
 }
 

@@ -22,7 +22,7 @@
 
 use super::inertias::{multi_inward, MultiInward};
 use super::Block;
-use crate::chain::{LaneScratch, MimicRows, MultiScratch};
+use crate::chain::{LaneScratch, MultiScratch};
 use crate::joint::multi;
 use crate::spatial::fma::{Fused, MulAdd, Separate};
 use crate::spatial::{ArticulatedInertia, Force, Lane, Motion};
@@ -46,7 +46,7 @@ pub(crate) trait Isa: MulAdd {
     /// The mimic couplings' correction of a block's `q̈` (see `super::mimic::run`).
     fn mimic<L: Lane, const MULTI: bool, const DAMP: bool>(
         blk: &Block<'_, L>,
-        mimic: &mut MimicRows,
+        y: &mut [f64],
         scratch: &mut LaneScratch<L>,
         qdd: &mut [f64],
     );
@@ -99,11 +99,11 @@ macro_rules! isa {
         #[inline(never)]
         fn $mimic<L: Lane, const MULTI: bool, const DAMP: bool>(
             blk: &Block<'_, L>,
-            mimic: &mut MimicRows,
+            y: &mut [f64],
             scratch: &mut LaneScratch<L>,
             qdd: &mut [f64],
         ) {
-            super::mimic::run::<$name, L, MULTI, DAMP>(blk, mimic, scratch, qdd)
+            super::mimic::run::<$name, L, MULTI, DAMP>(blk, y, scratch, qdd)
         }
 
         impl Isa for $name {
@@ -135,14 +135,14 @@ macro_rules! isa {
             #[inline(always)]
             fn mimic<L: Lane, const MULTI: bool, const DAMP: bool>(
                 blk: &Block<'_, L>,
-                mimic: &mut MimicRows,
+                y: &mut [f64],
                 scratch: &mut LaneScratch<L>,
                 qdd: &mut [f64],
             ) {
                 // SAFETY: as above.
                 #[allow(unused_unsafe)]
                 unsafe {
-                    $mimic::<L, MULTI, DAMP>(blk, mimic, scratch, qdd)
+                    $mimic::<L, MULTI, DAMP>(blk, y, scratch, qdd)
                 }
             }
         }

@@ -1,5 +1,6 @@
 //! Pass 4 (mimic joints): the exact reduced dynamics of joints that follow others,
-//! run only by groups with mimic couplings.
+//! run only by groups with mimic couplings that are not all pairs of siblings (those
+//! are solved inside passes 2 and 3, [`super::pairs`]).
 //!
 //! Passes 1–3 solve the full tree, each follower a joint of its own that applies no
 //! force: `q̈₀ = M̃⁻¹·(τ − h)`, with `M̃` the mass matrix plus the implicit joint terms,
@@ -23,7 +24,7 @@
 use super::accelerations;
 use super::isa::Isa;
 use super::Block;
-use crate::chain::{Coupling, LaneScratch, LinkKind, LinkScratch, MimicRows, MultiScratch};
+use crate::chain::{Coupling, LaneScratch, LinkKind, LinkScratch, MultiScratch};
 use crate::joint::multi;
 use crate::joint::z_aligned::{ia_s, s_t, with_kind};
 use crate::spatial::{Force, Lane, Motion};
@@ -34,15 +35,14 @@ use crate::spatial::{Force, Lane, Motion};
 #[inline(always)]
 pub(crate) fn run<M: Isa, L: Lane, const MULTI: bool, const DAMP: bool>(
     blk: &Block<L>,
-    mimic: &mut MimicRows,
+    y: &mut [f64],
     scratch: &mut LaneScratch<L>,
     qdd: &mut [f64],
 ) {
     let layout = blk.layout;
     let (lanes, k) = (layout.lanes, layout.couplings.len());
     let stride = layout.nv * lanes;
-    let MimicRows { gain, y, .. } = mimic;
-    let gain = |j: usize| L::load(gain, j * lanes + blk.member);
+    let gain = |j: usize| blk.gain(j);
     for (j, c) in layout.couplings.iter().enumerate() {
         unit_forces_inward::<M, L, MULTI, DAMP>(blk, c, gain(j), scratch);
         let y_j = &mut y[j * stride..(j + 1) * stride];

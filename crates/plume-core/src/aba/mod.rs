@@ -29,7 +29,8 @@
 //! External forces ([`external`]) are one more outward loop between the first two
 //! passes, run only by groups that have them. Mimic joints ([`mimic`]) are a fourth
 //! pass, one more inward and outward sweep per coupling, run only by groups with
-//! couplings.
+//! couplings; where every coupling ties a leader to a sibling (a gripper's fingers),
+//! passes 2 and 3 solve each such pair as one joint instead ([`pairs`]).
 //!
 //! **Multi-dof joints.** Spherical and free joints (`joint::multi`) run in the same
 //! three passes: their `U` has three or six columns, `D` is inverted per step (by
@@ -45,6 +46,7 @@ pub(crate) mod external;
 pub(crate) mod inertias;
 pub(crate) mod isa;
 pub(crate) mod mimic;
+pub(crate) mod pairs;
 pub(crate) mod velocities;
 
 #[cfg(test)]
@@ -223,6 +225,7 @@ fn passes<
             b,
             member: segment.first + b * L::WIDTH,
             one_dof: !MULTI,
+            gain: &mimic.gain,
         };
         velocities::joint_sin_cos(&blk, &state.q, &mut scratch.links);
         velocities::run::<M, L, MULTI>(&blk, &state.q, &state.qd, &mut scratch.links);
@@ -231,8 +234,8 @@ fn passes<
         }
         inertias::run::<M, L, TAU, DAMP, SPRING, ARM, MULTI>(&blk, inputs, state, h, scratch);
         accelerations::run::<M, L, MULTI, DAMP, true>(&blk, a_base, scratch, &mut state.qdd);
-        if !layout.couplings.is_empty() {
-            M::mimic::<L, MULTI, DAMP>(&blk, mimic, scratch, &mut state.qdd);
+        if !layout.couplings.is_empty() && layout.pairs.is_empty() {
+            M::mimic::<L, MULTI, DAMP>(&blk, &mut mimic.y, scratch, &mut state.qdd);
         }
     }
 }
@@ -253,6 +256,8 @@ pub(crate) struct Block<'a, L: Lane> {
     /// are row `i` of `q` and `q̇`, without a look-up in `q_at`, `v_at`. A constant
     /// in each pass instance.
     one_dof: bool,
+    /// The group's coupling multipliers ([`crate::chain::MimicRows::gain`]).
+    gain: &'a [f64],
 }
 
 impl<L: Lane> Block<'_, L> {
@@ -296,6 +301,12 @@ impl<L: Lane> Block<'_, L> {
     #[inline(always)]
     pub fn leaf_d_inv(&self, i: usize) -> &[[L; 6]; 6] {
         &self.leaf_d_inv[self.layout.multi_at[i] * self.blocks + self.b]
+    }
+
+    /// The multiplier of coupling `j`.
+    #[inline(always)]
+    pub fn gain(&self, j: usize) -> L {
+        L::load(self.gain, j * self.layout.lanes + self.member)
     }
 
     /// Constants of link `i`.

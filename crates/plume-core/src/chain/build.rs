@@ -2,7 +2,7 @@
 
 use super::{
     ChainGroup, ChainState, Coupling, Features, JointInputs, LaneScratch, Layout, LimitRows,
-    LinkConst, LinkKind, MimicRows, ScratchRows, Segment, Segments, EXTERNAL,
+    LinkConst, LinkKind, MimicRows, Pair, ScratchRows, Segment, Segments, EXTERNAL,
 };
 use crate::ecs::Entity;
 use crate::joint::{JointKind, Placement};
@@ -226,14 +226,22 @@ fn build_group(
         offset: per_coupling(|m| m.1),
         y: vec![0.0; k * nv * lanes],
     };
+    let (pairs, pair_fixes) = Pair::of(&parents, &couplings);
+    let sizes = (k, pairs.len());
     let consts: Vec<&[LinkConst]> = members.iter().map(|m| m.consts.as_slice()).collect();
     let segments = segments(&consts, simd, &kind, &has_children);
     drop(consts);
     drop(members);
     let scratch = ScratchRows {
-        eight: LaneScratch::new(n, multi, features.external, k, segments.eight.blocks > 0),
-        four: LaneScratch::new(n, multi, features.external, k, segments.four.blocks > 0),
-        one: LaneScratch::new(n, multi, features.external, k, segments.one.blocks > 0),
+        eight: LaneScratch::new(
+            n,
+            multi,
+            features.external,
+            sizes,
+            segments.eight.blocks > 0,
+        ),
+        four: LaneScratch::new(n, multi, features.external, sizes, segments.four.blocks > 0),
+        one: LaneScratch::new(n, multi, features.external, sizes, segments.one.blocks > 0),
     };
     let state = || ChainState {
         q: vec![0.0; nq * lanes],
@@ -260,6 +268,8 @@ fn build_group(
             entity,
             rebase,
             couplings,
+            pairs,
+            pair_fixes,
         },
         segments,
         inputs: JointInputs {

@@ -108,6 +108,95 @@ pub(crate) struct Layout {
     /// The mimic couplings (empty: none), the same in every member; their multipliers
     /// and offsets are per member, in [`MimicRows`].
     pub couplings: Vec<Coupling>,
+    /// The couplings as pairs of siblings (see [`crate::aba::pairs`]), closing member
+    /// descending: every coupling when each ties a leader to a follower of the same
+    /// parent and no joint is in two; else empty, and the mimic pass runs them.
+    pub pairs: Vec<Pair>,
+    /// Where the outward pass sets a pair member's `q̈` to the pair's: each member of
+    /// [`Self::pairs`] once, link ascending.
+    pub pair_fixes: Vec<PairFix>,
+}
+
+/// A coupling whose leader and follower share a parent: one joint of one coordinate
+/// (the leader's) over two bodies, `open` the member the inward pass reaches first
+/// (the later link), `close` the other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Pair {
+    /// Index of the coupling (its multiplier's row in [`MimicRows`]).
+    pub coupling: usize,
+    pub open: usize,
+    pub close: usize,
+    /// The follower is the `open` member (else the `close` one).
+    pub follower_opens: bool,
+}
+
+impl Pair {
+    /// The pairs of `couplings` in a tree of `parents`, or none if some coupling is
+    /// not a pair of siblings or some joint is in two couplings.
+    pub fn of(parents: &[Option<usize>], couplings: &[Coupling]) -> (Vec<Pair>, Vec<PairFix>) {
+        let mut taken = vec![false; parents.len()];
+        let mut pairs = Vec::with_capacity(couplings.len());
+        for (coupling, c) in couplings.iter().enumerate() {
+            let (f, l) = (c.follower, c.leader);
+            if parents[f] != parents[l] || taken[f] || taken[l] {
+                return (Vec::new(), Vec::new());
+            }
+            (taken[f], taken[l]) = (true, true);
+            pairs.push(Pair {
+                coupling,
+                open: f.max(l),
+                close: f.min(l),
+                follower_opens: f > l,
+            });
+        }
+        pairs.sort_by_key(|p| std::cmp::Reverse(p.close));
+        let mut fixes: Vec<PairFix> = (0..pairs.len())
+            .flat_map(|pair| [true, false].map(|close| PairFix { pair, close }))
+            .collect();
+        fixes.sort_by_key(|f| f.link(&pairs));
+        (pairs, fixes)
+    }
+}
+
+/// One member of pair `pair` in the outward pass: its `close` member (which computes
+/// the pair's `θ̈`) or its `open` one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct PairFix {
+    pub pair: usize,
+    pub close: bool,
+}
+
+impl PairFix {
+    /// The member's link.
+    pub fn link(&self, pairs: &[Pair]) -> usize {
+        let p = &pairs[self.pair];
+        if self.close {
+            p.close
+        } else {
+            p.open
+        }
+    }
+}
+
+/// A pair's joint in the parent's frame, from the inward pass to the outward one:
+/// `Ū = Σ wₓ·Xₓᵀ·Uₓ`, `1/D`, `ū = Σ wₓ·(uₓ − Uₓᵀ·cₓ)`, and the pair's `θ̈`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PairScratch<L: Lane> {
+    pub u_col: Force<L>,
+    pub d_inv: L,
+    pub u: L,
+    pub qdd: L,
+}
+
+impl<L: Lane> Default for PairScratch<L> {
+    fn default() -> Self {
+        Self {
+            u_col: Force::zero(),
+            d_inv: L::default(),
+            u: L::default(),
+            qdd: L::default(),
+        }
+    }
 }
 
 /// A mimic joint of the full tree the passes run: link `follower` moves as
@@ -428,16 +517,18 @@ pub(crate) struct LaneScratch<L: Lane> {
     /// The mimic couplings' `k×k` system and right side, `k·(k + 1)` entries (empty
     /// without couplings).
     pub mimic: Vec<L>,
+    /// One row per pair of siblings ([`Layout::pairs`]).
+    pub pairs: Vec<PairScratch<L>>,
 }
 
 impl<L: Lane> LaneScratch<L> {
-    /// Scratch for a group of `layout`'s shape (`couplings` mimic couplings), or
-    /// nothing when `used` is false.
+    /// Scratch for a group of `layout`'s shape (`couplings` mimic couplings, `pairs`
+    /// of them pairs of siblings), or nothing when `used` is false.
     pub fn new(
         layout_n: usize,
         multi: usize,
         external: bool,
-        couplings: usize,
+        (couplings, pairs): (usize, usize),
         used: bool,
     ) -> Self {
         if !used {
@@ -452,6 +543,7 @@ impl<L: Lane> LaneScratch<L> {
                 Vec::new()
             },
             mimic: vec![L::default(); couplings * (couplings + 1)],
+            pairs: vec![PairScratch::default(); pairs],
         }
     }
 }
@@ -585,7 +677,45 @@ impl ChainGroup {
 
 #[cfg(test)]
 mod tests {
-    use super::ChainGroup;
+    use super::{ChainGroup, Coupling, Pair, PairFix};
+
+    #[test]
+    fn couplings_are_pairs_only_when_every_one_ties_two_siblings_once() {
+        // 0 → {1, 2, 3}, 3 → {4, 5}, and 6 a second root beside 0.
+        let parents = [None, Some(0), Some(0), Some(0), Some(3), Some(3), None];
+        let c = |follower, leader| Coupling { follower, leader };
+        let (pairs, fixes) = Pair::of(&parents, &[c(2, 1), c(4, 5), c(0, 6)]);
+        let pair = |coupling, open, close, follower_opens| Pair {
+            coupling,
+            open,
+            close,
+            follower_opens,
+        };
+        assert_eq!(
+            pairs,
+            [
+                pair(1, 5, 4, false),
+                pair(0, 2, 1, true),
+                pair(2, 6, 0, false)
+            ]
+        );
+        let fix = |pair, close| PairFix { pair, close };
+        assert_eq!(
+            fixes,
+            [
+                fix(2, true),
+                fix(1, true),
+                fix(1, false),
+                fix(0, true),
+                fix(0, false),
+                fix(2, false)
+            ]
+        );
+        // A follower below its leader, across branches, or a leader with two followers.
+        for couplings in [vec![c(4, 3)], vec![c(4, 1)], vec![c(2, 1), c(3, 1)]] {
+            assert_eq!(Pair::of(&parents, &couplings), (Vec::new(), Vec::new()));
+        }
+    }
 
     #[test]
     fn first_non_finite_finds_each_kind_anywhere_and_ignores_huge_finite_values() {

@@ -65,6 +65,21 @@ impl World {
         self.scratch.iter().map(|s| s.forms).sum()
     }
 
+    /// Build the groups, and have them solve their mimic couplings with the mimic pass
+    /// even where they are pairs of siblings (tests only). Returns how many pairs that
+    /// dropped.
+    #[cfg(test)]
+    pub(crate) fn without_pairs(&mut self) -> usize {
+        self.prepare();
+        let mut dropped = 0;
+        for g in &mut self.groups {
+            dropped += g.layout.pairs.len();
+            g.layout.pairs.clear();
+            g.layout.pair_fixes.clear();
+        }
+        dropped
+    }
+
     /// How many members have gone through the passes eight and four at a time: the
     /// blocks of their groups' eight- and four-lane segments whose scratch holds
     /// computed values (tests only).

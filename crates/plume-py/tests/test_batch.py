@@ -146,32 +146,40 @@ def test_divergence_of_one_copy_stops_all_and_keeps_the_state():
 def test_step_releases_the_gil():
     batch = plume.Batch(DOUBLE, 1024)
     batch.dt = 1e-3
+    batch.step(100)  # the first steps build the groups; time the ones after
     started = time.perf_counter()
     batch.step(100)
     steps = max(100, int(100 * 0.4 / (time.perf_counter() - started)))  # ~0.4 s of stepping
+    # A loaded machine can make the calibration off by several times: until one call
+    # lasts 0.1 s, run longer calls (the check needs a call long enough that a GIL held
+    # through it would show as a gap of its length).
+    for _ in range(6):
+        gaps = []
+        done = threading.Event()
+        call = []
 
-    gaps = []
-    done = threading.Event()
+        def run():
+            begin = time.perf_counter()
+            batch.step(steps)
+            call.append(time.perf_counter() - begin)
+            done.set()
 
-    def run():
-        batch.step(steps)
-        done.set()
-
-    worker = threading.Thread(target=run)
-    last = time.perf_counter()
-    begin = last
-    worker.start()
-    while not done.is_set():
-        now = time.perf_counter()
-        gaps.append(now - last)
-        last = now
-    worker.join()
-    total = time.perf_counter() - begin
-    # Holding the GIL, the worker would freeze this loop for the whole run (one gap of
-    # ~total). Without it, the loop only waits for Python's thread switch interval
+        worker = threading.Thread(target=run)
+        last = time.perf_counter()
+        worker.start()
+        while not done.is_set():
+            now = time.perf_counter()
+            gaps.append(now - last)
+            last = now
+        worker.join()
+        if call[0] > 0.1:
+            break
+        steps *= 4
+    # Holding the GIL, the worker would freeze this loop for the whole call (one gap of
+    # ~call). Without it, the loop only waits for Python's thread switch interval
     # (5 ms) and the worker's brief GIL visits between its 50 ms slices.
-    assert total > 0.1
-    assert max(gaps) < 0.5 * total, (max(gaps), total)
+    assert call[0] > 0.1, call
+    assert max(gaps) < 0.5 * call[0], (max(gaps), call[0])
     assert len(gaps) > 1000
 
 
